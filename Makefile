@@ -1,0 +1,43 @@
+# apf_planner: set-up, run and test from a fresh clone (needs only python3).
+#   make run    the planner node on its embedded default world (goal (6.5, 2); Ctrl-C stops)
+#   make test   the whole test suite
+#   make plan   the offline planner on the same world
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+# DDS traffic stays on this machine; a domain of its own (override: make run ROS_DOMAIN_ID=7).
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+ROS_DOMAIN_ID ?= 42
+GOAL ?= [6.5, 2.0]
+
+.PHONY: venv run plan test lint figures benchmark clean
+
+venv: $(VENV)/.installed
+
+$(VENV)/.installed: requirements.txt requirements-dev.txt setup.py package.xml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade-strategy only-if-needed -r requirements-dev.txt
+	$(BIN)/pip install --quiet --no-deps --no-build-isolation -e .
+	touch $@
+
+run: venv
+	ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) $(BIN)/planner_node --ros-args \
+	  --params-file config/planner.yaml -p "goal:=$(GOAL)"
+
+plan: venv
+	$(BIN)/plan_path --params-file config/planner.yaml -p "goal:=$(GOAL)"
+
+test: venv
+	$(BIN)/python -m pytest -q -p no:cacheprovider
+
+lint: venv
+	$(BIN)/python -m pytest -q -p no:cacheprovider test/test_flake8.py test/test_pep257.py
+
+figures: venv
+	$(BIN)/python -m benchmarks.figures
+
+benchmark: venv
+	ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) $(BIN)/python -m benchmarks.run
+
+clean:
+	rm -rf $(VENV) build install log .pytest_cache

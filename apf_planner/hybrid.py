@@ -1,0 +1,229 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The planner's state machine: APF descent, trap detection, navigation-function escape.
+
+One ``HybridPlanner`` plans one goal in one world.  ``step(q)`` returns the velocity to
+command for one control period; the caller integrates the robot (robot.integrate).
+
+The methods:
+- ``traditional`` / ``improved``: descend that APF; a trap ends the plan as ``stuck``.
+- ``hybrid``: descend the improved APF; in a trap, descend the navigation function.
+
+The rules (the "moving step" is s = max_speed / control_rate, 0.05 m by default):
+1. Each step moves s along the normalised descent direction, shortened to the distance to
+   the goal (never past it), and halved (up to 12 times) until the next position is in
+   free space; when no shortened step is free the robot holds still this step.
+2. Reached when the distance to the goal is at most goal_tolerance.
+3. Trap (local_minimum.py): little displacement over a window, no improvement of the
+   goal distance for a long time, or a vanishing APF force.
+4. APF -> navigation function (hybrid only) on a trap; the trap point is remembered.
+5. Navigation function -> APF ("release") only when the robot is at least
+   navigation.release_distance closer to the goal than the last trap point AND the APF
+   descent direction agrees with the navigation function's (positive dot product).  The
+   navigation function is latched until the goal (no more releases) when a trap lies
+   within navigation.release_distance of an earlier trap point (the APF led back into the
+   same basin) or after navigation.max_switches switches.  These are the hysteresis: the
+   robot never switches back where it was trapped, never twice into the same trap, and
+   the number of switches per goal is bounded, so modes cannot chatter.
+6. A stall while descending the navigation function (the robot stayed within two moving
+   steps of a point over the window, or no goal progress for patience_steps) is one of its
+   own spurious minima (k too small): k doubles (up to navigation.k_max) and the descent
+   goes on.  A stall at k_max is ``stuck``.
+7. The step budget max_steps ends the plan as ``stuck``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import enum
+import math
+from typing import Optional
+
+import numpy as np
+
+from . import navigation_function, potential_field
+from .local_minimum import ProgressMonitor
+from .parameters import PlannerConfig
+from .robot import integrate
+from .world import World
+
+#: A navigation-function stall is a window in which the robot stayed within this many moving
+#: steps of where it was (an oscillation about a spurious minimum); a slower drift, such as a
+#: zig-zag through a narrow passage, is progress.
+NAVIGATION_STALL_STEPS = 2.0
+
+#: Halvings of a step that would leave free space before the robot holds still.
+MAX_STEP_HALVINGS = 12
+
+
+class Status(str, enum.Enum):
+    """What the planner is doing; the node publishes it on ~/state."""
+
+    MOVING = 'moving'
+    ESCAPING = 'escaping'
+    REACHED = 'reached'
+    STUCK = 'stuck'
+
+
+class Mode(str, enum.Enum):
+    """Which field the planner descends."""
+
+    APF = 'apf'
+    NAVIGATION_FUNCTION = 'navigation_function'
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """One control step: the velocity to command and why the state changed, if it did."""
+
+    velocity: np.ndarray
+    status: Status
+    event: Optional[str] = None
+
+
+class HybridPlanner:
+    """Plan one goal in one world with the traditional, improved or hybrid method."""
+
+    def __init__(self, config: PlannerConfig, world: World, goal) -> None:
+        """Prepare to plan towards ``goal`` (must be in free space of ``world``)."""
+        self.config = config
+        self.world = world
+        self.goal = np.asarray(goal, dtype=float).reshape(2)
+        self.method = config.method
+        self.k = float(config.navigation_k)
+        self.mode = Mode.APF
+        self.status = Status.MOVING
+        self.switches = 0
+        self.steps = 0
+        self.switch_points: list = []
+        self._gains = config.gains
+        if self.method == 'traditional':
+            self._attractive_gradient = potential_field.traditional_attractive_gradient
+            self._repulsive_gradient = potential_field.traditional_repulsive_gradient
+            self._apf_gradient = potential_field.traditional_gradient
+        else:
+            self._attractive_gradient = potential_field.improved_attractive_gradient
+            self._repulsive_gradient = potential_field.improved_repulsive_gradient
+            self._apf_gradient = potential_field.improved_gradient
+        self._apf_monitor = ProgressMonitor(config.local_minimum_window_steps,
+                                            config.local_minimum_min_displacement,
+                                            config.local_minimum_patience_steps)
+        self._navigation_monitor = ProgressMonitor(
+            config.local_minimum_window_steps,
+            min(config.local_minimum_min_displacement,
+                NAVIGATION_STALL_STEPS * config.step_length),
+            config.local_minimum_patience_steps)
+        self._monitor = self._apf_monitor
+        self._trap_distance = math.inf
+        self._latched = False
+
+    def restart(self) -> None:
+        """Forget the progress history (after the robot was teleported)."""
+        self._monitor.reset()
+        if self.status is not Status.REACHED:
+            self.status = Status.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
+                else Status.MOVING
+
+    def forces(self, q) -> dict:
+        """Return the APF forces at q: {'attractive', 'repulsive', 'total'} (-gradients)."""
+        q = np.asarray(q, dtype=float)
+        att = self._attractive_gradient(q, self.goal, self._gains)
+        rep = self._repulsive_gradient(q, self.goal, self.world, self._gains)
+        return {'attractive': -att, 'repulsive': -rep, 'total': -(att + rep)}
+
+    def step(self, q) -> StepResult:
+        """Return the velocity (m/s) for one control period from position q."""
+        q = np.asarray(q, dtype=float)
+        if self.status in (Status.REACHED, Status.STUCK):
+            return StepResult(np.zeros(2), self.status)
+        offset = self.goal - q
+        distance = math.hypot(offset[0], offset[1])
+        if distance <= self.config.goal_tolerance:
+            return self._finish(Status.REACHED, f'goal reached ({distance:.3f} m away)')
+        if self.steps >= self.config.max_steps:
+            return self._finish(Status.STUCK, f'step budget max_steps={self.config.max_steps} '
+                                              'used up')
+        self.steps += 1
+        trap = self._monitor.update(q, distance)
+        events = []
+        direction = None
+        if self.mode is Mode.APF:
+            gradient = self._apf_gradient(q, self.goal, self.world, self._gains)
+            norm = math.hypot(gradient[0], gradient[1])
+            if not norm > self.config.local_minimum_force_tolerance:
+                trap = trap or f'the APF force vanished (|grad U| = {norm:.3g})'
+            if trap is None:
+                direction = -gradient / norm
+            elif self.method != 'hybrid':
+                return self._finish(Status.STUCK, f'trapped at ({q[0]:.3f}, {q[1]:.3f}): {trap}')
+            else:
+                events.append(self._enter_navigation_function(q, distance, trap))
+                trap = None
+        if self.mode is Mode.NAVIGATION_FUNCTION:
+            if trap is not None:
+                if self.k >= self.config.navigation_k_max:
+                    return self._finish(Status.STUCK, f'navigation function trapped at k = '
+                                                      f'{self.k:g} (navigation.k_max): {trap}')
+                self.k = min(2.0 * self.k, self.config.navigation_k_max)
+                self._monitor.reset()
+                events.append(f'navigation function stalled ({trap}): k raised to {self.k:g}')
+            descent = navigation_function.descent_direction(q, self.goal, self.world, self.k)
+            direction = descent / max(math.hypot(descent[0], descent[1]), 1e-300)
+            release = self._release_direction(q, distance, direction)
+            if release is not None:
+                direction = release
+                self.mode = Mode.APF
+                self.status = Status.MOVING
+                self._monitor = self._apf_monitor
+                self._monitor.reset()
+                events.append(f'APF descends again at ({q[0]:.3f}, {q[1]:.3f}): back to the '
+                              'improved APF')
+        velocity = self._safe_velocity(q, direction, min(self.config.step_length, distance))
+        return StepResult(velocity, self.status, '; '.join(events) or None)
+
+    def _enter_navigation_function(self, q: np.ndarray, distance: float, trap: str) -> str:
+        """Switch to the navigation function at a trap; return the event text."""
+        self.mode = Mode.NAVIGATION_FUNCTION
+        self.status = Status.ESCAPING
+        self.switches += 1
+        self.switch_points.append((float(q[0]), float(q[1])))
+        self._trap_distance = distance
+        self._monitor = self._navigation_monitor
+        self._monitor.reset()
+        near_earlier_trap = any(
+            math.hypot(q[0] - x, q[1] - y) < self.config.navigation_release_distance
+            for x, y in self.switch_points[:-1])
+        self._latched = (near_earlier_trap
+                         or self.switches >= self.config.navigation_max_switches)
+        return (f'local minimum at ({q[0]:.3f}, {q[1]:.3f}): {trap}; escaping along the '
+                f'navigation function (k = {self.k:g}, switch {self.switches})')
+
+    def _release_direction(self, q: np.ndarray, distance: float,
+                           escape: np.ndarray) -> Optional[np.ndarray]:
+        """Return the APF direction when rule 5 allows the switch back, else None."""
+        release_at = self._trap_distance - self.config.navigation_release_distance
+        if self._latched or distance > release_at:
+            return None
+        gradient = self._apf_gradient(q, self.goal, self.world, self._gains)
+        norm = math.hypot(gradient[0], gradient[1])
+        if not norm > self.config.local_minimum_force_tolerance:
+            return None
+        apf = -gradient / norm
+        return apf if float(apf @ escape) > 0.0 else None
+
+    def _safe_velocity(self, q: np.ndarray, direction: np.ndarray, step: float) -> np.ndarray:
+        """Velocity that moves ``step`` along ``direction`` into free space (rule 1)."""
+        rate = self.config.control_rate
+        period = self.config.period
+        for _ in range(MAX_STEP_HALVINGS + 1):
+            velocity = direction * (step * rate)
+            if self.world.clearance(integrate(q, velocity, period)) > 0.0:
+                return velocity
+            step *= 0.5
+        return np.zeros(2)
+
+    def _finish(self, status: Status, event: str) -> StepResult:
+        """End the plan with ``status``; the velocity is zero from now on."""
+        self.status = status
+        return StepResult(np.zeros(2), status, event)

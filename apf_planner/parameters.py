@@ -1,0 +1,351 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The planner's parameters: one table for the node, the CLI and the YAML files.
+
+Each ``ParameterSpec`` gives a ROS parameter's name, type, default (the paper's values),
+description and range.  The node declares its parameters from this table; the offline CLI
+reads the same ROS 2 params files (``apf_planner: ros__parameters: ...``) and applies the
+same type and range rules as rclpy does, so a file that the node refuses is refused here
+too, naming the key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+import math
+from typing import Any, Mapping, Optional, Sequence
+
+import yaml
+
+from .potential_field import FieldGains
+from .world import World
+
+#: Node name under which the params files store the parameters.
+NODE_NAME = 'apf_planner'
+
+METHODS = ('traditional', 'improved', 'hybrid')
+
+DOUBLE, INTEGER, STRING, BOOL, DOUBLE_ARRAY = 'double', 'integer', 'string', 'bool', 'double[]'
+
+
+class ParameterError(ValueError):
+    """A parameter value that is refused; the message starts with the parameter's name."""
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One declared parameter: name, type, default, description and allowed range."""
+
+    name: str
+    kind: str
+    default: Any
+    description: str
+    low: Optional[float] = None
+    high: Optional[float] = None
+    low_exclusive: bool = False
+    read_only: bool = False
+    choices: tuple = ()
+    node_only: bool = False
+
+    @property
+    def range_text(self) -> str:
+        """Human-readable range, e.g. '(0, 100]'."""
+        if self.choices:
+            return ' | '.join(self.choices)
+        if self.low is None:
+            return ''
+        return f"{'(' if self.low_exclusive else '['}{self.low:g}, {self.high:g}]"
+
+
+# The default world (config/paper_local_minimum.yaml): three disks that form a cup across the
+# straight line from the start (2, 8) to the paper's goal (6.5, 2), and one disk within d0 of
+# that goal.
+DEFAULT_OBSTACLES_X = [4.28, 5.30, 2.66, 7.38]
+DEFAULT_OBSTACLES_Y = [4.96, 6.35, 4.37, 3.76]
+DEFAULT_OBSTACLES_RADIUS = [0.8, 0.8, 0.8, 0.8]
+
+SPECS: tuple = (
+    ParameterSpec('method', STRING, 'hybrid',
+                  'Planner: traditional (Khatib APF), improved (conic attraction + Ge-Cui '
+                  'repulsion) or hybrid (improved APF, navigation function in local minima)',
+                  choices=METHODS),
+    ParameterSpec('attractive_gain', DOUBLE, 0.5, 'Attractive gain epsilon (eqs 1, 5)',
+                  0.0, 1e6, True),
+    ParameterSpec('goal_switch_distance', DOUBLE, 15.0,
+                  'd*_goal (m): conic attraction beyond it, quadratic inside (eq 5)',
+                  0.0, 1e6, True),
+    ParameterSpec('repulsive_gain', DOUBLE, 1.0, 'Repulsive gain eta (eqs 3, 7)', 0.0, 1e6),
+    ParameterSpec('influence_distance', DOUBLE, 2.0,
+                  'Influence distance d0 (m) from an obstacle surface (eqs 3, 7)',
+                  0.0, 1e3, True),
+    ParameterSpec('repulsive_exponent', DOUBLE, 2.0,
+                  'Exponent n of d^n(q, goal) in the Ge-Cui repulsion (eq 7)', 0.0, 10.0, True),
+    ParameterSpec('navigation_k', DOUBLE, 3.0,
+                  'Starting k of the navigation function (eq 11); raised when its descent '
+                  'stalls', 1.0, 1e4),
+    ParameterSpec('navigation.k_max', DOUBLE, 4096.0,
+                  'Largest k the hybrid may raise to before it reports stuck', 1.0, 1e6),
+    ParameterSpec('navigation.release_distance', DOUBLE, 1.0,
+                  'Back to the APF once this much closer (m) to the goal than the trap point '
+                  'and the APF descends along the escape direction', 0.0, 1e3),
+    ParameterSpec('navigation.max_switches', INTEGER, 5,
+                  'APF -> navigation-function switches per goal; the last one latches', 1, 1000),
+    ParameterSpec('local_minimum.window_steps', INTEGER, 20,
+                  'Trap window (steps): trapped when the robot moved less than '
+                  'min_displacement over it', 2, 100000),
+    ParameterSpec('local_minimum.min_displacement', DOUBLE, 0.25,
+                  'Smallest displacement (m) over the trap window that counts as progress',
+                  0.0, 1e3, True),
+    ParameterSpec('local_minimum.patience_steps', INTEGER, 400,
+                  'Trapped too when the distance to the goal has not improved for this many '
+                  'steps', 2, 10000000),
+    ParameterSpec('local_minimum.force_tolerance', DOUBLE, 1e-9,
+                  'Trapped at once when |grad U| falls below this away from the goal',
+                  0.0, 1e6),
+    ParameterSpec('control_rate', DOUBLE, 20.0,
+                  'Control rate (Hz); the moving step is max_speed / control_rate',
+                  0.0, 10000.0, True, read_only=True),
+    ParameterSpec('max_speed', DOUBLE, 1.0, 'Robot speed (m/s) along the descent direction',
+                  0.0, 100.0, True),
+    ParameterSpec('goal_tolerance', DOUBLE, 0.05, 'Goal reached within this distance (m)',
+                  0.0, 100.0, True),
+    ParameterSpec('max_steps', INTEGER, 20000,
+                  'Step budget per goal; past it the planner reports stuck', 1, 100000000),
+    ParameterSpec('robot_radius', DOUBLE, 0.0,
+                  'Robot radius (m): obstacles grow and the workspace shrinks by it',
+                  0.0, 100.0),
+    ParameterSpec('frame_id', STRING, 'map',
+                  'Frame of the goal, obstacles, path and markers (no tf2: others are '
+                  'rejected)', read_only=True),
+    ParameterSpec('workspace.center', DOUBLE_ARRAY, [0.0, 0.0],
+                  'Centre [x, y] (m) of the disk workspace'),
+    ParameterSpec('workspace.radius', DOUBLE, 10.0, 'Radius (m) of the disk workspace',
+                  0.0, 1e6, True),
+    ParameterSpec('start', DOUBLE_ARRAY, [2.0, 8.0],
+                  'Start [x, y] (m) of the simulated robot', read_only=True),
+    ParameterSpec('goal', DOUBLE_ARRAY, [],
+                  'Goal [x, y] (m) planned at activation; [] = wait for goal_pose'),
+    ParameterSpec('obstacles.x', DOUBLE_ARRAY, DEFAULT_OBSTACLES_X,
+                  'Default world: obstacle centre x (m), until an obstacles message arrives'),
+    ParameterSpec('obstacles.y', DOUBLE_ARRAY, DEFAULT_OBSTACLES_Y,
+                  'Default world: obstacle centre y (m)'),
+    ParameterSpec('obstacles.radius', DOUBLE_ARRAY, DEFAULT_OBSTACLES_RADIUS,
+                  'Default world: obstacle radius (m)'),
+    # The ROS shell's own parameters.
+    ParameterSpec('autostart', BOOL, True,
+                  'Configure and activate at start-up (off: wait for a lifecycle manager)',
+                  read_only=True, node_only=True),
+    ParameterSpec('enable_stamped_cmd_vel', BOOL, False,
+                  'Publish cmd_vel as TwistStamped instead of Twist', read_only=True,
+                  node_only=True),
+    ParameterSpec('max_obstacles', INTEGER, 1000,
+                  'Obstacle messages with more markers are rejected', 0, 1000000,
+                  node_only=True),
+    ParameterSpec('path_max_poses', INTEGER, 5000,
+                  'Longest published path; older poses are thinned (every other one dropped)',
+                  2, 10000000, node_only=True),
+    ParameterSpec('visualization_rate', DOUBLE, 10.0,
+                  'Rate (Hz) of the path and markers publications (cmd_vel and odom: every '
+                  'tick)', 0.0, 10000.0, True, node_only=True),
+)
+
+SPEC_BY_NAME = {spec.name: spec for spec in SPECS}
+
+
+def default_values(include_node: bool = False) -> dict:
+    """Return {name: default} for every parameter (the node's own ones on request)."""
+    return {spec.name: (list(spec.default) if isinstance(spec.default, list) else spec.default)
+            for spec in SPECS if include_node or not spec.node_only}
+
+
+def check_value(spec: ParameterSpec, value: Any) -> Any:
+    """
+    Return ``value`` if it has the spec's type and range, else raise ParameterError.
+
+    Types follow rclpy: a YAML integer is not a double (write 2.0, not 2).
+    """
+    name, kind = spec.name, spec.kind
+
+    def refuse(why: str):
+        raise ParameterError(f"{name}: {why}")
+
+    if kind == DOUBLE:
+        if isinstance(value, bool) or not isinstance(value, float):
+            refuse(f'expected a double, got {type(value).__name__} {value!r}'
+                   + (f' (write {float(value)!r})' if isinstance(value, int)
+                      and not isinstance(value, bool) else ''))
+        if math.isnan(value):
+            refuse('is NaN')
+    elif kind == INTEGER:
+        if isinstance(value, bool) or not isinstance(value, int):
+            refuse(f'expected an integer, got {type(value).__name__} {value!r}')
+    elif kind == BOOL:
+        if not isinstance(value, bool):
+            refuse(f'expected a bool, got {type(value).__name__} {value!r}')
+    elif kind == STRING:
+        if not isinstance(value, str):
+            refuse(f'expected a string, got {type(value).__name__} {value!r}')
+        if spec.choices and value not in spec.choices:
+            refuse(f"unknown value {value!r}: expected one of {', '.join(spec.choices)}")
+    elif kind == DOUBLE_ARRAY:
+        if not isinstance(value, (list, tuple)) or any(
+                isinstance(v, bool) or not isinstance(v, float) for v in value):
+            refuse(f'expected a list of doubles (e.g. [1.0, 2.0]), got {value!r}')
+        if any(not math.isfinite(v) for v in value):
+            refuse(f'has a value that is not finite: {list(value)!r}')
+        value = list(value)
+    if spec.low is not None and kind in (DOUBLE, INTEGER):
+        below = value <= spec.low if spec.low_exclusive else value < spec.low
+        if below or value > spec.high:
+            refuse(f'{value!r} is out of range {spec.range_text}')
+    return value
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """A checked set of the core's parameters (attribute = parameter name, '.' -> '_')."""
+
+    method: str
+    attractive_gain: float
+    goal_switch_distance: float
+    repulsive_gain: float
+    influence_distance: float
+    repulsive_exponent: float
+    navigation_k: float
+    navigation_k_max: float
+    navigation_release_distance: float
+    navigation_max_switches: int
+    local_minimum_window_steps: int
+    local_minimum_min_displacement: float
+    local_minimum_patience_steps: int
+    local_minimum_force_tolerance: float
+    control_rate: float
+    max_speed: float
+    goal_tolerance: float
+    max_steps: int
+    robot_radius: float
+    frame_id: str
+    workspace_center: list
+    workspace_radius: float
+    start: list
+    goal: list
+    obstacles_x: list
+    obstacles_y: list
+    obstacles_radius: list
+
+    @staticmethod
+    def from_parameters(values: Mapping[str, Any]) -> 'PlannerConfig':
+        """Check every value (type, range, then the cross-parameter rules) and build."""
+        merged = default_values()
+        unknown = sorted(set(values) - set(SPEC_BY_NAME))
+        if unknown:
+            raise ParameterError(f'{unknown[0]}: unknown parameter')
+        merged.update({k: v for k, v in values.items() if not SPEC_BY_NAME[k].node_only})
+        checked = {name.replace('.', '_'): check_value(SPEC_BY_NAME[name], value)
+                   for name, value in merged.items()}
+        config = PlannerConfig(**checked)
+        config.check_rules()
+        return config
+
+    def to_parameters(self) -> dict:
+        """Return {parameter name: value}, the inverse of from_parameters."""
+        return {spec.name: getattr(self, spec.name.replace('.', '_'))
+                for spec in SPECS if not spec.node_only}
+
+    def replace(self, **changes: Any) -> 'PlannerConfig':
+        """Return a checked copy with some parameters changed (names as parameters)."""
+        values = self.to_parameters()
+        values.update(changes)
+        return PlannerConfig.from_parameters(values)
+
+    @property
+    def gains(self) -> FieldGains:
+        """Return the potential-field gains."""
+        return FieldGains(self.attractive_gain, self.goal_switch_distance, self.repulsive_gain,
+                          self.influence_distance, self.repulsive_exponent)
+
+    @property
+    def step_length(self) -> float:
+        """Return the moving step (m): max_speed / control_rate (the paper's 0.05)."""
+        return self.max_speed / self.control_rate
+
+    @property
+    def period(self) -> float:
+        """Return the control period in seconds."""
+        return 1.0 / self.control_rate
+
+    def world(self) -> World:
+        """Return the validated default world; raise InvalidWorldError if it is not valid."""
+        return World.from_lists(self.workspace_center, self.workspace_radius, self.obstacles_x,
+                                self.obstacles_y, self.obstacles_radius, self.robot_radius)
+
+    def check_rules(self) -> None:
+        """Cross-parameter rules; raise ParameterError naming the parameter."""
+        for name in ('workspace.center', 'start'):
+            if len(getattr(self, name.replace('.', '_'))) != 2:
+                raise ParameterError(f'{name}: expected [x, y], got '
+                                     f'{getattr(self, name.replace(".", "_"))!r}')
+        if len(self.goal) not in (0, 2):
+            raise ParameterError(f'goal: expected [x, y] or [] (none), got {self.goal!r}')
+        lengths = {len(self.obstacles_x), len(self.obstacles_y), len(self.obstacles_radius)}
+        if len(lengths) != 1:
+            raise ParameterError(
+                'obstacles.x: obstacles.x, obstacles.y and obstacles.radius must have the '
+                f'same length (got {len(self.obstacles_x)}, {len(self.obstacles_y)}, '
+                f'{len(self.obstacles_radius)})')
+        if self.navigation_k_max < self.navigation_k:
+            raise ParameterError(f'navigation.k_max: {self.navigation_k_max} is below '
+                                 f'navigation_k {self.navigation_k}')
+
+
+def load_params_file(path: str, node_name: str = NODE_NAME) -> dict:
+    """
+    Read a ROS 2 params file and return the flattened parameters of ``node_name``.
+
+    Accepts the node's name (with or without a leading '/' or a namespace) and the '/**'
+    wildcard, as rcl does; nested mappings become dotted names (workspace.radius).
+    """
+    with open(path, encoding='utf-8') as stream:
+        document = yaml.safe_load(stream) or {}
+    if not isinstance(document, dict):
+        raise ParameterError(f'{path}: not a ROS 2 params file (top level is not a mapping)')
+    values: dict = {}
+    for key, section in document.items():
+        short = str(key).rstrip('/').split('/')[-1]
+        if str(key) in ('/**', '**') or short == node_name:
+            if not isinstance(section, dict) or 'ros__parameters' not in section:
+                raise ParameterError(f'{path}: {key}: expected a ros__parameters mapping')
+            values.update(_flatten(section['ros__parameters'] or {}))
+    if not values:
+        raise ParameterError(f'{path}: no parameters for node {node_name!r} (expected '
+                             f'"{node_name}:" or "/**:" with ros__parameters)')
+    return values
+
+
+def _flatten(mapping: Mapping, prefix: str = '') -> dict:
+    """Flatten nested mappings into dotted parameter names."""
+    flat: dict = {}
+    for key, value in mapping.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            flat.update(_flatten(value, name + '.'))
+        else:
+            flat[name] = value
+    return flat
+
+
+def override(values: Mapping[str, Any], assignments: Sequence[str]) -> dict:
+    """Apply ``name:=value`` assignments (YAML-typed, like ``-p name:=value``)."""
+    result = dict(values)
+    for assignment in assignments:
+        name, sep, text = assignment.partition(':=')
+        if not sep:
+            raise ParameterError(f'{assignment}: expected name:=value')
+        result[name] = yaml.safe_load(text)
+    return result
+
+
+def config_fields() -> tuple:
+    """Return the PlannerConfig attribute names (for introspection and tests)."""
+    return tuple(f.name for f in fields(PlannerConfig))

@@ -1,0 +1,10 @@
+# The paper's first result (Fig. 3): goal (5.5, 2) farther than d0 = 2 m from every obstacle.
+# Traditional, improved and hybrid all reach it.
+apf_planner:
+  ros__parameters:
+    start: [2.0, 8.0]
+    goal: [5.5, 2.0]
+    obstacles:
+      x: [1.4, 5.6, 2.2]
+      y: [5.0, 6.4, 1.6]
+      radius: [0.8, 1.0, 0.9]

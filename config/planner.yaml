@@ -1,0 +1,44 @@
+# apf_planner: the defaults (the paper's values) and the embedded default world, the paper's
+# local-minimum world (config/paper_local_minimum.yaml without a goal).
+#   ros2 run apf_planner planner_node --ros-args --params-file config/planner.yaml
+#   plan_path --params-file config/planner.yaml -p "goal:=[6.5, 2.0]"
+# Floats are written as floats: rclpy refuses 2 where a double is declared.
+apf_planner:
+  ros__parameters:
+    method: hybrid                 # traditional | improved | hybrid
+    attractive_gain: 0.5           # epsilon
+    goal_switch_distance: 15.0     # d*_goal (m)
+    repulsive_gain: 1.0            # eta
+    influence_distance: 2.0        # d0 (m)
+    repulsive_exponent: 2.0        # n
+    navigation_k: 3.0              # k of the navigation function (raised when it stalls)
+    navigation:
+      k_max: 4096.0
+      release_distance: 1.0        # m closer than the trap point before the APF takes over
+      max_switches: 5
+    local_minimum:
+      window_steps: 20
+      min_displacement: 0.25       # m over the window
+      patience_steps: 400
+      force_tolerance: 1.0e-09
+    control_rate: 20.0             # Hz
+    max_speed: 1.0                 # m/s: moving step 0.05 m
+    goal_tolerance: 0.05           # m
+    max_steps: 20000
+    robot_radius: 0.0              # m
+    frame_id: map
+    workspace:
+      center: [0.0, 0.0]
+      radius: 10.0
+    start: [2.0, 8.0]
+    goal: []                       # none: wait for goal_pose (rcl reads [] as unset)
+    obstacles:
+      x: [4.28, 5.30, 2.66, 7.38]
+      y: [4.96, 6.35, 4.37, 3.76]
+      radius: [0.8, 0.8, 0.8, 0.8]
+    # The ROS shell
+    autostart: true
+    enable_stamped_cmd_vel: false
+    max_obstacles: 1000
+    path_max_poses: 5000
+    visualization_rate: 10.0

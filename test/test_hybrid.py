@@ -1,0 +1,114 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""The planner's state machine: steps, traps, switching, k raises and the step budget."""
+
+import math
+
+import numpy as np
+import pytest
+
+from apf_planner.hybrid import HybridPlanner, Mode, Status
+from apf_planner.planning import plan
+from apf_planner.random_worlds import random_scenario
+from apf_planner.world import World
+from scenarios import config_from, DEFAULTS, GOAL_FAR, LOCAL_MINIMUM
+
+
+def test_each_step_is_the_moving_step_max_speed_over_control_rate():
+    config = config_from(GOAL_FAR, max_speed=0.6, control_rate=12.0)
+    path = np.array(plan(config).path)
+    steps = np.hypot(*np.diff(path, axis=0).T)
+    assert np.all(steps <= 0.05 + 1e-12)
+    assert np.median(steps) == pytest.approx(0.05)
+
+
+def test_the_robot_never_overshoots_the_goal():
+    config = config_from(GOAL_FAR, method='traditional', goal_tolerance=1e-6)
+    path = np.array(plan(config).path)
+    distances = np.hypot(*(path - [5.5, 2.0]).T)
+    assert distances[-1] <= 1e-6
+    assert np.all(np.diff(distances[-5:]) < 0.0)
+
+
+def test_a_goal_within_tolerance_of_the_start_is_reached_without_moving():
+    result = plan(config_from(GOAL_FAR, goal=[2.01, 8.0]))
+    assert (result.status, result.steps, len(result.path)) == ('reached', 0, 1)
+
+
+def test_velocity_is_zero_once_reached():
+    config = config_from(GOAL_FAR)
+    planner = HybridPlanner(config, config.world(), config.goal)
+    result = planner.step(np.array([5.5, 2.0]))
+    assert result.status is Status.REACHED
+    np.testing.assert_array_equal(planner.step(np.array([5.5, 2.0])).velocity, [0.0, 0.0])
+
+
+def test_traditional_reports_stuck_in_a_trap_instead_of_looping():
+    result = plan(config_from(LOCAL_MINIMUM, method='traditional'))
+    assert result.status == 'stuck'
+    assert result.steps < 200
+    assert 'trapped' in result.message
+
+
+def test_hybrid_switches_to_the_navigation_function_in_a_trap():
+    config = config_from(LOCAL_MINIMUM)
+    planner = HybridPlanner(config, config.world(), config.goal)
+    position = np.array(config.start)
+    statuses = []
+    while planner.status not in (Status.REACHED, Status.STUCK):
+        result = planner.step(position)
+        statuses.append(result.status)
+        position = position + result.velocity * config.period
+    assert statuses[0] is Status.MOVING
+    assert Status.ESCAPING in statuses
+    assert statuses[-1] is Status.REACHED
+    assert planner.switch_points and math.dist(planner.switch_points[0], config.start) < 2.0
+
+
+def test_navigation_function_stall_raises_k_and_the_k_used_is_reported():
+    scenario = random_scenario(20, seed=3)
+    config = config_from(DEFAULTS, goal=scenario.goal.tolist(), start=scenario.start.tolist())
+    result = plan(config, world=scenario.world)
+    assert result.status == 'reached'
+    assert result.k > config.navigation_k
+    assert any('k raised to' in event for event in result.events)
+
+
+def test_navigation_function_at_k_max_reports_stuck():
+    scenario = random_scenario(20, seed=3)
+    config = config_from(DEFAULTS, goal=scenario.goal.tolist(), start=scenario.start.tolist(),
+                         navigation__k_max=3.0)
+    result = plan(config, world=scenario.world)
+    assert result.status == 'stuck'
+    assert 'navigation.k_max' in result.message
+
+
+def test_switches_are_bounded_by_max_switches():
+    for seed in range(12):
+        scenario = random_scenario(50, seed=seed)
+        config = config_from(DEFAULTS, goal=scenario.goal.tolist(),
+                             start=scenario.start.tolist(), navigation__max_switches=2)
+        assert plan(config, world=scenario.world).switches <= 2
+
+
+def test_the_step_budget_ends_the_plan_as_stuck():
+    result = plan(config_from(LOCAL_MINIMUM, max_steps=30))
+    assert (result.status, result.steps) == ('stuck', 30)
+    assert 'max_steps' in result.message
+
+
+def test_a_blocked_step_is_shortened_into_free_space():
+    world = World.from_lists([0.0, 0.0], 10.0, [1.0], [0.0], [0.98])
+    config = config_from(GOAL_FAR, goal=[-5.0, 0.0], start=[0.0, 0.0])
+    planner = HybridPlanner(config, world, [3.0, 0.0])
+    velocity = planner._safe_velocity(np.array([0.0, 0.0]), np.array([1.0, 0.0]), 0.05)
+    assert 0.0 < velocity[0] * config.period < 0.02
+    assert world.is_free(velocity * config.period)
+
+
+def test_teleport_restart_keeps_the_mode_and_forgets_the_history():
+    config = config_from(LOCAL_MINIMUM)
+    planner = HybridPlanner(config, config.world(), config.goal)
+    planner.mode, planner.status = Mode.NAVIGATION_FUNCTION, Status.ESCAPING
+    planner.restart()
+    assert planner.status is Status.ESCAPING
