@@ -5,6 +5,8 @@
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
+# setup.cfg puts the executables where ros2 run looks for them: <prefix>/lib/apf_planner.
+LIBEXEC := $(VENV)/lib/apf_planner
 # DDS traffic stays on this machine; a domain of its own (override: make run ROS_DOMAIN_ID=7).
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 ROS_DOMAIN_ID ?= 42
@@ -21,11 +23,11 @@ $(VENV)/.installed: requirements.txt requirements-dev.txt setup.py package.xml
 	touch $@
 
 run: venv
-	ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) $(BIN)/planner_node --ros-args \
+	ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) $(LIBEXEC)/planner_node --ros-args \
 	  --params-file config/planner.yaml -p "goal:=$(GOAL)"
 
 plan: venv
-	$(BIN)/plan_path --params-file config/planner.yaml -p "goal:=$(GOAL)"
+	$(LIBEXEC)/plan_path --params-file config/planner.yaml -p "goal:=$(GOAL)"
 
 test: venv
 	$(BIN)/python -m pytest -q -p no:cacheprovider

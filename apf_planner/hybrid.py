@@ -28,8 +28,9 @@ The rules (the "moving step" is s = max_speed / control_rate, 0.05 m by default)
    the number of switches per goal is bounded, so modes cannot chatter.
 6. A stall while descending the navigation function (the robot stayed within two moving
    steps of a point over the window, or no goal progress for patience_steps) is one of its
-   own spurious minima (k too small): k doubles (up to navigation.k_max) and the descent
-   goes on.  A stall at k_max is ``stuck``.
+   own spurious minima (k too small) or a saddle: k doubles (up to navigation.k_max), the
+   robot takes three steps across the descent direction (alternating sides) and the
+   descent goes on.  A stall at k_max is ``stuck``.
 7. The step budget max_steps ends the plan as ``stuck``.
 """
 
@@ -52,6 +53,11 @@ from .world import World
 #: steps of where it was (an oscillation about a spurious minimum); a slower drift, such as a
 #: zig-zag through a narrow passage, is progress.
 NAVIGATION_STALL_STEPS = 2.0
+
+#: After a navigation-function stall the robot steps this many times perpendicular to the
+#: descent direction (alternately left and right): a saddle of the navigation function (on a
+#: symmetry line through an obstacle, say) is unstable across that line, a raised k is not.
+SADDLE_KICK_STEPS = 3
 
 #: Halvings of a step that would leave free space before the robot holds still.
 MAX_STEP_HALVINGS = 12
@@ -117,6 +123,8 @@ class HybridPlanner:
         self._monitor = self._apf_monitor
         self._trap_distance = math.inf
         self._latched = False
+        self._kick_steps = 0
+        self._kick_sign = -1.0
 
     def restart(self) -> None:
         """Forget the progress history (after the robot was teleported)."""
@@ -167,9 +175,14 @@ class HybridPlanner:
                                                       f'{self.k:g} (navigation.k_max): {trap}')
                 self.k = min(2.0 * self.k, self.config.navigation_k_max)
                 self._monitor.reset()
+                self._kick_steps = SADDLE_KICK_STEPS
+                self._kick_sign = -self._kick_sign
                 events.append(f'navigation function stalled ({trap}): k raised to {self.k:g}')
             descent = navigation_function.descent_direction(q, self.goal, self.world, self.k)
             direction = descent / max(math.hypot(descent[0], descent[1]), 1e-300)
+            if self._kick_steps > 0:
+                self._kick_steps -= 1
+                direction = self._kick_sign * np.array([-direction[1], direction[0]])
             release = self._release_direction(q, distance, direction)
             if release is not None:
                 direction = release

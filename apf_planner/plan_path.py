@@ -31,8 +31,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='plan_path', description=__doc__.splitlines()[0], epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--params-file', required=True,
-                        help='ROS 2 params file (apf_planner: ros__parameters: ...)')
+    parser.add_argument('--params-file', required=True, action='append', dest='params_files',
+                        metavar='FILE', help='ROS 2 params file (apf_planner: ros__parameters: '
+                                             '...); repeat it to layer files, later ones win')
     parser.add_argument('--method', choices=('traditional', 'improved', 'hybrid'),
                         help='override the method parameter')
     parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
@@ -44,10 +45,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def load_config(params_file: str, method: Optional[str] = None,
+def load_config(params_files: Sequence[str], method: Optional[str] = None,
                 assignments: Sequence[str] = ()) -> PlannerConfig:
-    """Read and check the config of a params file with the command-line overrides."""
-    values = override(load_params_file(params_file), assignments)
+    """Read and check the config of params files (later win) with the overrides."""
+    values: dict = {}
+    for params_file in params_files:
+        values.update(load_params_file(params_file))
+    values = override(values, assignments)
     if method:
         values['method'] = method
     return PlannerConfig.from_parameters(values)
@@ -68,7 +72,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run plan_path; return the exit status (0 only when the goal is reached)."""
     args = build_parser().parse_args(argv)
     try:
-        config = load_config(args.params_file, args.method, args.param)
+        config = load_config(args.params_files, args.method, args.param)
     except (OSError, ParameterError, yaml.YAMLError) as error:
         result, method = PlanResult(INVALID, message=str(error)), args.method or '?'
     else:
@@ -81,7 +85,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         from .plotting import save_plan_figure
         save_plan_figure(args.plot, config.world(), {method: result},
                          config.influence_distance, config.start, config.goal,
-                         f'{args.params_file}: {method} {result.status}')
+                         f'{args.params_files[-1]}: {method} {result.status}')
     return {'reached': EXIT_REACHED, 'stuck': EXIT_STUCK}.get(result.status, EXIT_INVALID)
 
 

@@ -112,3 +112,12 @@ def test_teleport_restart_keeps_the_mode_and_forgets_the_history():
     planner.mode, planner.status = Mode.NAVIGATION_FUNCTION, Status.ESCAPING
     planner.restart()
     assert planner.status is Status.ESCAPING
+
+
+def test_a_saddle_on_the_symmetry_line_through_an_obstacle_is_escaped():
+    """Start, obstacle centre and goal on one line: APF and navigation function both stall."""
+    config = config_from(DEFAULTS, start=[0.0, 0.0], goal=[7.0, 0.0], obstacles__x=[4.0],
+                         obstacles__y=[0.0], obstacles__radius=[1.0])
+    result = plan(config)
+    assert result.status == 'reached', result.message
+    assert result.switches >= 1

@@ -1,0 +1,234 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Topic-level test harness: the installed planner_node as a subprocess, and a probe node.
+
+The subprocess inherits ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and the session's
+ROS_DOMAIN_ID (conftest.py).  Every wait has a deadline; nothing sleeps a fixed time.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState, GetState
+from nav_msgs.msg import Odometry, Path as PathMsg
+from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomically
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
+from visualization_msgs.msg import Marker, MarkerArray
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+DEADLINE = 15.0
+
+# setup.cfg installs the scripts where ros2 run looks: <prefix>/lib/apf_planner (also in .venv).
+_PREFIX = Path(sys.executable).parent.parent
+_EXECUTABLE = shutil.which('planner_node', path=os.pathsep.join(
+    [str(_PREFIX / 'lib' / 'apf_planner'), str(_PREFIX / 'bin')]))
+NODE_COMMAND = [_EXECUTABLE] if _EXECUTABLE else [sys.executable, '-m',
+                                                  'apf_planner.planner_node']
+
+
+def write_params(directory: Path, name: str = 'params.yaml', node_key: str = 'apf_planner',
+                 **values) -> Path:
+    """Write a params file for apf_planner (values: name -> YAML text, '__' = '.')."""
+    lines = [f'{node_key}:', '  ros__parameters:']
+    lines += [f"    {key.replace('__', '.')}: {text}" for key, text in values.items()]
+    path = Path(directory) / name
+    path.write_text('\n'.join(lines) + '\n')
+    return path
+
+
+class NodeProcess:
+    """The planner_node executable in a subprocess, its output in a file."""
+
+    def __init__(self, ros_args=(), env=None):
+        """Start the node with ``--ros-args`` followed by ``ros_args``."""
+        self._log = tempfile.NamedTemporaryFile('w+', prefix='planner_node_', suffix='.log',
+                                                delete=False)
+        command = NODE_COMMAND + ['--ros-args', *map(str, ros_args)]
+        self.process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT,
+                                        env=env or dict(os.environ), text=True)
+
+    def output(self) -> str:
+        """Return everything the node printed so far."""
+        return Path(self._log.name).read_text()
+
+    def wait_for_output(self, pattern: str, timeout: float = DEADLINE) -> re.Match:
+        """Wait until the output matches ``pattern``; return the match."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            match = re.search(pattern, self.output())
+            if match:
+                return match
+            if self.process.poll() is not None:
+                match = re.search(pattern, self.output())
+                if match:
+                    return match
+                raise AssertionError(f'node exited ({self.process.returncode}) before '
+                                     f'{pattern!r}:\n{self.output()}')
+            time.sleep(0.02)
+        raise AssertionError(f'no {pattern!r} within {timeout} s:\n{self.output()}')
+
+    def wait_exit(self, timeout: float = DEADLINE) -> int:
+        """Wait for the process to end; return its exit status."""
+        return self.process.wait(timeout=timeout)
+
+    def interrupt(self) -> None:
+        """Send SIGINT (Ctrl-C)."""
+        self.process.send_signal(signal.SIGINT)
+
+    def stop(self) -> None:
+        """End the process (SIGINT, then SIGKILL) and remove the log."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGINT)
+            try:
+                self.process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        self._log.close()
+        os.unlink(self._log.name)
+
+
+class Probe:
+    """A test node that drives the planner over its topics and records what it publishes."""
+
+    def __init__(self, namespace: str = '', node_name: str = 'apf_planner', topics=None,
+                 cmd_vel_type=Twist):
+        """Create the probe for the planner at ``namespace``/``node_name``."""
+        topics = topics or {}
+        self.node = rclpy.create_node(f"probe_{namespace.strip('/').replace('/', '_')}"
+                                      f'_{os.getpid()}_{id(self)}')
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        prefix = namespace.rstrip('/') + '/'
+        self.prefix = prefix
+        self.node_path = f'{prefix}{node_name}'
+
+        def topic(name):
+            return topics.get(name, prefix + name)
+
+        self.cmd_vel, self.paths, self.markers, self.odom, self.states = [], [], [], [], []
+        sub = self.node.create_subscription
+        sub(cmd_vel_type, topic('cmd_vel'), self.cmd_vel.append, 50)
+        sub(PathMsg, topic('path'), self.paths.append, LATCHED)
+        sub(MarkerArray, topic('markers'), self.markers.append, LATCHED)
+        sub(Odometry, topic('odom'), self.odom.append, 50)
+        sub(String, f'{self.node_path}/state', lambda m: self.states.append(m.data), LATCHED)
+        self.goal_pub = self.node.create_publisher(PoseStamped, topic('goal_pose'), 10)
+        self.obstacles_pub = self.node.create_publisher(MarkerArray, topic('obstacles'),
+                                                        LATCHED)
+        self.initialpose_pub = self.node.create_publisher(PoseWithCovarianceStamped,
+                                                          topic('initialpose'), 10)
+
+    def destroy(self) -> None:
+        """Destroy the probe node."""
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
+
+    def spin_until(self, predicate, timeout: float = DEADLINE, what: str = 'condition'):
+        """Spin until ``predicate()`` is truthy; return its value."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            value = predicate()
+            if value:
+                return value
+            self.executor.spin_once(timeout_sec=0.02)
+        raise AssertionError(f'{what} not met within {timeout} s')
+
+    def wait_state(self, state: str, timeout: float = DEADLINE) -> None:
+        """Wait until the planner's latest ~/state is ``state``."""
+        self.spin_until(lambda: self.states and self.states[-1] == state, timeout,
+                        f'state {state!r} (states so far: {self.states})')
+
+    def _wait_subscriber(self, publisher) -> None:
+        self.spin_until(lambda: publisher.get_subscription_count() > 0,
+                        what=f'a subscriber on {publisher.topic_name}')
+
+    def send_goal(self, x: float, y: float, frame_id: str = 'map') -> None:
+        """Publish a goal_pose (after the planner subscribed)."""
+        self._wait_subscriber(self.goal_pub)
+        message = PoseStamped()
+        message.header.frame_id = frame_id
+        message.pose.position.x, message.pose.position.y = float(x), float(y)
+        message.pose.orientation.w = 1.0
+        self.goal_pub.publish(message)
+
+    def send_obstacles(self, obstacles, frame_id: str = 'map',
+                       marker_type: int = Marker.CYLINDER, delete_all_first: bool = False):
+        """Publish a latched obstacle set [(x, y, radius), ...]."""
+        markers = [Marker(action=Marker.DELETEALL)] if delete_all_first else []
+        for i, (x, y, radius) in enumerate(obstacles):
+            marker = Marker(ns='obstacles', id=i, type=marker_type, action=Marker.ADD)
+            marker.header.frame_id = frame_id
+            marker.pose.position.x, marker.pose.position.y = float(x), float(y)
+            marker.pose.orientation.w = 1.0
+            marker.scale.x = marker.scale.y = 2.0 * float(radius)
+            marker.scale.z = 1.0
+            markers.append(marker)
+        self.obstacles_pub.publish(MarkerArray(markers=markers))
+
+    def teleport(self, x: float, y: float, frame_id: str = 'map') -> None:
+        """Publish an initialpose (after the planner subscribed)."""
+        self._wait_subscriber(self.initialpose_pub)
+        message = PoseWithCovarianceStamped()
+        message.header.frame_id = frame_id
+        message.pose.pose.position.x, message.pose.pose.position.y = float(x), float(y)
+        message.pose.pose.orientation.w = 1.0
+        self.initialpose_pub.publish(message)
+
+    def _call(self, service_type, name: str, request):
+        client = self.node.create_client(service_type, name)
+        try:
+            self.spin_until(lambda: client.service_is_ready(), what=f'service {name}')
+            future = client.call_async(request)
+            self.spin_until(future.done, what=f'response of {name}')
+            return future.result()
+        finally:
+            self.node.destroy_client(client)
+
+    def set_parameters(self, **values):
+        """Set parameters over the graph ('__' = '.'); return the SetParametersResults."""
+        request = SetParameters.Request(parameters=[
+            Parameter(name.replace('__', '.'), value=value).to_parameter_msg()
+            for name, value in values.items()])
+        return self._call(SetParameters, f'{self.node_path}/set_parameters', request).results
+
+    def set_parameters_atomically(self, **values):
+        """Set parameters all at once over the graph; return the SetParametersResult."""
+        request = SetParametersAtomically.Request(parameters=[
+            Parameter(name.replace('__', '.'), value=value).to_parameter_msg()
+            for name, value in values.items()])
+        return self._call(SetParametersAtomically,
+                          f'{self.node_path}/set_parameters_atomically', request).result
+
+    def get_parameters(self, *names):
+        """Get parameter values over the graph ('__' = '.')."""
+        request = GetParameters.Request(names=[n.replace('__', '.') for n in names])
+        response = self._call(GetParameters, f'{self.node_path}/get_parameters', request)
+        return [parameter_value_to_python(value) for value in response.values]
+
+    def lifecycle(self, transition_id: int) -> bool:
+        """Request a lifecycle transition; return whether it succeeded."""
+        request = ChangeState.Request(transition=Transition(id=transition_id))
+        return self._call(ChangeState, f'{self.node_path}/change_state', request).success
+
+    def lifecycle_state(self) -> str:
+        """Return the label of the node's lifecycle state."""
+        return self._call(GetState, f'{self.node_path}/get_state',
+                          GetState.Request()).current_state.label
