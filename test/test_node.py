@@ -372,7 +372,8 @@ def test_a_namespaced_node_with_a_remapped_topic(start_node, tmp_path):
                              '-r', 'cmd_vel:=base/cmd_vel', namespace='/robot1',
                              topics={'cmd_vel': '/robot1/base/cmd_vel'})
     probe.wait_state('reached')
-    assert probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0
+    probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0,
+                     what='a zero cmd_vel on /robot1/base/cmd_vel')
 
 
 def test_two_namespaced_nodes_side_by_side_without_cross_talk(start_node):

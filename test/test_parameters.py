@@ -105,3 +105,9 @@ def test_every_parameter_has_a_description_and_floats_have_a_range():
         assert spec.description
         if spec.kind in ('double', 'integer'):
             assert spec.low is not None and spec.high is not None, spec.name
+
+
+def test_the_readme_documents_every_parameter():
+    readme = (CONFIG_DIR.parent / 'README.md').read_text()
+    missing = [spec.name for spec in SPECS if f'| `{spec.name}` |' not in readme]
+    assert not missing
