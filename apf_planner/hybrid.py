@@ -59,6 +59,9 @@ NAVIGATION_STALL_STEPS = 2.0
 #: symmetry line through an obstacle, say) is unstable across that line, a raised k is not.
 SADDLE_KICK_STEPS = 3
 
+#: Smallest |d_new + d_previous| for which a reversing step follows the bisector.
+ZIGZAG_MIN_BISECTOR = 0.2
+
 #: Halvings of a step that would leave free space before the robot holds still.
 MAX_STEP_HALVINGS = 12
 
@@ -97,7 +100,7 @@ class HybridPlanner:
         self.world = world
         self.goal = np.asarray(goal, dtype=float).reshape(2)
         self.method = config.method
-        self.k = float(config.navigation_k)
+        self.k = float(config.starting_k(world.num_obstacles))
         self.mode = Mode.APF
         self.status = Status.MOVING
         self.switches = 0
@@ -112,9 +115,11 @@ class HybridPlanner:
             self._attractive_gradient = potential_field.improved_attractive_gradient
             self._repulsive_gradient = potential_field.improved_repulsive_gradient
             self._apf_gradient = potential_field.improved_gradient
-        self._apf_monitor = ProgressMonitor(config.local_minimum_window_steps,
-                                            config.local_minimum_min_displacement,
-                                            config.local_minimum_patience_steps)
+        window_travel = config.local_minimum_window_steps * config.step_length
+        self._apf_monitor = ProgressMonitor(
+            config.local_minimum_window_steps, config.local_minimum_min_displacement,
+            config.local_minimum_patience_steps,
+            config.local_minimum_detour_ratio * window_travel if self.method == 'hybrid' else 0.0)
         self._navigation_monitor = ProgressMonitor(
             config.local_minimum_window_steps,
             min(config.local_minimum_min_displacement,
@@ -124,6 +129,7 @@ class HybridPlanner:
         self._trap_distance = math.inf
         self._latched = False
         self._kick_steps = 0
+        self._previous_direction: Optional[np.ndarray] = None
         self._kick_sign = -1.0
 
     def restart(self) -> None:
@@ -192,8 +198,26 @@ class HybridPlanner:
                 self._monitor.reset()
                 events.append(f'APF descends again at ({q[0]:.3f}, {q[1]:.3f}): back to the '
                               'improved APF')
+        direction = self._damp_zigzag(direction)
         velocity = self._safe_velocity(q, direction, min(self.config.step_length, distance))
+        self._previous_direction = direction
         return StepResult(velocity, self.status, '; '.join(events) or None)
+
+    def _damp_zigzag(self, direction: np.ndarray) -> np.ndarray:
+        """
+        Step along the bisector when the direction reverses (rule 1b).
+
+        Fixed steps across a thin wall of the field (an obstacle's repulsion at large k, a
+        narrow valley) alternate between two mirror directions; their bisector is the
+        direction along the wall.  A plain back-and-forth (a minimum) has no bisector and
+        is kept, for the trap detector to see.
+        """
+        previous = self._previous_direction
+        if previous is None or float(direction @ previous) >= 0.0:
+            return direction
+        bisector = direction + previous
+        norm = math.hypot(bisector[0], bisector[1])
+        return bisector / norm if norm > ZIGZAG_MIN_BISECTOR else direction
 
     def _enter_navigation_function(self, q: np.ndarray, distance: float, trap: str) -> str:
         """Switch to the navigation function at a trap; return the event text."""
@@ -223,7 +247,7 @@ class HybridPlanner:
         if not norm > self.config.local_minimum_force_tolerance:
             return None
         apf = -gradient / norm
-        return apf if float(apf @ escape) > 0.0 else None
+        return apf if float(apf @ escape) > self.config.navigation_release_alignment else None
 
     def _safe_velocity(self, q: np.ndarray, direction: np.ndarray, step: float) -> np.ndarray:
         """Velocity that moves ``step`` along ``direction`` into free space (rule 1)."""

@@ -82,24 +82,33 @@ SPECS: tuple = (
     ParameterSpec('repulsive_exponent', DOUBLE, 2.0,
                   'Exponent n of d^n(q, goal) in the Ge-Cui repulsion (eq 7)', 0.0, 10.0, True),
     ParameterSpec('navigation_k', DOUBLE, 3.0,
-                  'Starting k of the navigation function (eq 11); raised when its descent '
-                  'stalls', 1.0, 1e4),
-    ParameterSpec('navigation.k_max', DOUBLE, 4096.0,
+                  'k of the navigation function (eq 11), the paper\'s 3; with '
+                  'navigation.k_per_obstacle > 0 the lower bound of the automatic k', 1.0, 1e4),
+    ParameterSpec('navigation.k_per_obstacle', DOUBLE, 4.0,
+                  'Automatic starting k = max(navigation_k, k_per_obstacle * M); 0 = the fixed '
+                  'navigation_k (the paper)', 0.0, 1e3),
+    ParameterSpec('navigation.k_max', DOUBLE, 100000.0,
                   'Largest k the hybrid may raise to before it reports stuck', 1.0, 1e6),
     ParameterSpec('navigation.release_distance', DOUBLE, 1.0,
                   'Back to the APF once this much closer (m) to the goal than the trap point '
                   'and the APF descends along the escape direction', 0.0, 1e3),
+    ParameterSpec('navigation.release_alignment', DOUBLE, 0.99,
+                  'Back to the APF only when cos(APF direction, escape direction) exceeds this',
+                  -1.0, 1.0),
     ParameterSpec('navigation.max_switches', INTEGER, 5,
                   'APF -> navigation-function switches per goal; the last one latches', 1, 1000),
-    ParameterSpec('local_minimum.window_steps', INTEGER, 20,
+    ParameterSpec('local_minimum.window_steps', INTEGER, 10,
                   'Trap window (steps): trapped when the robot moved less than '
                   'min_displacement over it', 2, 100000),
-    ParameterSpec('local_minimum.min_displacement', DOUBLE, 0.25,
+    ParameterSpec('local_minimum.min_displacement', DOUBLE, 0.125,
                   'Smallest displacement (m) over the trap window that counts as progress',
                   0.0, 1e3, True),
     ParameterSpec('local_minimum.patience_steps', INTEGER, 400,
                   'Trapped too when the distance to the goal has not improved for this many '
                   'steps', 2, 10000000),
+    ParameterSpec('local_minimum.detour_ratio', DOUBLE, 0.8,
+                  'Hybrid only: also leave the APF when it got less than this fraction of the '
+                  'window travel closer to the goal (0 = true traps only)', 0.0, 1.0),
     ParameterSpec('local_minimum.force_tolerance', DOUBLE, 1e-9,
                   'Trapped at once when |grad U| falls below this away from the goal',
                   0.0, 1e6),
@@ -213,12 +222,15 @@ class PlannerConfig:
     influence_distance: float
     repulsive_exponent: float
     navigation_k: float
+    navigation_k_per_obstacle: float
     navigation_k_max: float
     navigation_release_distance: float
+    navigation_release_alignment: float
     navigation_max_switches: int
     local_minimum_window_steps: int
     local_minimum_min_displacement: float
     local_minimum_patience_steps: int
+    local_minimum_detour_ratio: float
     local_minimum_force_tolerance: float
     control_rate: float
     max_speed: float
@@ -264,6 +276,18 @@ class PlannerConfig:
         """Return the potential-field gains."""
         return FieldGains(self.attractive_gain, self.goal_switch_distance, self.repulsive_gain,
                           self.influence_distance, self.repulsive_exponent)
+
+    def starting_k(self, num_obstacles: int) -> float:
+        """
+        Return the starting k for a world of M obstacles (automatic unless per-obstacle 0).
+
+        k = max(navigation_k, k_per_obstacle * M), at most navigation.k_max.  Measured on
+        random sphere worlds (benchmarks/): with k ~ 4M the navigation function has no
+        spurious minimum in practice and its descent hugs the obstacles, so its paths are
+        within a few per cent of the shortest.
+        """
+        return min(max(self.navigation_k, self.navigation_k_per_obstacle * num_obstacles),
+                   self.navigation_k_max)
 
     @property
     def step_length(self) -> float:

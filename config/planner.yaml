@@ -11,15 +11,18 @@ apf_planner:
     repulsive_gain: 1.0            # eta
     influence_distance: 2.0        # d0 (m)
     repulsive_exponent: 2.0        # n
-    navigation_k: 3.0              # k of the navigation function (raised when it stalls)
+    navigation_k: 3.0              # the paper's k; the floor of the automatic k
     navigation:
-      k_max: 4096.0
+      k_per_obstacle: 4.0          # automatic starting k = max(navigation_k, 4 M); 0.0 = fixed k
+      k_max: 100000.0              # k doubles on a navigation-function stall, up to this
       release_distance: 1.0        # m closer than the trap point before the APF takes over
+      release_alignment: 0.99      # ... and cos(APF, escape direction) above this
       max_switches: 5
     local_minimum:
-      window_steps: 20
-      min_displacement: 0.25       # m over the window
+      window_steps: 10
+      min_displacement: 0.125      # m over the window: less is a trap
       patience_steps: 400
+      detour_ratio: 0.8            # hybrid: less than 0.8 x window travel closer to the goal
       force_tolerance: 1.0e-09
     control_rate: 20.0             # Hz
     max_speed: 1.0                 # m/s: moving step 0.05 m

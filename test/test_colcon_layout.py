@@ -1,6 +1,7 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""The install layout a real ROS install relies on, proven with colcon and ament_index_python.
+"""
+The install layout a real ROS install relies on, proven with colcon and ament_index_python.
 
 ``ros2 run apf_planner NAME`` runs ``<package prefix>/lib/apf_planner/NAME``, the prefix coming
 from the ament resource index; this test builds the package with colcon into a temporary

@@ -66,8 +66,10 @@ def test_hybrid_switches_to_the_navigation_function_in_a_trap():
 
 
 def test_navigation_function_stall_raises_k_and_the_k_used_is_reported():
+    """The paper's fixed k = 3 is too small for this world: its own minima raise it."""
     scenario = random_scenario(20, seed=3)
-    config = config_from(DEFAULTS, goal=scenario.goal.tolist(), start=scenario.start.tolist())
+    config = config_from(DEFAULTS, goal=scenario.goal.tolist(), start=scenario.start.tolist(),
+                         navigation__k_per_obstacle=0.0)
     result = plan(config, world=scenario.world)
     assert result.status == 'reached'
     assert result.k > config.navigation_k
@@ -77,7 +79,7 @@ def test_navigation_function_stall_raises_k_and_the_k_used_is_reported():
 def test_navigation_function_at_k_max_reports_stuck():
     scenario = random_scenario(20, seed=3)
     config = config_from(DEFAULTS, goal=scenario.goal.tolist(), start=scenario.start.tolist(),
-                         navigation__k_max=3.0)
+                         navigation__k_per_obstacle=0.0, navigation__k_max=3.0)
     result = plan(config, world=scenario.world)
     assert result.status == 'stuck'
     assert 'navigation.k_max' in result.message
@@ -121,3 +123,37 @@ def test_a_saddle_on_the_symmetry_line_through_an_obstacle_is_escaped():
     result = plan(config)
     assert result.status == 'reached', result.message
     assert result.switches >= 1
+
+
+def test_the_automatic_starting_k_grows_with_the_obstacle_count():
+    config = config_from(DEFAULTS)
+    assert config.starting_k(0) == 3.0
+    assert config.starting_k(50) == 200.0
+    assert config_from(DEFAULTS, navigation__k_per_obstacle=0.0).starting_k(50) == 3.0
+
+
+def test_the_automatic_k_is_used_and_reported():
+    scenario = random_scenario(50, seed=7)
+    config = config_from(DEFAULTS, goal=scenario.goal.tolist(), start=scenario.start.tolist())
+    result = plan(config, world=scenario.world)
+    assert result.status == 'reached'
+    assert result.k >= 200.0
+
+
+def test_k_of_a_thousand_and_more_stays_exact_in_a_plan():
+    scenario = random_scenario(20, seed=5)
+    config = config_from(DEFAULTS, goal=scenario.goal.tolist(), start=scenario.start.tolist(),
+                         navigation_k=2000.0)
+    result = plan(config, world=scenario.world)
+    assert result.status == 'reached' and result.k >= 2000.0
+    assert np.all(np.isfinite(result.path))
+
+
+def test_the_hybrid_leaves_a_detouring_apf_but_traditional_does_not_stop_for_a_detour():
+    scenario = random_scenario(50, seed=11)
+    goals = dict(goal=scenario.goal.tolist(), start=scenario.start.tolist())
+    hybrid = plan(config_from(DEFAULTS, **goals), world=scenario.world)
+    assert any('a detour' in event for event in hybrid.events)
+    for method in ('traditional', 'improved'):
+        result = plan(config_from(DEFAULTS, method=method, **goals), world=scenario.world)
+        assert not any('a detour' in event for event in result.events)

@@ -98,7 +98,9 @@ def test_stays_finite_and_exact_for_a_thousand_obstacles_and_k_1000():
                                endpoint_clearance=0.05)
     world, q, goal = scenario.world, scenario.start, scenario.goal
     beta_terms = np.sum((q - world.obstacle_centers) ** 2, axis=1) - world.effective_radii ** 2
-    assert np.prod(beta_terms) in (0.0, np.inf)  # the direct product of eq 11 breaks down
+    with np.errstate(over="ignore", under="ignore"):
+        direct = np.prod(beta_terms)
+    assert direct in (0.0, np.inf)  # the direct product of eq 11 breaks down
     for k in (3.0, 1000.0):
         assert np.isfinite(nf.log_navigation_function(q, goal, world, k))
         grad = nf.log_gradient(q, goal, world, k)

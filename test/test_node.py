@@ -325,7 +325,7 @@ def test_a_cross_parameter_rule_refuses_an_atomic_change_as_a_whole(start_node, 
     result = probe.set_parameters_atomically(navigation_k=100.0, navigation__k_max=50.0)
     assert not result.successful
     assert 'navigation.k_max: 50.0 is below navigation_k 100.0' in result.reason
-    assert probe.get_parameters('navigation_k', 'navigation__k_max') == [3.0, 4096.0]
+    assert probe.get_parameters('navigation_k', 'navigation__k_max') == [3.0, 100000.0]
 
 
 def test_a_change_that_puts_an_obstacle_on_the_robot_is_refused(start_node, fast_params):
