@@ -43,10 +43,10 @@ from typing import Optional
 
 import numpy as np
 
-from . import navigation_function, potential_field
+from . import potential_field
+from .field_kernels import FieldKernel
 from .local_minimum import ProgressMonitor
 from .parameters import PlannerConfig
-from .robot import integrate
 from .world import World
 
 #: A navigation-function stall is a window in which the robot stayed within this many moving
@@ -61,6 +61,9 @@ SADDLE_KICK_STEPS = 3
 
 #: Smallest |d_new + d_previous| for which a reversing step follows the bisector.
 ZIGZAG_MIN_BISECTOR = 0.2
+
+#: A step of length s from a point of clearance > SAFE_MARGIN * s stays in free space.
+SAFE_MARGIN = 1.000001
 
 #: Halvings of a step that would leave free space before the robot holds still.
 MAX_STEP_HALVINGS = 12
@@ -110,12 +113,12 @@ class HybridPlanner:
         if self.method == 'traditional':
             self._attractive_gradient = potential_field.traditional_attractive_gradient
             self._repulsive_gradient = potential_field.traditional_repulsive_gradient
-            self._apf_gradient = potential_field.traditional_gradient
         else:
             self._attractive_gradient = potential_field.improved_attractive_gradient
             self._repulsive_gradient = potential_field.improved_repulsive_gradient
-            self._apf_gradient = potential_field.improved_gradient
         window_travel = config.local_minimum_window_steps * config.step_length
+        self._kernel = FieldKernel(world, self.goal, self._gains, self.method == 'traditional')
+        self._goal_x, self._goal_y = float(self.goal[0]), float(self.goal[1])
         self._apf_monitor = ProgressMonitor(
             config.local_minimum_window_steps, config.local_minimum_min_displacement,
             config.local_minimum_patience_steps,
@@ -129,7 +132,7 @@ class HybridPlanner:
         self._trap_distance = math.inf
         self._latched = False
         self._kick_steps = 0
-        self._previous_direction: Optional[np.ndarray] = None
+        self._previous_direction: Optional[tuple] = None
         self._kick_sign = -1.0
 
     def restart(self) -> None:
@@ -148,31 +151,29 @@ class HybridPlanner:
 
     def step(self, q) -> StepResult:
         """Return the velocity (m/s) for one control period from position q."""
-        q = np.asarray(q, dtype=float)
         if self.status in (Status.REACHED, Status.STUCK):
             return StepResult(np.zeros(2), self.status)
-        offset = self.goal - q
-        distance = math.hypot(offset[0], offset[1])
+        x, y = float(q[0]), float(q[1])
+        distance = math.hypot(self._goal_x - x, self._goal_y - y)
         if distance <= self.config.goal_tolerance:
             return self._finish(Status.REACHED, f'goal reached ({distance:.3f} m away)')
         if self.steps >= self.config.max_steps:
             return self._finish(Status.STUCK, f'step budget max_steps={self.config.max_steps} '
                                               'used up')
         self.steps += 1
-        trap = self._monitor.update(q, distance)
+        trap = self._monitor.update((x, y), distance)
         events = []
-        direction = None
         if self.mode is Mode.APF:
-            gradient = self._apf_gradient(q, self.goal, self.world, self._gains)
-            norm = math.hypot(gradient[0], gradient[1])
+            gx, gy, clearance = self._kernel.apf_gradient(x, y)
+            norm = math.hypot(gx, gy)
             if not norm > self.config.local_minimum_force_tolerance:
                 trap = trap or f'the APF force vanished (|grad U| = {norm:.3g})'
             if trap is None:
-                direction = -gradient / norm
+                direction = (-gx / norm, -gy / norm)
             elif self.method != 'hybrid':
-                return self._finish(Status.STUCK, f'trapped at ({q[0]:.3f}, {q[1]:.3f}): {trap}')
+                return self._finish(Status.STUCK, f'trapped at ({x:.3f}, {y:.3f}): {trap}')
             else:
-                events.append(self._enter_navigation_function(q, distance, trap))
+                events.append(self._enter_navigation_function(x, y, distance, trap))
                 trap = None
         if self.mode is Mode.NAVIGATION_FUNCTION:
             if trap is not None:
@@ -184,26 +185,28 @@ class HybridPlanner:
                 self._kick_steps = SADDLE_KICK_STEPS
                 self._kick_sign = -self._kick_sign
                 events.append(f'navigation function stalled ({trap}): k raised to {self.k:g}')
-            descent = navigation_function.descent_direction(q, self.goal, self.world, self.k)
-            direction = descent / max(math.hypot(descent[0], descent[1]), 1e-300)
+            ux, uy, clearance = self._kernel.navigation_descent(x, y, self.k)
+            norm = max(math.hypot(ux, uy), 1e-300)
+            direction = (ux / norm, uy / norm)
             if self._kick_steps > 0:
                 self._kick_steps -= 1
-                direction = self._kick_sign * np.array([-direction[1], direction[0]])
-            release = self._release_direction(q, distance, direction)
+                direction = (-self._kick_sign * direction[1], self._kick_sign * direction[0])
+            release = self._release_direction(x, y, distance, direction)
             if release is not None:
                 direction = release
                 self.mode = Mode.APF
                 self.status = Status.MOVING
                 self._monitor = self._apf_monitor
                 self._monitor.reset()
-                events.append(f'APF descends again at ({q[0]:.3f}, {q[1]:.3f}): back to the '
+                events.append(f'APF descends again at ({x:.3f}, {y:.3f}): back to the '
                               'improved APF')
         direction = self._damp_zigzag(direction)
-        velocity = self._safe_velocity(q, direction, min(self.config.step_length, distance))
+        velocity = self._safe_velocity(x, y, direction, min(self.config.step_length, distance),
+                                       clearance)
         self._previous_direction = direction
         return StepResult(velocity, self.status, '; '.join(events) or None)
 
-    def _damp_zigzag(self, direction: np.ndarray) -> np.ndarray:
+    def _damp_zigzag(self, direction: tuple) -> tuple:
         """
         Step along the bisector when the direction reverses (rule 1b).
 
@@ -213,50 +216,59 @@ class HybridPlanner:
         is kept, for the trap detector to see.
         """
         previous = self._previous_direction
-        if previous is None or float(direction @ previous) >= 0.0:
+        if previous is None or direction[0] * previous[0] + direction[1] * previous[1] >= 0.0:
             return direction
-        bisector = direction + previous
-        norm = math.hypot(bisector[0], bisector[1])
-        return bisector / norm if norm > ZIGZAG_MIN_BISECTOR else direction
+        bx, by = direction[0] + previous[0], direction[1] + previous[1]
+        norm = math.hypot(bx, by)
+        return (bx / norm, by / norm) if norm > ZIGZAG_MIN_BISECTOR else direction
 
-    def _enter_navigation_function(self, q: np.ndarray, distance: float, trap: str) -> str:
+    def _enter_navigation_function(self, x: float, y: float, distance: float,
+                                   trap: str) -> str:
         """Switch to the navigation function at a trap; return the event text."""
         self.mode = Mode.NAVIGATION_FUNCTION
         self.status = Status.ESCAPING
         self.switches += 1
-        self.switch_points.append((float(q[0]), float(q[1])))
+        self.switch_points.append((x, y))
         self._trap_distance = distance
         self._monitor = self._navigation_monitor
         self._monitor.reset()
         near_earlier_trap = any(
-            math.hypot(q[0] - x, q[1] - y) < self.config.navigation_release_distance
-            for x, y in self.switch_points[:-1])
+            math.hypot(x - px, y - py) < self.config.navigation_release_distance
+            for px, py in self.switch_points[:-1])
         self._latched = (near_earlier_trap
                          or self.switches >= self.config.navigation_max_switches)
-        return (f'local minimum at ({q[0]:.3f}, {q[1]:.3f}): {trap}; escaping along the '
+        return (f'local minimum at ({x:.3f}, {y:.3f}): {trap}; escaping along the '
                 f'navigation function (k = {self.k:g}, switch {self.switches})')
 
-    def _release_direction(self, q: np.ndarray, distance: float,
-                           escape: np.ndarray) -> Optional[np.ndarray]:
+    def _release_direction(self, x: float, y: float, distance: float,
+                           escape: tuple) -> Optional[tuple]:
         """Return the APF direction when rule 5 allows the switch back, else None."""
         release_at = self._trap_distance - self.config.navigation_release_distance
         if self._latched or distance > release_at:
             return None
-        gradient = self._apf_gradient(q, self.goal, self.world, self._gains)
-        norm = math.hypot(gradient[0], gradient[1])
+        gx, gy, _ = self._kernel.apf_gradient(x, y)
+        norm = math.hypot(gx, gy)
         if not norm > self.config.local_minimum_force_tolerance:
             return None
-        apf = -gradient / norm
-        return apf if float(apf @ escape) > self.config.navigation_release_alignment else None
+        apf = (-gx / norm, -gy / norm)
+        alignment = apf[0] * escape[0] + apf[1] * escape[1]
+        return apf if alignment > self.config.navigation_release_alignment else None
 
-    def _safe_velocity(self, q: np.ndarray, direction: np.ndarray, step: float) -> np.ndarray:
-        """Velocity that moves ``step`` along ``direction`` into free space (rule 1)."""
+    def _safe_velocity(self, x: float, y: float, direction: tuple, step: float,
+                       clearance: float) -> np.ndarray:
+        """
+        Velocity that moves ``step`` along ``direction`` into free space (rule 1).
+
+        A point whose clearance exceeds the step cannot leave free space in one step, so
+        only steps near a surface are checked.
+        """
         rate = self.config.control_rate
         period = self.config.period
         for _ in range(MAX_STEP_HALVINGS + 1):
-            velocity = direction * (step * rate)
-            if self.world.clearance(integrate(q, velocity, period)) > 0.0:
-                return velocity
+            vx, vy = direction[0] * (step * rate), direction[1] * (step * rate)
+            if clearance > SAFE_MARGIN * step or self._kernel.clearance(
+                    x + vx * period, y + vy * period) > 0.0:
+                return np.array([vx, vy])
             step *= 0.5
         return np.zeros(2)
 

@@ -115,6 +115,7 @@ def step_cost_benchmark(sizes=(1, 10, 100, 1000, 10000)) -> dict:
         apf = HybridPlanner(config, world, goal)
         nf = HybridPlanner(config, world, goal)
         nf.mode = Mode.NAVIGATION_FUNCTION
+        nf._trap_distance = 0.0  # far from the release region, as after a real switch
         results[m] = {
             'attractive_us': _time_us(lambda: potential_field.improved_attractive_gradient(
                 q, goal, gains)),
@@ -139,7 +140,7 @@ def _fresh_step(planner: HybridPlanner, q: np.ndarray):
 
 
 def _grid_world(m: int):
-    """A world of m small disjoint disks on a grid, with a free start and a goal."""
+    """Return a world of m small disjoint disks on a grid, a free start and a goal."""
     from apf_planner.world import World
     side = int(np.ceil(np.sqrt(m)))
     spacing = 14.0 / side

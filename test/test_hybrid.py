@@ -103,7 +103,7 @@ def test_a_blocked_step_is_shortened_into_free_space():
     world = World.from_lists([0.0, 0.0], 10.0, [1.0], [0.0], [0.98])
     config = config_from(GOAL_FAR, goal=[-5.0, 0.0], start=[0.0, 0.0])
     planner = HybridPlanner(config, world, [3.0, 0.0])
-    velocity = planner._safe_velocity(np.array([0.0, 0.0]), np.array([1.0, 0.0]), 0.05)
+    velocity = planner._safe_velocity(0.0, 0.0, (1.0, 0.0), 0.05, world.clearance([0.0, 0.0]))
     assert 0.0 < velocity[0] * config.period < 0.02
     assert world.is_free(velocity * config.period)
 
