@@ -151,7 +151,7 @@ SPECS: tuple = (
     ParameterSpec('max_obstacles', INTEGER, 1000,
                   'Obstacle messages with more markers are rejected', 0, 1000000,
                   node_only=True),
-    ParameterSpec('path_max_poses', INTEGER, 5000,
+    ParameterSpec('path_max_poses', INTEGER, 1000,
                   'Longest published path; older poses are thinned (every other one dropped)',
                   2, 10000000, node_only=True),
     ParameterSpec('visualization_rate', DOUBLE, 10.0,

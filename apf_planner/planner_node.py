@@ -41,7 +41,6 @@ from .conversions import MessageError
 from .hybrid import HybridPlanner, Status
 from .parameters import (BOOL, check_value, DOUBLE, DOUBLE_ARRAY, INTEGER, NODE_NAME,
                          ParameterError, PlannerConfig, SPEC_BY_NAME, SPECS, STRING)
-from .planning import path_length
 from .robot import PointRobot
 from .world import InvalidWorldError, World
 
@@ -63,6 +62,10 @@ WORLD_PARAMETERS = {'workspace.center', 'workspace.radius', 'robot_radius', 'obs
 OBSTACLE_PARAMETERS = {'obstacles.x', 'obstacles.y', 'obstacles.radius'}
 #: Parameters declared by rclpy itself, accepted in params files.
 ROS_OWN_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+
+#: The world's markers (obstacles, rings, boundary) are re-sent at this period (s) and on
+#: every change; the robot, goal, forces and mode at visualization_rate.
+WORLD_MARKER_PERIOD = 1.0
 
 IDLE, INVALID = 'idle', 'invalid'
 BASE_FRAME = 'base_link'
@@ -119,7 +122,8 @@ class PlannerNode(LifecycleNode):
         self._robot = PointRobot(self._config.start)
         self._goal: Optional[np.ndarray] = None
         self._planner: Optional[HybridPlanner] = None
-        self._path: list = []
+        self._path: list = []          # PoseStamped messages of the travelled path
+        self._travelled = 0.0
         self._state = ''
         self._active = False
         self._timer = None
@@ -127,6 +131,7 @@ class PlannerNode(LifecycleNode):
         self._marker_keys: set = set()
         self._world_markers: Optional[list] = None
         self._last_visualization = -math.inf
+        self._world_published = -math.inf
         self._goal_started = 0.0
 
     # ----------------------------------------------------------------- parameters
@@ -245,7 +250,7 @@ class PlannerNode(LifecycleNode):
         ]
         self._publishers_ready = True
         self._robot = PointRobot(self._config.start)
-        self._path = [self._robot.position.copy()]
+        self._restart_path()
         self._set_state(IDLE, 'configured')
         return TransitionCallbackReturn.SUCCESS
 
@@ -339,7 +344,7 @@ class PlannerNode(LifecycleNode):
                                       f'{self._robot.position[1]:.3f}): {error}')
             return
         self._robot.teleport(position)
-        self._path = [self._robot.position.copy()]
+        self._restart_path()
         self.get_logger().info(f'robot teleported to ({position[0]:.3f}, {position[1]:.3f})')
         if self._planner is not None:
             if self._planner.status in (Status.REACHED, Status.STUCK):
@@ -359,11 +364,11 @@ class PlannerNode(LifecycleNode):
 
     def _set_world(self, world: World) -> None:
         self._world = world
-        self._world_markers = None
+        self._world_markers = None  # rebuilt and published on the next visualization
 
     def _set_goal(self, goal: np.ndarray, reason: str) -> None:
         self._goal = goal
-        self._path = [self._robot.position.copy()]
+        self._restart_path()
         self._goal_started = time.monotonic()
         self._replan(f'{reason}: goal ({goal[0]:.3f}, {goal[1]:.3f})')
 
@@ -383,8 +388,9 @@ class PlannerNode(LifecycleNode):
             if result.status in (Status.REACHED, Status.STUCK):
                 self._finish_goal(result)
             else:
+                previous = self._robot.position
                 self._robot.apply(result.velocity, self._config.period)
-                self._append_path(self._robot.position)
+                self._append_path(previous, self._robot.position)
                 self._publish_cmd_vel(result.velocity)
                 if not self._set_state(result.status.value, result.event) and result.event:
                     self.get_logger().info(result.event)
@@ -403,14 +409,20 @@ class PlannerNode(LifecycleNode):
         self._set_state(result.status.value, result.event or '')
         self.get_logger().info(
             f'goal ({self._goal[0]:.3f}, {self._goal[1]:.3f}) {result.status.value}: '
-            f'{planner.steps} steps, path length {path_length(np.array(self._path)):.3f} m, '
+            f'{planner.steps} steps, path length {self._travelled:.3f} m, '
             f'{planner.switches} switches, k = {planner.k:g}, '
             f'{time.monotonic() - self._goal_started:.3f} s')
         self._publish_visualization()
 
-    def _append_path(self, position: np.ndarray) -> None:
+    def _restart_path(self) -> None:
+        """Start the path at the robot's position."""
+        self._path = [conversions.pose_stamped(self._robot.position, self._header())]
+        self._travelled = 0.0
+
+    def _append_path(self, previous: np.ndarray, position: np.ndarray) -> None:
         """Append to the path; past path_max_poses drop every other older pose."""
-        self._path.append(position.copy())
+        self._travelled += math.hypot(position[0] - previous[0], position[1] - previous[1])
+        self._path.append(conversions.pose_stamped(position, self._header()))
         if len(self._path) > self._node_values['path_max_poses']:
             self._path = self._path[:-1:2] + [self._path[-1]]
 
@@ -453,20 +465,26 @@ class PlannerNode(LifecycleNode):
 
     def _publish_visualization(self) -> None:
         header = self._header()
-        self._path_pub.publish(conversions.path(self._path, header))
-        if self._world_markers is None:
-            self._world_markers = conversions.world_markers(
-                self._world, self._config.influence_distance, header)
+        self._path_pub.publish(Path(header=header, poses=self._path))
+        markers, world_included = [], False
+        now = time.monotonic()
+        if self._world_markers is None or now - self._world_published >= WORLD_MARKER_PERIOD:
+            if self._world_markers is None:
+                # Built once per world, stamped zero (static in frame_id: latest transform).
+                self._world_markers = conversions.world_markers(
+                    self._world, self._config.influence_distance,
+                    Header(frame_id=self._config.frame_id))
+            markers, world_included = list(self._world_markers), True
+            self._world_published = now
         planner = self._planner
         forces = planner.forces(self._robot.position) if planner is not None else None
         mode = self._state if planner is None else (
             f'{self._state} ({planner.mode.value}, k = {planner.k:g})')
-        markers = self._world_markers + conversions.robot_markers(
-            self._robot.position, self._goal, forces, mode, header)
-        for marker in markers:
-            marker.header = header
-        message, self._marker_keys = conversions.marker_array(markers, self._marker_keys,
-                                                              header)
+        markers += conversions.robot_markers(self._robot.position, self._goal, forces, mode,
+                                             header)
+        message, self._marker_keys = conversions.marker_array(
+            markers, self._marker_keys, header,
+            keep=() if world_included else conversions.WORLD_NAMESPACES)
         self._markers_pub.publish(message)
 
 

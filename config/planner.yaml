@@ -43,5 +43,5 @@ apf_planner:
     autostart: true
     enable_stamped_cmd_vel: false
     max_obstacles: 1000
-    path_max_poses: 5000
+    path_max_poses: 1000
     visualization_rate: 10.0

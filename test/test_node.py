@@ -59,6 +59,15 @@ def norm(twist):
     return math.hypot(twist.linear.x, twist.linear.y)
 
 
+def latest_obstacle_ids(probe):
+    """Return the obstacle marker ids of the latest array that carried the world."""
+    for array in reversed(probe.markers):
+        ids = {m.id for m in array.markers if m.ns == 'obstacles' and m.action == Marker.ADD}
+        if ids:
+            return ids
+    return set()
+
+
 def final_point(probe):
     pose = probe.paths[-1].poses[-1].pose.position
     return pose.x, pose.y
@@ -127,12 +136,12 @@ def test_markers_have_the_expected_namespaces_and_types(start_node, fast_params)
     node, probe = start_node('--params-file', GOAL_FAR, '--params-file', fast_params)
     probe.wait_state('reached')
     probe.spin_until(lambda: probe.markers)
-    kinds = {(m.ns, m.type) for m in probe.markers[-1].markers if m.action == Marker.ADD}
+    kinds = {(m.ns, m.type) for array in probe.markers for m in array.markers
+             if m.action == Marker.ADD}
     assert {('obstacles', Marker.CYLINDER), ('influence', Marker.LINE_STRIP),
             ('workspace', Marker.LINE_STRIP), ('goal', Marker.SPHERE), ('robot', Marker.SPHERE),
             ('forces', Marker.ARROW), ('mode', Marker.TEXT_VIEW_FACING)} <= kinds
-    obstacle_ids = {m.id for m in probe.markers[-1].markers if m.ns == 'obstacles'}
-    assert obstacle_ids == {0, 1, 2}
+    assert latest_obstacle_ids(probe) == {0, 1, 2}
 
 
 def test_markers_of_removed_obstacles_are_deleted(start_node, fast_params):
@@ -246,9 +255,8 @@ def test_bad_obstacles_are_rejected_and_the_previous_set_kept(start_node, fast_p
     probe.wait_state('moving')
     probe.send_obstacles(obstacles, **kwargs)
     node.wait_for_output(r'obstacles rejected, previous obstacle set kept: .*' + expected)
-    probe.spin_until(lambda: probe.markers)
-    ids = {m.id for m in probe.markers[-1].markers if m.ns == 'obstacles'}
-    assert ids == {0, 1, 2, 3}
+    probe.spin_until(lambda: latest_obstacle_ids(probe))
+    assert latest_obstacle_ids(probe) == {0, 1, 2, 3}
 
 
 def test_teleport_moves_the_robot(start_node, fast_params):

@@ -1,0 +1,103 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Regenerate the pictures in docs/: the paper's three comparisons and a field picture.
+
+    python -m benchmarks.figures [--out docs]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+import sys
+
+import numpy as np
+
+from apf_planner import navigation_function, potential_field
+from apf_planner.parameters import load_params_file, PlannerConfig
+from apf_planner.planning import plan
+from apf_planner.plotting import _pyplot, draw_path, draw_world, METHOD_COLOURS
+
+ROOT = Path(__file__).resolve().parent.parent
+WORLDS = {'paper_goal_far': 'Fig. 3: goal far from obstacles',
+          'paper_goal_near_obstacle': 'Fig. 4: goal near an obstacle (GNRON)',
+          'paper_local_minimum': 'Fig. 5: a local minimum'}
+
+
+def comparison(name: str, out: Path) -> None:
+    """Draw traditional, improved and hybrid on one paper world."""
+    plt = _pyplot()
+    values = load_params_file(str(ROOT / 'config' / f'{name}.yaml'))
+    config = PlannerConfig.from_parameters(values)
+    world = config.world()
+    fig, axes = plt.subplots(1, 3, figsize=(12, 4.3), dpi=90, sharey=True)
+    for ax, method in zip(axes, ('traditional', 'improved', 'hybrid')):
+        result = plan(config.replace(method=method))
+        draw_world(ax, world, config.influence_distance, config.start, config.goal)
+        draw_path(ax, result.path, method, METHOD_COLOURS[method], result.switch_points,
+                  result.status)
+        ax.set_title(f'{method}: {result.status}, {result.steps} steps', fontsize=9)
+        ax.set_xlim(-1.0, 10.0)
+        ax.set_ylim(-1.0, 10.0)
+        ax.legend(loc='lower left', fontsize=7)
+    fig.suptitle(WORLDS[name], fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / f'{name}.png')
+    plt.close(fig)
+
+
+def field_picture(out: Path) -> None:
+    """Contours of the improved APF and of the navigation function on the trap world."""
+    plt = _pyplot()
+    values = load_params_file(str(ROOT / 'config' / 'paper_local_minimum.yaml'))
+    config = PlannerConfig.from_parameters(values)
+    world, goal = config.world(), np.array(config.goal)
+    side = np.linspace(-1.0, 10.0, 300)
+    grid = np.stack(np.meshgrid(side, side), axis=-1)
+    free = np.ones(grid.shape[:2], dtype=bool)
+    free &= np.all(world.surface_distances(grid) > 0.0, axis=-1)
+    free &= world.boundary_distance(grid) > 0.0
+    apf = np.where(free, potential_field.improved_potential(grid, goal, world, config.gains),
+                   np.nan)
+    k = config.starting_k(world.num_obstacles)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), dpi=90)
+    contour = axes[0].contourf(side, side, np.log10(apf + 1e-3), levels=30, cmap='viridis')
+    fig.colorbar(contour, ax=axes[0], shrink=0.8)
+    axes[0].set_title('improved APF: log10 U', fontsize=9)
+    coarse = np.linspace(-0.8, 9.8, 28)
+    points = np.stack(np.meshgrid(coarse, coarse), axis=-1).reshape(-1, 2)
+    points = points[[world.clearance(p) > 0.05 for p in points]]
+    arrows = navigation_function.descent_direction(points, goal, world, k)
+    arrows /= np.maximum(np.hypot(arrows[:, 0], arrows[:, 1]), 1e-300)[:, None]
+    axes[1].quiver(points[:, 0], points[:, 1], arrows[:, 0], arrows[:, 1], color='0.3',
+                   scale=40, width=0.003)
+    axes[1].set_title(f'navigation function descent direction (k = {k:g}) and the hybrid path',
+                      fontsize=9)
+    for ax in axes:
+        draw_world(ax, world, None, config.start, config.goal)
+        ax.set_xlim(-1.0, 10.0)
+        ax.set_ylim(-1.0, 10.0)
+    result = plan(config)
+    draw_path(axes[1], result.path, 'hybrid', 'tab:green', result.switch_points, result.status)
+    fig.tight_layout()
+    fig.savefig(out / 'fields.png')
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    """Write the figures."""
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--out', default=str(ROOT / 'docs'))
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for name in WORLDS:
+        comparison(name, out)
+    field_picture(out)
+    print(f'figures written to {out}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
