@@ -237,6 +237,11 @@ class PlannerNode(LifecycleNode):
         self._cmd_vel_type = TwistStamped if self._node_values['enable_stamped_cmd_vel'] \
             else Twist
         self._cmd_vel_pub = self.create_publisher(self._cmd_vel_type, 'cmd_vel', COMMANDS)
+        self._cmd_vel_msg = self._cmd_vel_type()
+        if self._cmd_vel_type is TwistStamped:
+            self._cmd_vel_msg.header.frame_id = BASE_FRAME
+        self._odom_msg = conversions.odometry([0.0, 0.0], [0.0, 0.0], self._header(),
+                                              BASE_FRAME)
         self._path_pub = self.create_publisher(Path, 'path', LATCHED)
         self._markers_pub = self.create_publisher(MarkerArray, 'markers', LATCHED)
         self._odom_pub = self.create_publisher(Odometry, 'odom', COMMANDS)
@@ -395,8 +400,7 @@ class PlannerNode(LifecycleNode):
                 if not self._set_state(result.status.value, result.event) and result.event:
                     self.get_logger().info(result.event)
         now = time.monotonic()
-        self._odom_pub.publish(conversions.odometry(
-            self._robot.position, self._robot.velocity, self._header(), BASE_FRAME))
+        self._publish_odometry()
         rate = self._node_values['visualization_rate']
         if now - self._last_visualization >= 1.0 / rate:
             self._last_visualization = now
@@ -407,11 +411,12 @@ class PlannerNode(LifecycleNode):
         self._robot.velocity = np.zeros(2)
         self.stop_robot(None)
         self._set_state(result.status.value, result.event or '')
+        elapsed = time.monotonic() - self._goal_started
         self.get_logger().info(
             f'goal ({self._goal[0]:.3f}, {self._goal[1]:.3f}) {result.status.value}: '
             f'{planner.steps} steps, path length {self._travelled:.3f} m, '
-            f'{planner.switches} switches, k = {planner.k:g}, '
-            f'{time.monotonic() - self._goal_started:.3f} s')
+            f'{planner.switches} switches, k = {planner.k:g}, {elapsed:.3f} s '
+            f'({planner.steps / max(elapsed, 1e-9):.1f} ticks/s)')
         self._publish_visualization()
 
     def _restart_path(self) -> None:
@@ -444,12 +449,23 @@ class PlannerNode(LifecycleNode):
         return Header(stamp=self.get_clock().now().to_msg(), frame_id=self._config.frame_id)
 
     def _publish_cmd_vel(self, velocity: np.ndarray) -> None:
+        # One message object per publisher, refilled each tick: publish() copies it.
+        message = self._cmd_vel_msg
+        twist = message.twist if self._cmd_vel_type is TwistStamped else message
+        twist.linear.x, twist.linear.y = float(velocity[0]), float(velocity[1])
         if self._cmd_vel_type is TwistStamped:
-            header = self._header()
-            header.frame_id = BASE_FRAME
-            self._cmd_vel_pub.publish(conversions.twist_stamped(velocity, header))
-        else:
-            self._cmd_vel_pub.publish(conversions.twist(velocity))
+            message.header.stamp = self.get_clock().now().to_msg()
+        self._cmd_vel_pub.publish(message)
+
+    def _publish_odometry(self) -> None:
+        message = self._odom_msg
+        message.header.stamp = self.get_clock().now().to_msg()
+        position, velocity = self._robot.position, self._robot.velocity
+        message.pose.pose.position.x, message.pose.pose.position.y = (float(position[0]),
+                                                                      float(position[1]))
+        message.twist.twist.linear.x, message.twist.twist.linear.y = (float(velocity[0]),
+                                                                      float(velocity[1]))
+        self._odom_pub.publish(message)
 
     def _set_state(self, state: str, reason: Optional[str]) -> bool:
         """Publish ~/state and log the reason when the state changes; return if it did."""

@@ -18,6 +18,7 @@ import contextlib
 import json
 import os
 from pathlib import Path
+import re
 import shutil
 import subprocess
 import sys
@@ -94,7 +95,7 @@ def run_rate(rate: float, seconds: float, rss_ticks: int = 0) -> dict:
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     node.create_subscription(Odometry, 'odom', on_odom, 100)
-    node.create_subscription(Twist, 'cmd_vel', on_cmd, 100)
+    cmd_sub = node.create_subscription(Twist, 'cmd_vel', on_cmd, 100)
     node.create_subscription(String, 'apf_planner/state', lambda m: states.append(m.data),
                              latched)
     goal_pub = node.create_publisher(PoseStamped, 'goal_pose', 10)
@@ -115,6 +116,7 @@ def run_rate(rate: float, seconds: float, rss_ticks: int = 0) -> dict:
         goal_sent[0] = time.monotonic()
         send(0)
         spin_for(10.0, lambda: first_cmd)
+        node.destroy_subscription(cmd_sub)  # the probe listens to odom only from here
         stamps.clear()
         begin = time.monotonic()
         index = 0
@@ -125,9 +127,14 @@ def run_rate(rate: float, seconds: float, rss_ticks: int = 0) -> dict:
                 states.append('sent')
                 send(index)
         elapsed = stamps[-1] - stamps[0] if len(stamps) > 1 else float('nan')
+        log.flush()
+        node_rates = [float(m) for m in re.findall(r'\(([\d.]+) ticks/s\)',
+                                                   (directory / 'node.log').read_text())]
         periods = np.diff(stamps)
         result = {'rate_hz': rate, 'obstacles': 100,
-                  'achieved_ticks_per_s': (len(stamps) - 1) / elapsed,
+                  'odom_received_per_s': (len(stamps) - 1) / elapsed,
+                  'node_ticks_per_s_per_goal_median': float(np.median(node_rates))
+                  if node_rates else None,
                   'period_p50_ms': 1e3 * float(np.percentile(periods, 50)),
                   'period_p99_ms': 1e3 * float(np.percentile(periods, 99)),
                   'jitter_p50_ms': 1e3 * float(np.percentile(np.abs(periods - 1 / rate), 50)),
