@@ -215,11 +215,15 @@ def plot(results: dict, out: Path) -> None:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.6), dpi=110)
+    styles = {'traditional': 'o-', 'improved': 's-', 'hybrid': 'D-', 'paper_hybrid': '^--'}
     for method in METHODS:
         rows = [r for r in results['worlds'].values() if r['method'] == method]
         ns = [r['N'] for r in rows]
-        left.plot(ns, [100 * r['success_rate'] for r in rows], 'o-', label=method)
-        right.plot(ns, [r['mean_ratio'] or np.nan for r in rows], 'o-', label=method)
+        width = 3.0 if method == 'hybrid' else 1.5
+        left.plot(ns, [100 * r['success_rate'] for r in rows], styles[method], label=method,
+                  lw=width, mfc='none')
+        right.plot(ns, [r['mean_ratio'] or np.nan for r in rows], styles[method], label=method,
+                   lw=width, mfc='none')
     left.set(xlabel='obstacles N', ylabel='success (%)', title='success rate')
     right.set(xlabel='obstacles N', ylabel='mean length / shortest',
               title='path ratio (reached plans)')
