@@ -237,7 +237,7 @@ class HybridPlanner:
             for px, py in self.switch_points[:-1])
         self._latched = (near_earlier_trap
                          or self.switches >= self.config.navigation_max_switches)
-        return (f'local minimum at ({x:.3f}, {y:.3f}): {trap}; escaping along the '
+        return (f'APF trap at ({x:.3f}, {y:.3f}): {trap}; escaping along the '
                 f'navigation function (k = {self.k:g}, switch {self.switches})')
 
     def _release_direction(self, x: float, y: float, distance: float,
