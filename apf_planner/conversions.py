@@ -21,9 +21,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 #: Marker types accepted as obstacles.
 OBSTACLE_TYPES = {Marker.CYLINDER: 'CYLINDER', Marker.SPHERE: 'SPHERE'}
 #: Points of an influence ring or of the workspace boundary.
-RING_POINTS = 36
-#: Namespaces of the world's markers.
-WORLD_NAMESPACES = ('obstacles', 'influence', 'workspace')
+RING_POINTS = 48
 #: Longest force arrow drawn (m); longer forces are drawn at this length.
 MAX_ARROW_LENGTH = 2.0
 
@@ -194,15 +192,9 @@ def robot_markers(position, goal, forces, mode_text: str, header: Header) -> lis
     return markers
 
 
-def marker_array(markers: list, previous_keys: set, header: Header, keep=()):
-    """
-    Return (MarkerArray with DELETE for each (ns, id) that went away, the new key set).
-
-    Markers of the namespaces in ``keep`` that this array leaves out are still shown (they
-    are re-sent less often), so they are neither deleted nor forgotten.
-    """
-    kept = {key for key in previous_keys if key[0] in keep}
-    keys = {(m.ns, m.id) for m in markers} | kept
+def marker_array(markers: list, previous_keys: set, header: Header):
+    """Return (MarkerArray with DELETE for each (ns, id) that went away, the new key set)."""
+    keys = {(m.ns, m.id) for m in markers}
     deletes = [Marker(header=header, ns=ns, id=marker_id, action=Marker.DELETE)
                for ns, marker_id in sorted(previous_keys - keys)]
     return MarkerArray(markers=deletes + markers), keys

@@ -63,10 +63,6 @@ OBSTACLE_PARAMETERS = {'obstacles.x', 'obstacles.y', 'obstacles.radius'}
 #: Parameters declared by rclpy itself, accepted in params files.
 ROS_OWN_PARAMETERS = ('use_sim_time', 'start_type_description_service')
 
-#: The world's markers (obstacles, rings, boundary) are re-sent at this period (s) and on
-#: every change; the robot, goal, forces and mode at visualization_rate.
-WORLD_MARKER_PERIOD = 1.0
-
 IDLE, INVALID = 'idle', 'invalid'
 BASE_FRAME = 'base_link'
 
@@ -131,7 +127,7 @@ class PlannerNode(LifecycleNode):
         self._marker_keys: set = set()
         self._world_markers: Optional[list] = None
         self._last_visualization = -math.inf
-        self._world_published = -math.inf
+        self._world_keys: set = set()
         self._goal_started = 0.0
 
     # ----------------------------------------------------------------- parameters
@@ -244,6 +240,7 @@ class PlannerNode(LifecycleNode):
                                               BASE_FRAME)
         self._path_pub = self.create_publisher(Path, 'path', LATCHED)
         self._markers_pub = self.create_publisher(MarkerArray, 'markers', LATCHED)
+        self._world_markers_pub = self.create_publisher(MarkerArray, 'markers', LATCHED)
         self._odom_pub = self.create_publisher(Odometry, 'odom', COMMANDS)
         self._state_pub = self.create_publisher(String, '~/state', LATCHED)
         self._subscriptions_ = [
@@ -303,7 +300,8 @@ class PlannerNode(LifecycleNode):
         self._publishers_ready = False
         for subscription in self._subscriptions_:
             self.destroy_subscription(subscription)
-        for publisher in (self._cmd_vel_pub, self._path_pub, self._markers_pub, self._odom_pub,
+        for publisher in (self._cmd_vel_pub, self._path_pub, self._markers_pub,
+                          self._world_markers_pub, self._odom_pub,
                           self._state_pub):
             self.destroy_publisher(publisher)
 
@@ -482,25 +480,24 @@ class PlannerNode(LifecycleNode):
     def _publish_visualization(self) -> None:
         header = self._header()
         self._path_pub.publish(Path(header=header, poses=self._path))
-        markers, world_included = [], False
-        now = time.monotonic()
-        if self._world_markers is None or now - self._world_published >= WORLD_MARKER_PERIOD:
-            if self._world_markers is None:
-                # Built once per world, stamped zero (static in frame_id: latest transform).
-                self._world_markers = conversions.world_markers(
-                    self._world, self._config.influence_distance,
-                    Header(frame_id=self._config.frame_id))
-            markers, world_included = list(self._world_markers), True
-            self._world_published = now
+        if self._world_markers is None:
+            # Built once per world, stamped zero (static in frame_id: latest transform), and
+            # sent by a latched publisher of its own, so that a late subscriber gets the
+            # last world and the last moving markers both.
+            self._world_markers = conversions.world_markers(
+                self._world, self._config.influence_distance,
+                Header(frame_id=self._config.frame_id))
+            message, self._world_keys = conversions.marker_array(
+                self._world_markers, self._world_keys, header)
+            self._world_markers_pub.publish(message)
         planner = self._planner
         forces = planner.forces(self._robot.position) if planner is not None else None
         mode = self._state if planner is None else (
             f'{self._state} ({planner.mode.value}, k = {planner.k:g})')
-        markers += conversions.robot_markers(self._robot.position, self._goal, forces, mode,
-                                             header)
-        message, self._marker_keys = conversions.marker_array(
-            markers, self._marker_keys, header,
-            keep=() if world_included else conversions.WORLD_NAMESPACES)
+        markers = conversions.robot_markers(self._robot.position, self._goal, forces, mode,
+                                            header)
+        message, self._marker_keys = conversions.marker_array(markers, self._marker_keys,
+                                                              header)
         self._markers_pub.publish(message)
 
 

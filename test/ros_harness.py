@@ -33,6 +33,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: markers has two latched writers (world, moving parts): a reader keeps one sample of each.
+LATCHED_QUEUE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DEADLINE = 15.0
 
 # setup.cfg installs the scripts where ros2 run looks: <prefix>/lib/apf_planner (also in .venv).
@@ -127,7 +130,7 @@ class Probe:
         sub = self.node.create_subscription
         sub(cmd_vel_type, topic('cmd_vel'), self.cmd_vel.append, 50)
         sub(PathMsg, topic('path'), self.paths.append, LATCHED)
-        sub(MarkerArray, topic('markers'), self.markers.append, LATCHED)
+        sub(MarkerArray, topic('markers'), self.markers.append, LATCHED_QUEUE)
         sub(Odometry, topic('odom'), self.odom.append, 50)
         sub(String, f'{self.node_path}/state', lambda m: self.states.append(m.data), LATCHED)
         self.goal_pub = self.node.create_publisher(PoseStamped, topic('goal_pose'), 10)

@@ -135,7 +135,7 @@ def test_path_grows_and_stays_bounded(start_node, tmp_path):
 def test_markers_have_the_expected_namespaces_and_types(start_node, fast_params):
     node, probe = start_node('--params-file', GOAL_FAR, '--params-file', fast_params)
     probe.wait_state('reached')
-    probe.spin_until(lambda: latest_obstacle_ids(probe), what='the world markers (1 s period)')
+    probe.spin_until(lambda: latest_obstacle_ids(probe), what='the world markers')
     kinds = {(m.ns, m.type) for array in probe.markers for m in array.markers
              if m.action == Marker.ADD}
     assert {('obstacles', Marker.CYLINDER), ('influence', Marker.LINE_STRIP),
