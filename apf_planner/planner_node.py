@@ -270,11 +270,7 @@ class PlannerNode(LifecycleNode):
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Stop the timer and the robot (zero cmd_vel)."""
-        self._active = False
-        if self._timer is not None:
-            self.destroy_timer(self._timer)
-            self._timer = None
-        self.stop_robot('deactivated')
+        self._halt('deactivated')
         return TransitionCallbackReturn.SUCCESS
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -285,14 +281,18 @@ class PlannerNode(LifecycleNode):
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Stop the robot and end the process's spin."""
+        self._halt('shutting down')
+        if not self.finished.done():
+            self.finished.set_result(True)
+        return TransitionCallbackReturn.SUCCESS
+
+    def _halt(self, reason: str) -> None:
+        """Stop the control timer and the robot."""
         self._active = False
         if self._timer is not None:
             self.destroy_timer(self._timer)
             self._timer = None
-        self.stop_robot('shutting down')
-        if not self.finished.done():
-            self.finished.set_result(True)
-        return TransitionCallbackReturn.SUCCESS
+        self.stop_robot(reason)
 
     def _destroy_entities(self) -> None:
         if not self._publishers_ready:
