@@ -42,7 +42,7 @@ $(VENV)/.bench-installed: $(VENV)/.installed requirements-bench.txt
 	$(BIN)/pip install --quiet -r requirements-bench.txt
 	touch $@
 
-# Random worlds, step costs, paper worlds, pgflow, the node (about 10 minutes on 2 cores).
+# Random worlds, step costs, paper worlds, the peers, the node (about 10 minutes on 2 cores).
 benchmark: $(VENV)/.bench-installed
 	ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) $(BIN)/python -m benchmarks.run
 

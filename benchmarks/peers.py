@@ -1,21 +1,26 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Peers on the same worlds: pgflow's potential-flow (panel method) guidance, beside the hybrid.
+Peers on the same worlds, beside the hybrid: pgflow and python-motion-planning's APF.
 
-Parameter mapping (as faithful as pgflow's API allows):
+pgflow (potential-flow / panel-method guidance), mapped as faithfully as its API allows:
 - each disk obstacle becomes a 16-gon "building" circumscribing it (pgflow takes polygons);
 - the vehicle moves max_speed 1.0 m/s with delta_t 0.05 s (the same 0.05 m step), arrival
   distance = goal_tolerance 0.05 m, sink (goal) strength 5 and source strengths 1 / 0.5
-  (pgflow's defaults); the disk workspace is not modelled (pgflow has no bounded arena), a
-  path that leaves it counts as a failure;
-- a plan ends when the vehicle arrives or after the same 20000-step budget cap as ours (here
-  2000 steps: the peer's per-step cost makes the full budget impractical; the cap is
-  reported).
+  (pgflow's defaults); pgflow has no bounded arena, a path that leaves the disk fails.
 
-python-motion-planning is not run: its APF is a path-tracking controller (it needs a global
-path, an ESDF grid and a dynamic robot in its gymnasium toy simulator), not a planner that a
-start, a goal and disks map onto.  See the README.
+python-motion-planning's APF (a Khatib APF path-tracking controller in its gymnasium toy
+simulator with an acceleration-limited robot):
+- the obstacles are rasterised into its Grid at 0.05 m with its ESDF; the path to track is
+  the straight start-goal segment with a lookahead of 30 m, so the attraction is
+  attr_weight * (goal - q) with attr_weight = eps = 0.5, Khatib's;
+- its ``_get_dist_to_nearest_obstacle`` multiplies the ESDF, already in metres, by the grid
+  resolution again (invisible at its default 1 m cells); so rep_range = d0 * resolution and
+  rep_weight = eta * resolution^3 give exactly eta (1/rho - 1/d0) / rho^2 in metres;
+- dt 0.05 s, max_lin_speed 1.0 m/s, no friction or noise, goal tolerance 0.05 m, robot radius
+  0.05 m (its smallest sensible disk).
+
+Both peers get a 2000-step cap per plan (their per-step cost makes our 20000 impractical).
 """
 
 from __future__ import annotations
@@ -61,13 +66,59 @@ def pgflow_plan(world, start, goal, tolerance: float = 0.05) -> dict:
         while vehicle.state != 1 and steps < STEP_CAP:
             step_simulation(case)
             steps += 1
-    elapsed = 1000.0 * (time.perf_counter() - started)
-    path = np.array(vehicle.path)[:, :2]
+    return _outcome(world, np.array(vehicle.path)[:, :2], vehicle.state == 1, steps, started)
+
+
+def motion_planning_plan(world, start, goal, tolerance: float = 0.05,
+                         resolution: float = 0.05) -> dict:
+    """Plan with python-motion-planning's APF controller; return status, steps, time (ms)."""
+    from python_motion_planning.common.env.map.grid import Grid
+    from python_motion_planning.common.env.robot.circular_robot import CircularRobot
+    from python_motion_planning.common.env.types import TYPES
+    from python_motion_planning.common.env.world.toy_simulator import ToySimulator
+    from python_motion_planning.controller.path_tracker.apf import APF
+    started = time.perf_counter()
+    radius = world.radius
+    cells = int(round(2 * radius / resolution))
+    side = world.center[0] - radius + resolution * (np.arange(cells) + 0.5)
+    xs, ys = np.meshgrid(side, side - world.center[0] + world.center[1], indexing='ij')
+    types = np.zeros((cells, cells), dtype=np.int8)
+    for (cx, cy), r in zip(world.obstacle_centers, world.effective_radii):
+        types[np.hypot(xs - cx, ys - cy) <= r] = TYPES.OBSTACLE
+    bounds = [[world.center[0] - radius, world.center[0] + radius],
+              [world.center[1] - radius, world.center[1] + radius]]
+    grid = Grid(bounds=bounds, resolution=resolution, type_map=types)
+    grid.update_esdf()
+    robot = CircularRobot(dim=2, pose=np.array([start[0], start[1], 0.0]), radius=0.05,
+                          max_lin_speed=1.0, action_min=np.full(3, -5.0),
+                          action_max=np.full(3, 5.0))
+    env = ToySimulator(dim=2, dt=0.05, obstacle_grid=grid, friction=0.0, noise=0.0,
+                       max_episode_steps=STEP_CAP + 1)
+    env.add_robot(0, robot)
+    observation, _ = env.reset()
+    spaces = env.build_robot_spaces(robot)
+    controller = APF(*spaces, 0.05, path=[(start[0], start[1], 0.0), (goal[0], goal[1], 0.0)],
+                     max_lin_speed=1.0, goal_dist_tol=tolerance, lookahead_distance=30.0,
+                     robot_model=robot, obstacle_grid=grid, attr_weight=0.5,
+                     rep_weight=1.0 * resolution ** 3, rep_range=2.0 * resolution)
+    path = [robot.pos[:2].copy()]
+    steps = 0
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore')
+        while steps < STEP_CAP and np.hypot(*(path[-1] - goal)) > tolerance:
+            action, _ = controller.get_action(observation[0])
+            observation, _, _, _ = env.step({0: action})
+            path.append(robot.pos[:2].copy())
+            steps += 1
+    return _outcome(world, np.array(path), np.hypot(*(path[-1] - goal)) <= tolerance, steps,
+                    started)
+
+
+def _outcome(world, path: np.ndarray, arrived: bool, steps: int, started: float) -> dict:
     free = bool(np.all(world.surface_distances(path) > 0.0)
                 and np.all(world.boundary_distance(path) > 0.0))
-    reached = vehicle.state == 1 and free
-    return {'status': 'reached' if reached else ('collision' if not free else 'stuck'),
-            'steps': steps, 'plan_ms': elapsed,
+    return {'status': 'reached' if arrived and free else ('collision' if not free else 'stuck'),
+            'steps': steps, 'plan_ms': 1000.0 * (time.perf_counter() - started),
             'path_length': float(np.sum(np.hypot(*np.diff(path, axis=0).T)))}
 
 
@@ -82,38 +133,57 @@ def _ours(world, start, goal) -> dict:
             'path_length': result.path_length}
 
 
+PEERS = {'pgflow': pgflow_plan, 'python_motion_planning': motion_planning_plan}
+
+
 def benchmark(worlds_per_size: int = 10, sizes=(5, 20)) -> dict:
-    """Return pgflow and the hybrid on the paper worlds and on random worlds."""
-    try:
-        import pgflow  # noqa: F401
-    except ImportError:
-        return {'pgflow': 'not installed (pip install -r requirements-bench.txt)'}
+    """Return the peers and the hybrid on the paper worlds and on random worlds."""
     from benchmarks.run import ROOT
     from apf_planner.parameters import load_params_file
-    results = {}
+    peers = {}
+    for name, function in PEERS.items():
+        try:
+            function(*_tiny_world())
+            peers[name] = function
+        except ImportError:
+            pass
+    results = {'step_cap': STEP_CAP,
+               'missing': sorted(set(PEERS) - set(peers)) or None}
     cases = []
     for name in ('paper_goal_far', 'paper_goal_near_obstacle', 'paper_local_minimum'):
         config = PlannerConfig.from_parameters(
             load_params_file(str(ROOT / 'config' / f'{name}.yaml')))
-        cases.append((name, config.world(), config.start, config.goal))
+        cases.append((name, config.world(), np.array(config.start), np.array(config.goal)))
     for n in sizes:
         for index in range(worlds_per_size):
             scenario = random_scenario(n, 50000 + 100 * n + index)
             cases.append((f'random_N{n}', scenario.world, scenario.start, scenario.goal))
-    rows = []
-    for name, world, start, goal in cases:
-        rows.append((name, pgflow_plan(world, start, goal), _ours(world, start, goal)))
-    for name in dict.fromkeys(r[0] for r in rows):
-        group = [r for r in rows if r[0] == name]
-        peer_ms = [r[1]['plan_ms'] for r in group]
-        ours_ms = [r[2]['plan_ms'] for r in group]
-        results[name] = {
-            'plans': len(group),
-            'pgflow_success': sum(r[1]['status'] == 'reached' for r in group) / len(group),
-            'hybrid_success': sum(r[2]['status'] == 'reached' for r in group) / len(group),
-            'pgflow_mean_ms': float(np.mean(peer_ms)), 'hybrid_mean_ms': float(np.mean(ours_ms)),
-            'time_ratio_pgflow_over_hybrid': float(np.mean(np.array(peer_ms)
-                                                           / np.array(ours_ms))),
-            'pgflow_statuses': [r[1]['status'] for r in group]}
-    results['step_cap'] = STEP_CAP
+    rows = [(name, {peer: function(world, start, goal) for peer, function in peers.items()},
+             _ours(world, start, goal)) for name, world, start, goal in cases]
+    for name in dict.fromkeys(row[0] for row in rows):
+        group = [row for row in rows if row[0] == name]
+        entry = {'plans': len(group),
+                 'hybrid_success': _rate([ours for _, _, ours in group]),
+                 'hybrid_mean_ms': float(np.mean([ours['plan_ms'] for _, _, ours in group]))}
+        for peer in peers:
+            both = [(theirs[peer], ours) for _, theirs, ours in group
+                    if theirs[peer]['status'] == 'reached' and ours['status'] == 'reached']
+            entry[peer] = {
+                'success': _rate([theirs[peer] for _, theirs, _ in group]),
+                'mean_ms': float(np.mean([theirs[peer]['plan_ms'] for _, theirs, _ in group])),
+                'time_ratio_on_plans_both_reach': float(np.mean(
+                    [t['plan_ms'] / o['plan_ms'] for t, o in both])) if both else None,
+                'statuses': [theirs[peer]['status'] for _, theirs, _ in group]}
+        results[name] = entry
     return results
+
+
+def _rate(outcomes: list) -> float:
+    return sum(o['status'] == 'reached' for o in outcomes) / len(outcomes)
+
+
+def _tiny_world():
+    """Return a one-obstacle world, start and goal: a smoke test that a peer imports."""
+    from apf_planner.world import World
+    return World.from_lists([0.0, 0.0], 10.0, [0.0], [5.0], [1.0]), np.array([-1.0, 0.0]), \
+        np.array([-0.5, 0.0])
