@@ -14,13 +14,17 @@ The rules (the "moving step" is s = max_speed / control_rate, 0.05 m by default)
 1. Each step moves s along the normalised descent direction, shortened to the distance to
    the goal (never past it), and halved (up to 12 times) until the next position is in
    free space; when no shortened step is free the robot holds still this step.
+1b. When the direction reverses (a fixed step zig-zagging across a thin wall of the field)
+   the step follows the bisector of the new and the previous direction.
 2. Reached when the distance to the goal is at most goal_tolerance.
 3. Trap (local_minimum.py): little displacement over a window, no improvement of the
-   goal distance for a long time, or a vanishing APF force.
+   goal distance for a long time, or a vanishing APF force; for the hybrid also a detour
+   (less than local_minimum.detour_ratio of the window travel gained towards the goal).
 4. APF -> navigation function (hybrid only) on a trap; the trap point is remembered.
 5. Navigation function -> APF ("release") only when the robot is at least
    navigation.release_distance closer to the goal than the last trap point AND the APF
-   descent direction agrees with the navigation function's (positive dot product).  The
+   descent direction agrees with the navigation function's (cosine above
+   navigation.release_alignment).  The starting k is automatic (PlannerConfig.starting_k).  The
    navigation function is latched until the goal (no more releases) when a trap lies
    within navigation.release_distance of an earlier trap point (the APF led back into the
    same basin) or after navigation.max_switches switches.  These are the hysteresis: the

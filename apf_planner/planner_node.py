@@ -287,12 +287,13 @@ class PlannerNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def _halt(self, reason: str) -> None:
-        """Stop the control timer and the robot."""
+        """Stop the control timer and the robot; the state is idle until activated again."""
         self._active = False
         if self._timer is not None:
             self.destroy_timer(self._timer)
             self._timer = None
         self.stop_robot(reason)
+        self._set_state(IDLE, reason)
 
     def _destroy_entities(self) -> None:
         if not self._publishers_ready:
@@ -378,7 +379,8 @@ class PlannerNode(LifecycleNode):
     def _replan(self, reason: str) -> None:
         """Start a fresh plan to the current goal from the robot's position."""
         self._planner = HybridPlanner(self._config, self._world, self._goal)
-        self._set_state(self._planner.status.value, reason)
+        if self._active:  # an inactive node keeps the plan for its activation
+            self._set_state(self._planner.status.value, reason)
 
     # ----------------------------------------------------------------- control
     def _on_tick(self) -> None:

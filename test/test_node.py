@@ -364,6 +364,7 @@ def test_lifecycle_transitions_and_zero_cmd_vel_on_deactivate(start_node, fast_p
     probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) > 0.0)
     assert probe.lifecycle(Transition.TRANSITION_DEACTIVATE)
     probe.spin_until(lambda: norm(probe.cmd_vel[-1]) == 0.0, what='a zero cmd_vel')
+    probe.wait_state('idle')
     assert probe.lifecycle_state() == 'inactive'
     assert probe.lifecycle(Transition.TRANSITION_CLEANUP)
     assert probe.lifecycle_state() == 'unconfigured'
