@@ -38,13 +38,18 @@ lint: venv
 figures: venv
 	$(BIN)/python -m benchmarks.figures
 
-$(VENV)/.bench-installed: $(VENV)/.installed requirements-bench.txt
-	$(BIN)/pip install --quiet -r requirements-bench.txt
+# The benchmark has an environment of its own: its peers need numpy < 2 (requirements-bench.txt).
+BENCH_VENV ?= .venv-bench
+
+$(BENCH_VENV)/.installed: requirements-bench.txt setup.py package.xml
+	$(PYTHON) -m venv $(BENCH_VENV)
+	$(BENCH_VENV)/bin/pip install --quiet -r requirements-bench.txt
+	$(BENCH_VENV)/bin/pip install --quiet --no-deps --no-build-isolation -e .
 	touch $@
 
 # Random worlds, step costs, paper worlds, the peers, the node (about 10 minutes on 2 cores).
-benchmark: $(VENV)/.bench-installed
-	ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) $(BIN)/python -m benchmarks.run
+benchmark: $(BENCH_VENV)/.installed
+	ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) $(BENCH_VENV)/bin/python -m benchmarks.run
 
 clean:
-	rm -rf $(VENV) build install log .pytest_cache
+	rm -rf $(VENV) $(BENCH_VENV) build install log .pytest_cache
