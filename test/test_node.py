@@ -74,17 +74,27 @@ def final_point(probe):
 
 
 # ----------------------------------------------------------------- the paper's worlds
+def start_idle_then_send_goal(start_node, world, fast_params, goal, *ros_args):
+    """Start the node without a goal, so that the probe sees every state, then send one."""
+    node, probe = start_node('--params-file', world, '--params-file', fast_params,
+                             '-p', 'goal:=[]', *ros_args)
+    probe.wait_state('idle')
+    probe.send_goal(*goal)
+    return node, probe
+
+
 def test_goal_far_from_obstacles_is_reached_with_moving_then_reached(start_node, fast_params):
-    node, probe = start_node('--params-file', GOAL_FAR, '--params-file', fast_params)
+    node, probe = start_idle_then_send_goal(start_node, GOAL_FAR, fast_params, (5.5, 2.0))
     probe.wait_state('reached')
     assert probe.states[-2:] == ['moving', 'reached']
     assert 'escaping' not in probe.states
 
 
 def test_local_minimum_state_sequence_moving_escaping_reached(start_node, fast_params):
-    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params)
+    node, probe = start_idle_then_send_goal(start_node, LOCAL_MINIMUM, fast_params, (6.5, 2.0))
     probe.wait_state('reached')
     states = probe.states
+    assert states[:2] == ['idle', 'moving']
     assert states.index('moving') < states.index('escaping') < len(states) - 1
     assert states[-1] == 'reached'
     node.wait_for_output(r'goal \(6\.500, 2\.000\) reached: \d+ steps, path length [\d.]+ m, '
@@ -122,7 +132,7 @@ def test_cmd_vel_is_zero_after_reaching_the_goal(start_node, fast_params):
 
 def test_path_grows_and_stays_bounded(start_node, tmp_path):
     params = write_params(tmp_path, **FAST, path_max_poses='50')
-    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', params)
+    node, probe = start_idle_then_send_goal(start_node, LOCAL_MINIMUM, params, (6.5, 2.0))
     probe.wait_state('reached')
     probe.spin_until(lambda: len(probe.paths) > 3)
     lengths = [len(p.poses) for p in probe.paths]
