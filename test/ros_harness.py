@@ -128,7 +128,7 @@ class Probe:
 
         self.cmd_vel, self.paths, self.markers, self.odom, self.states = [], [], [], [], []
         sub = self.node.create_subscription
-        sub(cmd_vel_type, topic('cmd_vel'), self.cmd_vel.append, 50)
+        self.cmd_vel_sub = sub(cmd_vel_type, topic('cmd_vel'), self.cmd_vel.append, 50)
         sub(PathMsg, topic('path'), self.paths.append, LATCHED)
         sub(MarkerArray, topic('markers'), self.markers.append, LATCHED_QUEUE)
         sub(Odometry, topic('odom'), self.odom.append, 50)
@@ -164,8 +164,10 @@ class Probe:
                         what=f'a subscriber on {publisher.topic_name}')
 
     def send_goal(self, x: float, y: float, frame_id: str = 'map') -> None:
-        """Publish a goal_pose (after the planner subscribed)."""
+        """Publish a goal_pose (after the planner subscribed and its cmd_vel matched)."""
         self._wait_subscriber(self.goal_pub)
+        self.spin_until(lambda: self.cmd_vel_sub.get_publisher_count() > 0,
+                        what='the planner\'s cmd_vel publisher')
         message = PoseStamped()
         message.header.frame_id = frame_id
         message.pose.position.x, message.pose.position.y = float(x), float(y)

@@ -102,8 +102,8 @@ def test_local_minimum_state_sequence_moving_escaping_reached(start_node, fast_p
 
 
 def test_goal_near_obstacle_traditional_reports_stuck_and_stops(start_node, fast_params):
-    node, probe = start_node('--params-file', GOAL_NEAR_OBSTACLE, '--params-file', fast_params,
-                             '-p', 'method:=traditional')
+    node, probe = start_idle_then_send_goal(start_node, GOAL_NEAR_OBSTACLE, fast_params,
+                                            (6.5, 2.0), '-p', 'method:=traditional')
     probe.wait_state('stuck')
     probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0)
     probe.spin_until(lambda: probe.paths and math.dist(final_point(probe), (6.4, 1.8)) < 0.06,
@@ -124,7 +124,7 @@ def test_node_path_equals_plan_path_point_for_point(start_node, fast_params, cap
 
 # ----------------------------------------------------------------- outputs
 def test_cmd_vel_is_zero_after_reaching_the_goal(start_node, fast_params):
-    node, probe = start_node('--params-file', GOAL_FAR, '--params-file', fast_params)
+    node, probe = start_idle_then_send_goal(start_node, GOAL_FAR, fast_params, (5.5, 2.0))
     probe.wait_state('reached')
     probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0)
     assert max(norm(t) for t in probe.cmd_vel) == pytest.approx(20.0)
@@ -174,7 +174,10 @@ def test_odom_follows_the_simulated_robot(start_node, fast_params):
 
 def test_stamped_cmd_vel_when_enabled(start_node, fast_params):
     node, probe = start_node('--params-file', GOAL_FAR, '--params-file', fast_params,
-                             '-p', 'enable_stamped_cmd_vel:=true', cmd_vel_type=TwistStamped)
+                             '-p', 'enable_stamped_cmd_vel:=true', '-p', 'goal:=[]',
+                             cmd_vel_type=TwistStamped)
+    probe.wait_state('idle')
+    probe.send_goal(5.5, 2.0)
     probe.wait_state('reached')
     probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1].twist) == 0.0)
     assert probe.cmd_vel[0].header.frame_id == 'base_link'
@@ -386,10 +389,14 @@ FAST_ARGS = [arg for name, value in FAST.items() for arg in ('-p', f'{name}:={va
 
 
 def test_a_namespaced_node_with_a_remapped_topic(start_node, tmp_path):
-    params = write_params(tmp_path, node_key='/**/apf_planner', goal='[5.5, 2.0]')
+    params = write_params(tmp_path, node_key='/**/apf_planner', obstacles__x='[1.4, 5.6]',
+                          obstacles__y='[5.0, 6.4]', obstacles__radius='[0.8, 1.0]')
     node, probe = start_node('--params-file', params, *FAST_ARGS, '-r', '__ns:=/robot1',
                              '-r', 'cmd_vel:=base/cmd_vel', namespace='/robot1',
                              topics={'cmd_vel': '/robot1/base/cmd_vel'})
+    probe.wait_state('idle')
+    node.wait_for_output(r'2 obstacles')  # the namespaced params file was applied
+    probe.send_goal(5.5, 2.0)
     probe.wait_state('reached')
     probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0,
                      what='a zero cmd_vel on /robot1/base/cmd_vel')
