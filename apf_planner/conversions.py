@@ -10,10 +10,10 @@ sentence that names what was wrong, for the node to log as a warning.
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from typing import Sequence
 
-from geometry_msgs.msg import Point, Pose, PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry, Path
+from geometry_msgs.msg import Point, Pose, PoseStamped, Twist
+from nav_msgs.msg import Odometry
 import numpy as np
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
@@ -84,22 +84,12 @@ def twist(velocity: Sequence[float]) -> Twist:
     return message
 
 
-def twist_stamped(velocity: Sequence[float], header: Header) -> TwistStamped:
-    """Return the TwistStamped of a planar velocity."""
-    return TwistStamped(header=header, twist=twist(velocity))
-
-
 def pose_stamped(point: Sequence[float], header: Header) -> PoseStamped:
     """Return a PoseStamped at [x, y] with identity orientation."""
     message = PoseStamped(header=header)
     message.pose.position.x, message.pose.position.y = float(point[0]), float(point[1])
     message.pose.orientation.w = 1.0
     return message
-
-
-def path(points: Iterable[Sequence[float]], header: Header) -> Path:
-    """Return a nav_msgs/Path through the points."""
-    return Path(header=header, poses=[pose_stamped(p, header) for p in points])
 
 
 def odometry(position: Sequence[float], velocity: Sequence[float], header: Header,
