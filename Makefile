@@ -47,7 +47,7 @@ $(BENCH_VENV)/.installed: requirements-bench.txt setup.py package.xml
 	$(BENCH_VENV)/bin/pip install --quiet --no-deps --no-build-isolation -e .
 	touch $@
 
-# Random worlds, step costs, paper worlds, the peers, the node (about 10 minutes on 2 cores).
+# Random worlds, step costs, paper worlds, the peers, the node (about 6 minutes on 2 cores).
 benchmark: $(BENCH_VENV)/.installed
 	ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) $(BENCH_VENV)/bin/python -m benchmarks.run
 
