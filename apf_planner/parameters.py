@@ -12,7 +12,7 @@ too, naming the key.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import math
 from typing import Any, Mapping, Optional, Sequence
 
@@ -368,8 +368,3 @@ def override(values: Mapping[str, Any], assignments: Sequence[str]) -> dict:
             raise ParameterError(f'{assignment}: expected name:=value')
         result[name] = yaml.safe_load(text)
     return result
-
-
-def config_fields() -> tuple:
-    """Return the PlannerConfig attribute names (for introspection and tests)."""
-    return tuple(f.name for f in fields(PlannerConfig))

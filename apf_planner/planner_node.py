@@ -106,7 +106,7 @@ class PlannerNode(LifecycleNode):
         self._declare_parameters()
         values = self._parameter_values()
         try:
-            self._config, self._node_values, world = self._check(values, None, None)
+            self._config, self._node_values, world = self._check(values)
         except (ParameterError, InvalidWorldError) as error:
             raise StartupError(str(error)) from error
         self._param_world = world
@@ -160,21 +160,15 @@ class PlannerNode(LifecycleNode):
                 values[spec.name] = []
         return values
 
-    def _check(self, values: dict, goal, position):
+    def _check(self, values: dict):
         """Check a whole parameter set; return (config, node values, world) or raise."""
-        core = {name: value for name, value in values.items()
-                if not SPEC_BY_NAME[name].node_only}
         node_values = {name: check_value(SPEC_BY_NAME[name], value)
                        for name, value in values.items() if SPEC_BY_NAME[name].node_only}
-        config = PlannerConfig.from_parameters(core)
+        config = PlannerConfig.from_parameters(values)  # ignores the node-only values
         world = config.world()
         world.check_free('start', config.start)
         if config.goal:
             world.check_free('goal', config.goal)
-        if goal is not None:
-            world.check_free('goal', goal)
-        if position is not None:
-            world.check_free('robot position', position)
         return config, node_values, world
 
     def _on_set_parameters(self, parameters: list) -> SetParametersResult:
@@ -188,7 +182,7 @@ class PlannerNode(LifecycleNode):
         if not changed:
             return SetParametersResult(successful=True)
         try:
-            config, node_values, param_world = self._check(values, None, None)
+            config, node_values, param_world = self._check(values)
             world = self._next_world(param_world, changed)
             if self._goal is not None:
                 world.check_free('current goal', self._goal)
