@@ -18,15 +18,17 @@ from typing import Any, Mapping, Optional, Sequence
 
 import yaml
 
+from .enums import Kinematics, Method, ObstacleSource, RobotSource
 from .potential_field import FieldGains
 from .world import World
 
 #: Node name under which the params files store the parameters.
 NODE_NAME = 'apf_planner'
 
-METHODS = ('traditional', 'improved', 'hybrid')
+METHODS = tuple(m.value for m in Method)
 
-DOUBLE, INTEGER, STRING, BOOL, DOUBLE_ARRAY = 'double', 'integer', 'string', 'bool', 'double[]'
+DOUBLE, INTEGER, STRING, BOOL = 'double', 'integer', 'string', 'bool'
+DOUBLE_ARRAY, STRING_ARRAY = 'double[]', 'string[]'
 
 
 class ParameterError(ValueError):
@@ -58,18 +60,19 @@ class ParameterSpec:
         return f"{'(' if self.low_exclusive else '['}{self.low:g}, {self.high:g}]"
 
 
-# The default world (config/paper_local_minimum.yaml): three disks that form a cup across the
-# straight line from the start (2, 8) to the paper's goal (6.5, 2), and one disk within d0 of
-# that goal.
-DEFAULT_OBSTACLES_X = [4.28, 5.30, 2.66, 7.38]
-DEFAULT_OBSTACLES_Y = [4.96, 6.35, 4.37, 3.76]
-DEFAULT_OBSTACLES_RADIUS = [0.8, 0.8, 0.8, 0.8]
-
 SPECS: tuple = (
     ParameterSpec('method', STRING, 'hybrid',
                   'Planner: traditional (Khatib APF), improved (conic attraction + Ge-Cui '
                   'repulsion) or hybrid (improved APF, navigation function in local minima)',
                   choices=METHODS),
+    ParameterSpec('robot.kinematics', STRING, Kinematics.HOLONOMIC.value,
+                  'holonomic (cmd_vel linear.x/y, the paper\'s point robot) or differential '
+                  '(linear.x + angular.z: the descent direction becomes a heading to track)',
+                  choices=tuple(k.value for k in Kinematics), read_only=True),
+    ParameterSpec('robot.source', STRING, RobotSource.SIMULATED.value,
+                  'simulated (the node integrates its own robot and publishes odom) or '
+                  'odometry (the pose comes from the odom topic of a real robot)',
+                  choices=tuple(s.value for s in RobotSource), read_only=True, node_only=True),
     ParameterSpec('attractive_gain', DOUBLE, 0.5, 'Attractive gain epsilon (eqs 1, 5)',
                   0.0, 1e6, True),
     ParameterSpec('goal_switch_distance', DOUBLE, 15.0,
@@ -117,6 +120,17 @@ SPECS: tuple = (
                   0.0, 10000.0, True, read_only=True),
     ParameterSpec('max_speed', DOUBLE, 1.0, 'Robot speed (m/s) along the descent direction',
                   0.0, 100.0, True),
+    ParameterSpec('max_angular_speed', DOUBLE, 2.0,
+                  'Differential drive: largest |angular.z| (rad/s)', 0.0, 100.0, True),
+    ParameterSpec('max_linear_acceleration', DOUBLE, 2.5,
+                  'Differential drive: largest change of linear.x per second (m/s^2); stops '
+                  'are immediate', 0.0, 1e4, True),
+    ParameterSpec('max_angular_acceleration', DOUBLE, 3.2,
+                  'Differential drive: largest change of angular.z per second (rad/s^2); '
+                  'stops are immediate', 0.0, 1e4, True),
+    ParameterSpec('rotate_in_place_angle', DOUBLE, 0.785,
+                  'Differential drive: turn in place while the heading error exceeds this '
+                  '(rad), else drive and turn together', 0.0, 3.1416),
     ParameterSpec('goal_tolerance', DOUBLE, 0.05, 'Goal reached within this distance (m)',
                   0.0, 100.0, True),
     ParameterSpec('max_steps', INTEGER, 20000,
@@ -133,13 +147,19 @@ SPECS: tuple = (
                   0.0, 1e6, True),
     ParameterSpec('start', DOUBLE_ARRAY, [2.0, 8.0],
                   'Start [x, y] (m) of the simulated robot', read_only=True),
+    ParameterSpec('start_yaw', DOUBLE, 0.0,
+                  'Start heading (rad, REP-103: 0 = +x) of the simulated robot', -3.1416, 3.1416,
+                  read_only=True),
     ParameterSpec('goal', DOUBLE_ARRAY, [],
                   'Goal [x, y] (m) planned at activation; [] = wait for goal_pose'),
-    ParameterSpec('obstacles.x', DOUBLE_ARRAY, DEFAULT_OBSTACLES_X,
+    # The default world (config/paper_local_minimum.yaml): three disks that form a cup across
+    # the straight line from the start (2, 8) to the paper's goal (6.5, 2), and one disk
+    # within d0 of that goal.
+    ParameterSpec('obstacles.x', DOUBLE_ARRAY, [4.28, 5.30, 2.66, 7.38],
                   'Default world: obstacle centre x (m), until an obstacles message arrives'),
-    ParameterSpec('obstacles.y', DOUBLE_ARRAY, DEFAULT_OBSTACLES_Y,
+    ParameterSpec('obstacles.y', DOUBLE_ARRAY, [4.96, 6.35, 4.37, 3.76],
                   'Default world: obstacle centre y (m)'),
-    ParameterSpec('obstacles.radius', DOUBLE_ARRAY, DEFAULT_OBSTACLES_RADIUS,
+    ParameterSpec('obstacles.radius', DOUBLE_ARRAY, [0.8, 0.8, 0.8, 0.8],
                   'Default world: obstacle radius (m)'),
     # The ROS shell's own parameters.
     ParameterSpec('autostart', BOOL, True,
@@ -148,6 +168,29 @@ SPECS: tuple = (
     ParameterSpec('enable_stamped_cmd_vel', BOOL, False,
                   'Publish cmd_vel as TwistStamped instead of Twist', read_only=True,
                   node_only=True),
+    ParameterSpec('base_frame_id', STRING, 'base_link',
+                  'Frame of the robot body: child frame of the simulated odom', read_only=True,
+                  node_only=True),
+    ParameterSpec('odom_timeout', DOUBLE, 0.5,
+                  'robot.source odometry: no odometry for this long (s) while a goal is active '
+                  'stops the robot until odometry resumes', 0.0, 1e3, True, node_only=True),
+    ParameterSpec('obstacle_timeout', DOUBLE, 0.0,
+                  'Obstacle data older than this (s, by receipt) stops the robot until fresh '
+                  'data arrives; 0 = off', 0.0, 1e6, node_only=True),
+    ParameterSpec('obstacle_sources', STRING_ARRAY, [ObstacleSource.MARKERS.value],
+                  'Obstacle inputs: markers (MarkerArray on obstacles) and/or scan (LaserScan '
+                  'on scan); with both, the world is their union',
+                  choices=tuple(s.value for s in ObstacleSource), read_only=True,
+                  node_only=True),
+    ParameterSpec('scan.frame_id', STRING, 'base_scan',
+                  'Frame of the LaserScan (no tf2: others are refused)', read_only=True,
+                  node_only=True),
+    ParameterSpec('scan.offset', DOUBLE_ARRAY, [0.0, 0.0, 0.0],
+                  'Mounting [x, y, yaw] (m, m, rad) of the scan frame in the robot base frame',
+                  node_only=True),
+    ParameterSpec('scan.cluster_tolerance', DOUBLE, 0.3,
+                  'Scan points closer than this (m), or than the robot diameter, are one object',
+                  0.0, 100.0, True, node_only=True),
     ParameterSpec('max_obstacles', INTEGER, 1000,
                   'Obstacle messages with more markers are rejected', 0, 1000000,
                   node_only=True),
@@ -197,6 +240,13 @@ def check_value(spec: ParameterSpec, value: Any) -> Any:
             refuse(f'expected a string, got {type(value).__name__} {value!r}')
         if spec.choices and value not in spec.choices:
             refuse(f"unknown value {value!r}: expected one of {', '.join(spec.choices)}")
+    elif kind == STRING_ARRAY:
+        if not isinstance(value, (list, tuple)) or any(not isinstance(v, str) for v in value):
+            refuse(f'expected a list of strings, got {value!r}')
+        unknown = [v for v in value if spec.choices and v not in spec.choices]
+        if unknown:
+            refuse(f"unknown value {unknown[0]!r}: expected any of {', '.join(spec.choices)}")
+        value = list(value)
     elif kind == DOUBLE_ARRAY:
         if not isinstance(value, (list, tuple)) or any(
                 isinstance(v, bool) or not isinstance(v, float) for v in value):
@@ -216,6 +266,7 @@ class PlannerConfig:
     """A checked set of the core's parameters (attribute = parameter name, '.' -> '_')."""
 
     method: str
+    robot_kinematics: str
     attractive_gain: float
     goal_switch_distance: float
     repulsive_gain: float
@@ -234,6 +285,10 @@ class PlannerConfig:
     local_minimum_force_tolerance: float
     control_rate: float
     max_speed: float
+    max_angular_speed: float
+    max_linear_acceleration: float
+    max_angular_acceleration: float
+    rotate_in_place_angle: float
     goal_tolerance: float
     max_steps: int
     robot_radius: float
@@ -241,6 +296,7 @@ class PlannerConfig:
     workspace_center: list
     workspace_radius: float
     start: list
+    start_yaw: float
     goal: list
     obstacles_x: list
     obstacles_y: list

@@ -202,7 +202,7 @@ class PlannerNode(LifecycleNode):
         if self._obstacles_from_topic and not changed & OBSTACLE_PARAMETERS:
             world = World(param_world.center, param_world.radius, self._world.obstacle_centers,
                           self._world.obstacle_radii, param_world.robot_radius)
-            world.validate()
+
             return world
         return param_world
 

@@ -20,13 +20,13 @@ from .world import World
 
 @dataclass(frozen=True)
 class FieldGains:
-    """Gains of the artificial potential fields (defaults: the paper's values)."""
+    """Gains of the artificial potential fields (defaults: parameters.SPECS, the paper's)."""
 
-    attractive_gain: float = 0.5        # epsilon
-    goal_switch_distance: float = 15.0  # d*_goal (m)
-    repulsive_gain: float = 1.0         # eta
-    influence_distance: float = 2.0     # d0 (m)
-    repulsive_exponent: float = 2.0     # n
+    attractive_gain: float       # epsilon
+    goal_switch_distance: float  # d*_goal (m)
+    repulsive_gain: float        # eta
+    influence_distance: float    # d0 (m)
+    repulsive_exponent: float    # n
 
 
 def traditional_potential(q: np.ndarray, goal: np.ndarray, world: World,

@@ -48,7 +48,6 @@ def random_scenario(num_obstacles: int, seed: int, workspace_radius: float = 10.
         centers = np.vstack([centers, c])
         radii = np.append(radii, r)
     world = World(np.zeros(2), float(workspace_radius), centers, radii)
-    world.validate()
     for _ in range(max_tries):
         start = _uniform_in_disk(rng, workspace_radius - endpoint_clearance)
         goal = _uniform_in_disk(rng, workspace_radius - endpoint_clearance)

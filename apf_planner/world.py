@@ -53,6 +53,17 @@ class World:
     obstacle_radii: np.ndarray
     robot_radius: float = 0.0
 
+    def __post_init__(self) -> None:
+        """Store the numbers as float arrays and validate: a World is always valid."""
+        object.__setattr__(self, 'center', np.asarray(self.center, dtype=float).reshape(-1))
+        object.__setattr__(self, 'radius', float(self.radius))
+        object.__setattr__(self, 'obstacle_centers',
+                           np.asarray(self.obstacle_centers, dtype=float).reshape(-1, 2))
+        object.__setattr__(self, 'obstacle_radii',
+                           np.asarray(self.obstacle_radii, dtype=float).reshape(-1))
+        object.__setattr__(self, 'robot_radius', float(self.robot_radius))
+        self.validate()
+
     @staticmethod
     def from_lists(center: Sequence[float], radius: float,
                    obstacles_x: Sequence[float] = (), obstacles_y: Sequence[float] = (),
@@ -65,12 +76,7 @@ class World:
                 f'(got {len(obstacles_x)}, {len(obstacles_y)}, {len(obstacles_radius)})')
         centers = np.column_stack([np.asarray(obstacles_x, dtype=float),
                                    np.asarray(obstacles_y, dtype=float)]).reshape(-1, 2)
-        world = World(center=np.asarray(center, dtype=float).reshape(-1),
-                      radius=float(radius), obstacle_centers=centers,
-                      obstacle_radii=np.asarray(obstacles_radius, dtype=float).reshape(-1),
-                      robot_radius=float(robot_radius))
-        world.validate()
-        return world
+        return World(center, radius, centers, obstacles_radius, robot_radius)
 
     @property
     def effective_radii(self) -> np.ndarray:
@@ -89,10 +95,7 @@ class World:
 
     def with_obstacles(self, centers: np.ndarray, radii: np.ndarray) -> 'World':
         """Return a validated copy of this world with another obstacle set."""
-        world = World(self.center, self.radius, np.asarray(centers, dtype=float).reshape(-1, 2),
-                      np.asarray(radii, dtype=float).reshape(-1), self.robot_radius)
-        world.validate()
-        return world
+        return World(self.center, self.radius, centers, radii, self.robot_radius)
 
     def surface_distances(self, q: np.ndarray) -> np.ndarray:
         """Return rho_i(q) = |q - c_i| - (r_i + robot_radius), shape (..., M)."""

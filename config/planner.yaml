@@ -6,6 +6,9 @@
 apf_planner:
   ros__parameters:
     method: hybrid                 # traditional | improved | hybrid
+    robot:
+      kinematics: holonomic        # holonomic | differential (linear.x + angular.z)
+      source: simulated            # simulated | odometry (a real robot's odom topic)
     attractive_gain: 0.5           # epsilon
     goal_switch_distance: 15.0     # d*_goal (m)
     repulsive_gain: 1.0            # eta
@@ -26,6 +29,10 @@ apf_planner:
       force_tolerance: 1.0e-09
     control_rate: 20.0             # Hz
     max_speed: 1.0                 # m/s: moving step 0.05 m
+    max_angular_speed: 2.0         # rad/s (differential)
+    max_linear_acceleration: 2.5   # m/s^2 (differential; stops are immediate)
+    max_angular_acceleration: 3.2  # rad/s^2 (differential)
+    rotate_in_place_angle: 0.785   # rad: turn in place above this heading error
     goal_tolerance: 0.05           # m
     max_steps: 20000
     robot_radius: 0.0              # m
@@ -34,6 +41,7 @@ apf_planner:
       center: [0.0, 0.0]
       radius: 10.0
     start: [2.0, 8.0]
+    start_yaw: 0.0                 # rad
     goal: []                       # none: wait for goal_pose (rcl reads [] as unset)
     obstacles:
       x: [4.28, 5.30, 2.66, 7.38]
@@ -42,6 +50,14 @@ apf_planner:
     # The ROS shell
     autostart: true
     enable_stamped_cmd_vel: false
+    base_frame_id: base_link
+    odom_timeout: 0.5              # s (robot.source odometry)
+    obstacle_timeout: 0.0          # s; 0.0 = off
+    obstacle_sources: [markers]    # markers and/or scan
+    scan:
+      frame_id: base_scan
+      offset: [0.0, 0.0, 0.0]      # x, y, yaw of the scan frame in the base frame
+      cluster_tolerance: 0.3       # m
     max_obstacles: 1000
     path_max_poses: 1000
     visualization_rate: 10.0
