@@ -40,7 +40,8 @@ from . import conversions
 from .conversions import MessageError
 from .hybrid import HybridPlanner, Status
 from .parameters import (BOOL, check_value, DOUBLE, DOUBLE_ARRAY, INTEGER, NODE_NAME,
-                         ParameterError, PlannerConfig, SPEC_BY_NAME, SPECS, STRING)
+                         ParameterError, PlannerConfig, SPEC_BY_NAME, SPECS, STRING,
+                         STRING_ARRAY)
 from .robot import PointRobot
 from .world import InvalidWorldError, World
 
@@ -55,7 +56,8 @@ COMMANDS = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
 
 ROS_TYPES = {DOUBLE: ParameterType.PARAMETER_DOUBLE, INTEGER: ParameterType.PARAMETER_INTEGER,
              STRING: ParameterType.PARAMETER_STRING, BOOL: ParameterType.PARAMETER_BOOL,
-             DOUBLE_ARRAY: ParameterType.PARAMETER_DOUBLE_ARRAY}
+             DOUBLE_ARRAY: ParameterType.PARAMETER_DOUBLE_ARRAY,
+             STRING_ARRAY: ParameterType.PARAMETER_STRING_ARRAY}
 #: Parameters whose change rebuilds the world.
 WORLD_PARAMETERS = {'workspace.center', 'workspace.radius', 'robot_radius', 'obstacles.x',
                     'obstacles.y', 'obstacles.radius'}
@@ -93,7 +95,7 @@ def plain(value):
     if value is None:
         return []
     if not isinstance(value, (str, bool, int, float)):
-        return [float(v) for v in value]
+        return [v if isinstance(v, str) else float(v) for v in value]
     return value
 
 
@@ -501,6 +503,27 @@ def _raise_keyboard_interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+#: The executor wakes at least this often (s), so that a signal is seen within it even when no
+#: timer runs (with SignalHandlerOptions.NO, Python handles a signal only when rclpy returns).
+WAKE_PERIOD = 0.1
+
+
+def spin(node: 'PlannerNode') -> None:
+    """
+    Spin until the lifecycle shutdown transition completes ``node.finished``.
+
+    A plain spin_once loop: rclpy 7.1.6's spin_until_future_complete adds a done-callback to
+    the future on every iteration, an unbounded leak for a future that completes only at exit.
+    """
+    executor = rclpy.get_global_executor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not node.finished.done():
+            executor.spin_once(timeout_sec=WAKE_PERIOD)
+    finally:
+        executor.remove_node(node)
+
+
 def main(args=None) -> int:
     """Run the node until Ctrl-C, SIGTERM or the lifecycle shutdown transition."""
     # rclpy's own SIGINT handler would shut the context down before a zero cmd_vel can be
@@ -514,7 +537,7 @@ def main(args=None) -> int:
         if node.get_parameter('autostart').value:
             node.trigger_configure()
             node.trigger_activate()
-        rclpy.spin_until_future_complete(node, node.finished)
+        spin(node)
     except StartupError as error:
         rclpy.logging.get_logger(NODE_NAME).fatal(f'refusing to start: {error}')
         status = 1
