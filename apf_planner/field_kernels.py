@@ -44,8 +44,13 @@ class FieldKernel:
         return self._workspace_r - math.hypot(x - self._cx, y - self._cy)
 
     def apf_gradient(self, x: float, y: float) -> tuple:
+        """Return (dU/dx, dU/dy, clearance) of the traditional or improved APF at (x, y)."""
+        ax, ay, rx, ry, clearance = self.apf_gradient_parts(x, y)
+        return ax + rx, ay + ry, clearance
+
+    def apf_gradient_parts(self, x: float, y: float) -> tuple:
         """
-        Return (dU/dx, dU/dy, clearance) of the traditional or improved APF at (x, y).
+        Return (grad U_att, grad U_rep, clearance) at (x, y) as five floats.
 
         Traditional: grad U = eps (q - g) - sum eta (1/rho - 1/d0) rho^-2 n_OR.
         Improved:    grad U = eps (q - g) min(1, d*/d) - sum eta (1/rho - 1/d0) d^n
@@ -57,10 +62,11 @@ class FieldKernel:
         scale = gains.attractive_gain
         if not self._traditional and d > gains.goal_switch_distance:
             scale *= gains.goal_switch_distance / d
-        gx, gy = scale * ox, scale * oy
+        ax, ay = scale * ox, scale * oy
+        gx = gy = 0.0
         clearance = self._boundary_clearance(x, y)
         if self._empty:
-            return gx, gy, clearance
+            return ax, ay, gx, gy, clearance
         w = (x + 1j * y) - self._centers
         dist = np.abs(w)
         rho = dist - self._radii
@@ -82,7 +88,7 @@ class FieldKernel:
                     pull = 0.5 * n * gains.repulsive_gain * float(excess @ excess) * d ** (n - 2)
                     gx += pull * ox
                     gy += pull * oy
-        return gx, gy, clearance
+        return ax, ay, gx, gy, clearance
 
     def navigation_descent(self, x: float, y: float, k: float) -> tuple:
         """Return (u_x, u_y, clearance): -(2 (q - g)/d^2 - grad log beta / k) at (x, y)."""

@@ -47,7 +47,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import potential_field
+from .enums import Method, State
 from .field_kernels import FieldKernel
 from .local_minimum import ProgressMonitor
 from .parameters import PlannerConfig
@@ -73,13 +73,8 @@ SAFE_MARGIN = 1.000001
 MAX_STEP_HALVINGS = 12
 
 
-class Status(str, enum.Enum):
-    """What the planner is doing; the node publishes it on ~/state."""
-
-    MOVING = 'moving'
-    ESCAPING = 'escaping'
-    REACHED = 'reached'
-    STUCK = 'stuck'
+#: What the planner is doing (moving, escaping, reached or stuck); the node adds its own states.
+Status = State
 
 
 class Mode(str, enum.Enum):
@@ -114,19 +109,13 @@ class HybridPlanner:
         self.steps = 0
         self.switch_points: list = []
         self._gains = config.gains
-        if self.method == 'traditional':
-            self._attractive_gradient = potential_field.traditional_attractive_gradient
-            self._repulsive_gradient = potential_field.traditional_repulsive_gradient
-        else:
-            self._attractive_gradient = potential_field.improved_attractive_gradient
-            self._repulsive_gradient = potential_field.improved_repulsive_gradient
         window_travel = config.local_minimum_window_steps * config.step_length
-        self._kernel = FieldKernel(world, self.goal, self._gains, self.method == 'traditional')
+        self._kernel = FieldKernel(world, self.goal, self._gains, self.method == Method.TRADITIONAL)
         self._goal_x, self._goal_y = float(self.goal[0]), float(self.goal[1])
         self._apf_monitor = ProgressMonitor(
             config.local_minimum_window_steps, config.local_minimum_min_displacement,
             config.local_minimum_patience_steps,
-            config.local_minimum_detour_ratio * window_travel if self.method == 'hybrid' else 0.0)
+            config.local_minimum_detour_ratio * window_travel if self.method == Method.HYBRID else 0.0)
         self._navigation_monitor = ProgressMonitor(
             config.local_minimum_window_steps,
             min(config.local_minimum_min_displacement,
@@ -148,10 +137,9 @@ class HybridPlanner:
 
     def forces(self, q) -> dict:
         """Return the APF forces at q: {'attractive', 'repulsive', 'total'} (-gradients)."""
-        q = np.asarray(q, dtype=float)
-        att = self._attractive_gradient(q, self.goal, self._gains)
-        rep = self._repulsive_gradient(q, self.goal, self.world, self._gains)
-        return {'attractive': -att, 'repulsive': -rep, 'total': -(att + rep)}
+        ax, ay, rx, ry, _ = self._kernel.apf_gradient_parts(float(q[0]), float(q[1]))
+        att, rep = np.array([-ax, -ay]), np.array([-rx, -ry])
+        return {'attractive': att, 'repulsive': rep, 'total': att + rep}
 
     def step(self, q) -> StepResult:
         """Return the velocity (m/s) for one control period from position q."""
@@ -174,7 +162,7 @@ class HybridPlanner:
                 trap = trap or f'the APF force vanished (|grad U| = {norm:.3g})'
             if trap is None:
                 direction = (-gx / norm, -gy / norm)
-            elif self.method != 'hybrid':
+            elif self.method != Method.HYBRID:
                 return self._finish(Status.STUCK, f'trapped at ({x:.3f}, {y:.3f}): {trap}')
             else:
                 events.append(self._enter_navigation_function(x, y, distance, trap))

@@ -1,20 +1,20 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""Plan a whole path offline: the same core loop the node runs one tick at a time."""
+"""Plan a whole path offline: the rollout (rollout.py) looped on the simulated plant."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Optional
 
-import numpy as np
-
-from .hybrid import HybridPlanner, Status
+from .enums import State
 from .parameters import PlannerConfig
-from .robot import PointRobot
+from .plant import Pose2D, SimulatedPlant
+from .rollout import Rollout
 from .world import InvalidWorldError, World
 
-INVALID = 'invalid'
+#: The status of a plan whose params, world, start or goal was refused.
+INVALID = State.INVALID.value
 
 
 @dataclass
@@ -31,54 +31,52 @@ class PlanResult:
     message: str = ''
     events: list = field(default_factory=list)
     switch_points: list = field(default_factory=list)
+    final_yaw: float = 0.0
 
     def to_json(self) -> dict:
         """Return the JSON object of ``plan_path --json``."""
         return {'status': self.status, 'steps': self.steps, 'path_length': self.path_length,
-                'final': self.final, 'switches': self.switches, 'k': self.k,
-                'message': self.message, 'events': self.events,
+                'final': self.final, 'final_yaw': self.final_yaw, 'switches': self.switches,
+                'k': self.k, 'message': self.message, 'events': self.events,
                 'switch_points': self.switch_points, 'path': self.path}
 
 
-def path_length(points: np.ndarray) -> float:
-    """Return the length (m) of a polyline given as an (N, 2) array."""
-    if len(points) < 2:
-        return 0.0
-    steps = np.diff(points, axis=0)
-    return float(np.sum(np.hypot(steps[:, 0], steps[:, 1])))
+def start_pose(config: PlannerConfig) -> Pose2D:
+    """Return the simulated robot's start pose (start, start_yaw)."""
+    return Pose2D(float(config.start[0]), float(config.start[1]), float(config.start_yaw))
 
 
-def plan(config: PlannerConfig, world: Optional[World] = None, goal=None) -> PlanResult:
+def plan(config: PlannerConfig, world: Optional[World] = None, goal=None,
+         pose: Optional[Pose2D] = None) -> PlanResult:
     """
-    Run the planner from config.start until it reaches the goal or reports stuck.
+    Run the rollout on the simulated plant until it reaches the goal or reports stuck.
 
-    ``world`` and ``goal`` default to the config's.  An invalid world, start or goal gives
-    status ``invalid`` with the reason, never a path.
+    ``world``, ``goal`` and ``pose`` default to the config's.  An invalid world, start or goal
+    gives status ``invalid`` with the reason, never a path.
     """
     try:
         world = world or config.world()
-        start = world.check_free('start', config.start)
         goal = config.goal if goal is None else goal
         if len(goal) == 0:
             raise InvalidWorldError('goal: no goal given (goal is [])')
-        goal = world.check_free('goal', goal)
+        pose = pose or start_pose(config)
+        rollout = Rollout(config, world, goal, pose)
     except InvalidWorldError as error:
         return PlanResult(INVALID, message=str(error))
-    planner = HybridPlanner(config, world, goal)
-    robot = PointRobot(start)
-    points = [robot.position.copy()]
+    plant = SimulatedPlant(pose)
     events = []
     while True:
-        result = planner.step(robot.position)
-        if result.event:
-            events.append(result.event)
-        if result.status in (Status.REACHED, Status.STUCK):
+        tick = rollout.step(plant.pose)
+        if tick.event:
+            events.append(tick.event)
+        if tick.state.final:
             break
-        points.append(robot.apply(result.velocity, config.period).copy())
-    path = np.array(points)
-    final = path[-1]
+        plant.apply(tick.twist, config.period)
+    planner = rollout.planner
+    final = rollout.points[-1]
     return PlanResult(
-        status=result.status.value, steps=planner.steps, path_length=path_length(path),
-        final=[float(final[0]), float(final[1])], switches=planner.switches, k=planner.k,
-        path=path.tolist(), message=events[-1] if events else '', events=events,
-        switch_points=[list(p) for p in planner.switch_points])
+        status=tick.state.value, steps=planner.steps, path_length=rollout.length,
+        final=[final[0], final[1]], switches=planner.switches, k=planner.k,
+        path=[list(p) for p in rollout.points], message=events[-1] if events else '',
+        events=events, switch_points=[list(p) for p in planner.switch_points],
+        final_yaw=plant.pose.yaw)

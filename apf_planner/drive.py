@@ -1,0 +1,87 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The drive: the plan to a body-frame cmd_vel (REP-103: linear.x forward, angular.z left).
+
+- ``HolonomicDrive``: the planner's velocity v_q (planning frame) in the body frame,
+  cmd_vel = R(-yaw) v_q (linear.x, linear.y), angular.z = 0: exactly the paper's point robot.
+- ``DifferentialDrive`` (linear.x + angular.z only; linear.y is always 0) tracks a target
+  point, the head of the holonomic plan (rollout.py): with the heading error
+  e = wrap(atan2(target - q) - yaw) and the distance d to the target,
+
+    w* = sign(e) min(max_angular_speed, sqrt(2 alpha |e|), |e| / dt)   (brakes to e = 0 with
+                                                                         no overshoot)
+    v* = 0                            if |e| > rotate_in_place_angle   (turn in place)
+       = min(max_speed, d / dt) cos e  otherwise                        (drive and turn)
+
+  and the command moves from the previous one towards (v*, w*) by at most
+  max_linear_acceleration dt and max_angular_acceleration dt; slowing down and stopping are
+  immediate (the planner's stops and the safety check must not be delayed).
+"""
+
+from __future__ import annotations
+
+import math
+
+from .enums import Kinematics
+from .parameters import PlannerConfig
+from .plant import BodyTwist, Pose2D, STOP, wrap_angle
+
+
+def _towards(previous: float, target: float, step: float) -> float:
+    """Return ``target`` with an increase of |value| beyond ``previous`` limited to ``step``."""
+    if target * previous < 0.0:
+        previous = 0.0  # a reversal goes through zero at once (braking is immediate)
+    if abs(target) <= abs(previous):
+        return target
+    return math.copysign(min(abs(target), abs(previous) + step), target)
+
+
+class HolonomicDrive:
+    """cmd_vel = the planner's velocity in the body frame (R(-yaw) v_q)."""
+
+    def __init__(self, config: PlannerConfig) -> None:
+        """Nothing to configure: the holonomic robot follows v_q exactly."""
+
+    def command(self, pose: Pose2D, vx: float, vy: float, previous: BodyTwist) -> BodyTwist:
+        """Return the body twist that moves at (vx, vy) in the planning frame."""
+        if vx == 0.0 and vy == 0.0:
+            return STOP
+        cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+        return BodyTwist(cos_yaw * vx + sin_yaw * vy, -sin_yaw * vx + cos_yaw * vy, 0.0)
+
+
+class DifferentialDrive:
+    """Track a target point with a unicycle (the module's rule)."""
+
+    def __init__(self, config: PlannerConfig) -> None:
+        """Take the speed, acceleration and rotate-in-place limits from ``config``."""
+        self._max_v = config.max_speed
+        self._max_w = config.max_angular_speed
+        self._dv = config.max_linear_acceleration * config.period
+        self._dw = config.max_angular_acceleration * config.period
+        self._brake = 2.0 * config.max_angular_acceleration
+        self._rate = config.control_rate
+        self._rotate_angle = config.rotate_in_place_angle
+
+    def track(self, pose: Pose2D, tx: float, ty: float, previous: BodyTwist) -> BodyTwist:
+        """Return (linear.x, 0, angular.z) that drives from ``pose`` towards (tx, ty)."""
+        dx, dy = tx - pose.x, ty - pose.y
+        distance = math.hypot(dx, dy)
+        if distance == 0.0:
+            return STOP
+        speed = min(self._max_v, distance * self._rate)
+        error = wrap_angle(math.atan2(dy, dx) - pose.yaw)
+        magnitude = min(self._max_w, math.sqrt(self._brake * abs(error)),
+                        abs(error) * self._rate)
+        w = _towards(previous.angular_z, math.copysign(magnitude, error), self._dw)
+        v = 0.0 if abs(error) > self._rotate_angle else speed * math.cos(error)
+        v = _towards(previous.linear_x, v, self._dv)
+        return BodyTwist(v, 0.0, w)
+
+
+def make_drive(config: PlannerConfig):
+    """Return the drive of ``config.robot_kinematics``."""
+    if config.robot_kinematics == Kinematics.DIFFERENTIAL:
+        return DifferentialDrive(config)
+    return HolonomicDrive(config)

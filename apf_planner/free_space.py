@@ -1,0 +1,79 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The real free space: what every step is checked against, whatever the planner's world.
+
+The planner descends its fields in a valid sphere world (sphere_world.py), which encloses the
+real obstacles: merged circles, a workspace grown over straddling obstacles.  The safety check
+of each step uses the real shapes of the newest data instead:
+
+    clearance(q) = min( R - rr - |q - c0|,                  the real workspace
+                        min_i |q - c_i| - r_i - rr,          every obstacle circle as received
+                        min_j dist(q, segment_j) - rr )       the scan's polylines (lidar)
+
+with rr the robot radius: positive in free space, zero on contact, negative inside.  The
+circles may overlap each other and straddle the workspace boundary.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import numpy as np
+
+from .world import World
+
+
+class FreeSpace:
+    """The real workspace, obstacle circles and scan segments, grown by the robot radius."""
+
+    def __init__(self, center, radius: float, centers=(), radii=(), robot_radius: float = 0.0,
+                 segments: Optional[np.ndarray] = None) -> None:
+        """Store the shapes; ``segments`` is an (S, 2, 2) array of scan polyline pieces."""
+        centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+        self._cx, self._cy = float(center[0]), float(center[1])
+        self._workspace_r = float(radius) - float(robot_radius)
+        self._centers = centers[:, 0] + 1j * centers[:, 1]
+        self._radii = np.asarray(radii, dtype=float).reshape(-1) + float(robot_radius)
+        self._robot_radius = float(robot_radius)
+        segments = np.zeros((0, 2, 2)) if segments is None else np.asarray(segments, float)
+        self._a = segments[:, 0, 0] + 1j * segments[:, 0, 1]
+        ab = (segments[:, 1, 0] + 1j * segments[:, 1, 1]) - self._a
+        self._ab = ab
+        self._ab2 = np.maximum((ab * ab.conjugate()).real, 1e-300)
+
+    @staticmethod
+    def of_world(world: World) -> 'FreeSpace':
+        """Return the free space of a sphere world (its own obstacles and workspace)."""
+        return FreeSpace(world.center, world.radius, world.obstacle_centers,
+                         world.obstacle_radii, world.robot_radius)
+
+    @property
+    def num_shapes(self) -> int:
+        """Return the number of circles and segments."""
+        return int(self._radii.size + self._a.size)
+
+    def clearance(self, x: float, y: float) -> float:
+        """Return the clearance (m) of the robot centred at (x, y): the module's equation."""
+        clearance = self._workspace_r - math.hypot(x - self._cx, y - self._cy)
+        q = x + 1j * y
+        if self._radii.size:
+            clearance = min(clearance, float(np.min(np.abs(q - self._centers) - self._radii)))
+        if self._a.size:
+            aq = q - self._a
+            t = np.clip((aq * self._ab.conjugate()).real / self._ab2, 0.0, 1.0)
+            distance = float(np.min(np.abs(aq - t * self._ab)))
+            clearance = min(clearance, distance - self._robot_radius)
+        return clearance
+
+    def is_free(self, x: float, y: float) -> bool:
+        """Return True when the robot centred at (x, y) touches nothing."""
+        return self.clearance(x, y) > 0.0
+
+    def covering(self, x: float, y: float) -> Optional[int]:
+        """Return the index of a circle that covers (x, y) (robot radius included), or None."""
+        if not self._radii.size:
+            return None
+        inside = np.flatnonzero(np.abs((x + 1j * y) - self._centers) <= self._radii)
+        return int(inside[0]) if inside.size else None

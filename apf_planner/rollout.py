@@ -1,0 +1,196 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The rollout: one goal, one loop for every caller (plan_path loops on it, the node ticks it).
+
+Each ``step(pose)``:
+1. records the pose into the path (length, and a bound on the points kept, if asked);
+2. holonomic: asks the planner (hybrid.py) for the descent velocity at the pose and sends it
+   as the body-frame cmd_vel (drive.py): the paper's point robot, step for step.
+   Differential: the planner moves a holonomic *target point* instead (the head of the plan,
+   one planner step at a time, starting at the robot) and the unicycle tracks it
+   (DifferentialDrive); the target takes its next step once the robot is within half a moving
+   step of it.  So the planner, its trap detector and its switches see the holonomic plan,
+   unaffected by turning in place, and the robot drives that plan's polyline.  The goal is
+   reached when the robot is within goal_tolerance; a robot that does not catch up with the
+   target for local_minimum.patience_steps steps is stuck;
+3. checks the motion that this command really drives (plant.predict: the unicycle's arc, not
+   the holonomic direction) against the real free space (free_space.py): the end pose must be
+   free (clearance > 0, robot radius included), or the command's translation is halved (up to
+   MAX_HALVINGS times) and finally dropped; turning in place is always allowed.  A robot that
+   is already in contact may only move to a larger clearance.
+
+So a step never ends inside an obstacle or outside the workspace, whatever the planner's mode
+and the kinematics, and the node's path equals plan_path's by construction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Optional
+
+import numpy as np
+
+from .drive import DifferentialDrive, make_drive
+from .enums import State
+from .free_space import FreeSpace
+from .hybrid import HybridPlanner
+from .parameters import PlannerConfig
+from .plant import BodyTwist, Pose2D, predict, STOP
+from .world import World
+
+#: Halvings of a command whose motion would end in contact before the translation is dropped.
+MAX_HALVINGS = 12
+#: A motion of length s from a clearance > SAFE_MARGIN * s cannot reach a surface.
+SAFE_MARGIN = 1.000001
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One control period: the command, the planner's state and what happened, if anything."""
+
+    twist: BodyTwist
+    state: State
+    event: Optional[str] = None
+
+
+def path_length(points) -> float:
+    """Return the length (m) of a polyline given as an (N, 2) array."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(points) < 2:
+        return 0.0
+    steps = np.diff(points, axis=0)
+    return float(np.sum(np.hypot(steps[:, 0], steps[:, 1])))
+
+
+class Rollout:
+    """Plan and drive one goal from a pose: planner + drive + safety check + path."""
+
+    def __init__(self, config: PlannerConfig, world: World, goal, pose: Pose2D,
+                 free_space: Optional[FreeSpace] = None,
+                 max_path_points: Optional[int] = None, start_name: str = 'start') -> None:
+        """Check that the goal and the pose are free in ``world``; raise InvalidWorldError."""
+        goal = world.check_free('goal', goal)
+        world.check_free(start_name, pose.position)
+        self.config = config
+        self.goal = goal
+        self.planner = HybridPlanner(config, world, goal)
+        self.drive = make_drive(config)
+        self.free_space = free_space or FreeSpace.of_world(world)
+        self.points: list = []
+        self.length = 0.0
+        self._max_points = max_path_points
+        self._period = config.period
+        self._twist = STOP
+        self.target: Optional[tuple] = None
+        if isinstance(self.drive, DifferentialDrive):
+            self.target = pose.position
+        self._catch = 0.5 * config.step_length
+        self._lag = 0
+        self.ticks = 0
+        self.state = self.planner.status
+
+    @property
+    def done(self) -> bool:
+        """Return True once the plan has ended (reached or stuck)."""
+        return self.state.final
+
+    def restart(self) -> None:
+        """Forget the progress history (the robot was teleported); the path starts anew."""
+        self.planner.restart()
+        self.state = self.planner.status
+        self.points, self.length = [], 0.0
+        self._twist = STOP
+        self._lag = 0
+        if self.target is not None:
+            self.target = None  # set to the robot's position by the next step
+
+    def step(self, pose: Pose2D) -> Tick:
+        """Return the command for one control period from ``pose`` (the module's rule)."""
+        self._record(pose)
+        self.ticks += 1
+        if isinstance(self.drive, DifferentialDrive):
+            return self._track(pose)
+        result = self.planner.step(pose.position)
+        self.state = result.status
+        if self.state.final:
+            return self._finish(self.state, result.event)
+        vx, vy = float(result.velocity[0]), float(result.velocity[1])
+        return self._command(pose, self.drive.command(pose, vx, vy, self._twist), result.event)
+
+    def _track(self, pose: Pose2D) -> Tick:
+        """Differential drive: advance the target point when caught up, then track it."""
+        config = self.config
+        distance = math.hypot(pose.x - self.goal[0], pose.y - self.goal[1])
+        if distance <= config.goal_tolerance:
+            return self._finish(State.REACHED, f'goal reached ({distance:.3f} m away)')
+        if self.ticks > config.max_steps:
+            return self._finish(State.STUCK, f'step budget max_steps={config.max_steps} '
+                                             'used up')
+        if self.target is None:
+            self.target = pose.position
+        tx, ty = self.target
+        event = None
+        if math.hypot(pose.x - tx, pose.y - ty) <= self._catch or self.planner.status.final:
+            self._lag = 0
+            if not self.planner.status.final:
+                result = self.planner.step(self.target)
+                event = result.event
+                if result.status is State.STUCK:
+                    return self._finish(State.STUCK, event)
+                if result.status is State.REACHED:
+                    tx, ty = float(self.goal[0]), float(self.goal[1])
+                else:
+                    self.state = result.status
+                    tx += float(result.velocity[0]) * self._period
+                    ty += float(result.velocity[1]) * self._period
+                self.target = (tx, ty)
+        else:
+            self._lag += 1
+            if self._lag > config.local_minimum_patience_steps:
+                return self._finish(State.STUCK, f'the robot did not reach the plan\'s next '
+                                                 f'point ({tx:.3f}, {ty:.3f}) for {self._lag} '
+                                                 'steps')
+        return self._command(pose, self.drive.track(pose, tx, ty, self._twist), event)
+
+    def _command(self, pose: Pose2D, twist: BodyTwist, event: Optional[str]) -> Tick:
+        """Send ``twist`` once the safety check has shortened it if needed."""
+        twist = self._guard(pose, twist)
+        self._twist = twist
+        return Tick(twist, self.state, event)
+
+    def _finish(self, state: State, event: Optional[str]) -> Tick:
+        """End the plan: stop at once."""
+        self.state = state
+        self._twist = STOP
+        return Tick(STOP, state, event)
+
+    def _guard(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
+        """Shorten the command until the motion it drives ends in free space (rule 4)."""
+        vx, vy, w = twist.linear_x, twist.linear_y, twist.angular_z
+        if vx == 0.0 and vy == 0.0:
+            return twist
+        here = self.free_space.clearance(pose.x, pose.y)
+        if here > SAFE_MARGIN * math.hypot(vx, vy) * self._period:
+            return twist
+        for _ in range(MAX_HALVINGS + 1):
+            end = predict(pose, twist, self._period)
+            there = self.free_space.clearance(end.x, end.y)
+            if there > 0.0 or (here <= 0.0 and there > here):
+                return twist
+            vx, vy = 0.5 * vx, 0.5 * vy
+            twist = BodyTwist(vx, vy, w)
+        return BodyTwist(0.0, 0.0, w)
+
+    def _record(self, pose: Pose2D) -> None:
+        """Append the pose to the path when it moved; thin the older half past the bound."""
+        point = pose.position
+        if self.points:
+            last = self.points[-1]
+            if last == point:
+                return
+            self.length += math.hypot(point[0] - last[0], point[1] - last[1])
+        self.points.append(point)
+        if self._max_points is not None and len(self.points) > self._max_points:
+            self.points = self.points[:-1:2] + [self.points[-1]]
