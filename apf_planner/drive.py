@@ -12,7 +12,9 @@ The drive: the plan to a body-frame cmd_vel (REP-103: linear.x forward, angular.
     w* = sign(e) min(max_angular_speed, sqrt(2 alpha |e|), |e| / dt)   (brakes to e = 0 with
                                                                          no overshoot)
     v* = 0                            if |e| > rotate_in_place_angle   (turn in place)
-       = min(max_speed, d / dt) cos e  otherwise                        (drive and turn)
+       = min(max_speed, a / dt) cos e  otherwise                        (drive and turn)
+
+  where a is the length of the plan still ahead of the robot (to the target and beyond).
 
   and the command moves from the previous one towards (v*, w*) by at most
   max_linear_acceleration dt and max_angular_acceleration dt; slowing down and stopping are
@@ -64,13 +66,18 @@ class DifferentialDrive:
         self._rate = config.control_rate
         self._rotate_angle = config.rotate_in_place_angle
 
-    def track(self, pose: Pose2D, tx: float, ty: float, previous: BodyTwist) -> BodyTwist:
-        """Return (linear.x, 0, angular.z) that drives from ``pose`` towards (tx, ty)."""
-        dx, dy = tx - pose.x, ty - pose.y
+    def track(self, pose: Pose2D, target, ahead: float, previous: BodyTwist) -> BodyTwist:
+        """
+        Return (linear.x, 0, angular.z) that drives from ``pose`` towards ``target``.
+
+        ``ahead`` (m) is the length of the plan still ahead (to the target and beyond it): the
+        speed is min(max_speed, ahead / dt), so the robot slows down only where the plan ends.
+        """
+        dx, dy = target[0] - pose.x, target[1] - pose.y
         distance = math.hypot(dx, dy)
         if distance == 0.0:
             return STOP
-        speed = min(self._max_v, distance * self._rate)
+        speed = min(self._max_v, ahead * self._rate)
         error = wrap_angle(math.atan2(dy, dx) - pose.yaw)
         magnitude = min(self._max_w, math.sqrt(self._brake * abs(error)),
                         abs(error) * self._rate)

@@ -54,8 +54,12 @@ class FreeSpace:
         """Return the number of circles and segments."""
         return int(self._radii.size + self._a.size)
 
+    def boundary_clearance(self, x: float, y: float) -> float:
+        """Return the distance (m) from (x, y) to the real workspace boundary (shrunk by rr)."""
+        return self._workspace_r - math.hypot(x - self._cx, y - self._cy)
+
     def clearance(self, x: float, y: float) -> float:
-        """Return the clearance (m) of the robot centred at (x, y): the module's equation."""
+        """Return the distance (m) from the robot body at (x, y) to the nearest shape or wall."""
         clearance = self._workspace_r - math.hypot(x - self._cx, y - self._cy)
         q = x + 1j * y
         if self._radii.size:

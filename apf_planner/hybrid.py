@@ -109,24 +109,51 @@ class HybridPlanner:
         self.steps = 0
         self.switch_points: list = []
         self._gains = config.gains
-        window_travel = config.local_minimum_window_steps * config.step_length
-        self._kernel = FieldKernel(world, self.goal, self._gains, self.method == Method.TRADITIONAL)
+        self._kernel = FieldKernel(world, self.goal, self._gains,
+                                   self.method == Method.TRADITIONAL)
         self._goal_x, self._goal_y = float(self.goal[0]), float(self.goal[1])
-        self._apf_monitor = ProgressMonitor(
-            config.local_minimum_window_steps, config.local_minimum_min_displacement,
-            config.local_minimum_patience_steps,
-            config.local_minimum_detour_ratio * window_travel if self.method == Method.HYBRID else 0.0)
-        self._navigation_monitor = ProgressMonitor(
-            config.local_minimum_window_steps,
-            min(config.local_minimum_min_displacement,
-                NAVIGATION_STALL_STEPS * config.step_length),
-            config.local_minimum_patience_steps)
-        self._monitor = self._apf_monitor
+        self._build_monitors()
         self._trap_distance = math.inf
         self._latched = False
         self._kick_steps = 0
         self._previous_direction: Optional[tuple] = None
         self._kick_sign = -1.0
+
+    def _build_monitors(self) -> None:
+        """Create the trap detectors of the APF and of the navigation function (rule 3, 6)."""
+        config = self.config
+        window_travel = config.local_minimum_window_steps * config.step_length
+        self._apf_monitor = ProgressMonitor(
+            config.local_minimum_window_steps, config.local_minimum_min_displacement,
+            config.local_minimum_patience_steps,
+            config.local_minimum_detour_ratio * window_travel
+            if self.method == Method.HYBRID else 0.0)
+        self._navigation_monitor = ProgressMonitor(
+            config.local_minimum_window_steps,
+            min(config.local_minimum_min_displacement,
+                NAVIGATION_STALL_STEPS * config.step_length),
+            config.local_minimum_patience_steps)
+        self._monitor = (self._navigation_monitor if self.mode is Mode.NAVIGATION_FUNCTION
+                         else self._apf_monitor)
+
+    def reconfigure(self, config: PlannerConfig, world: World) -> None:
+        """
+        Go on towards the same goal in another world or with other parameters (same method).
+
+        The mode, switches, trap points and step count are kept (the plan is not restarted);
+        k never falls below the automatic k of the new world; the trap detectors start a new
+        window only when their parameters or the moving step changed.
+        """
+        old = self.config
+        self.config, self.world, self._gains = config, world, config.gains
+        self.k = min(max(self.k, config.starting_k(world.num_obstacles)), config.navigation_k_max)
+        self._kernel = FieldKernel(world, self.goal, self._gains,
+                                   self.method == Method.TRADITIONAL)
+        detector = ('local_minimum_window_steps', 'local_minimum_min_displacement',
+                    'local_minimum_patience_steps', 'local_minimum_detour_ratio', 'max_speed',
+                    'control_rate')
+        if any(getattr(old, name) != getattr(config, name) for name in detector):
+            self._build_monitors()
 
     def restart(self) -> None:
         """Forget the progress history (after the robot was teleported)."""

@@ -5,15 +5,18 @@ The planner's parameters: one table for the node, the CLI and the YAML files.
 
 Each ``ParameterSpec`` gives a ROS parameter's name, type, default (the paper's values),
 description and range.  The node declares its parameters from this table; the offline CLI
-reads the same ROS 2 params files (``apf_planner: ros__parameters: ...``) and applies the
-same type and range rules as rclpy does, so a file that the node refuses is refused here
-too, naming the key.
+reads the same ROS 2 params files (``apf_planner: ros__parameters: ...``) with rcl's rules
+for YAML scalars, and ``check_parameters`` applies the same type and range rules as rclpy and
+the node do, so the node and the CLI accept and refuse the same files, naming the key.
 """
 
 from __future__ import annotations
 
+from array import array
 from dataclasses import dataclass
 import math
+import re
+import sys
 from typing import Any, Mapping, Optional, Sequence
 
 import yaml
@@ -49,6 +52,9 @@ class ParameterSpec:
     read_only: bool = False
     choices: tuple = ()
     node_only: bool = False
+    #: A double[] whose empty value means "none": an empty array of any element type (as
+    #: ``ros2 param set NAME "[]"`` sends) is accepted and becomes [].
+    clearable: bool = False
 
     @property
     def range_text(self) -> str:
@@ -151,7 +157,8 @@ SPECS: tuple = (
                   'Start heading (rad, REP-103: 0 = +x) of the simulated robot', -3.1416, 3.1416,
                   read_only=True),
     ParameterSpec('goal', DOUBLE_ARRAY, [],
-                  'Goal [x, y] (m) planned at activation; [] = wait for goal_pose'),
+                  'Goal [x, y] (m) planned at activation; [] = wait for goal_pose',
+                  clearable=True),
     # The default world (config/paper_local_minimum.yaml): three disks that form a cup across
     # the straight line from the start (2, 8) to the paper's goal (6.5, 2), and one disk
     # within d0 of that goal.
@@ -204,6 +211,34 @@ SPECS: tuple = (
 
 SPEC_BY_NAME = {spec.name: spec for spec in SPECS}
 
+#: The parameters that rclpy declares on every node itself (not declared from SPECS): a params
+#: file may set them, and they are checked here with the type rclpy gives them.
+ROS_OWN_SPECS: tuple = (
+    ParameterSpec('use_sim_time', BOOL, False, 'rclpy: take the time from the /clock topic'),
+    ParameterSpec('start_type_description_service', BOOL, True,
+                  'rclpy: offer the ~/get_type_description service', read_only=True),
+)
+ROS_OWN_SPEC_BY_NAME = {spec.name: spec for spec in ROS_OWN_SPECS}
+#: Names of the parameters that rclpy itself declares, accepted besides SPECS.
+ROS_OWN_PARAMETERS = tuple(ROS_OWN_SPEC_BY_NAME)
+
+#: rclpy's QoS overrides: ``qos_overrides.<topic>.<publisher|subscription>[_<id>].<policy>``.
+QOS_OVERRIDES_PREFIX = 'qos_overrides.'
+#: Every QoS policy rclpy may declare (rclpy.qos.QoSPolicyKind): its values (lower case; rclpy
+#: reads them case-insensitively), or its type (durations are integer nanoseconds).
+QOS_POLICIES: dict = {
+    'history': ('system_default', 'keep_last', 'keep_all'),
+    'depth': INTEGER,
+    'reliability': ('system_default', 'reliable', 'best_effort', 'best_available'),
+    'durability': ('system_default', 'transient_local', 'volatile', 'best_available'),
+    'liveliness': ('system_default', 'automatic', 'manual_by_topic', 'best_available'),
+    'deadline': INTEGER,
+    'lifespan': INTEGER,
+    'liveliness_lease_duration': INTEGER,
+    'avoid_ros_namespace_conventions': BOOL,
+}
+_QOS_NAME = re.compile(r'qos_overrides\.(/[^.]*)\.(publisher|subscription)(_[^.]+)?\.([^.]+)')
+
 
 def default_values(include_node: bool = False) -> dict:
     """Return {name: default} for every parameter (the node's own ones on request)."""
@@ -215,12 +250,14 @@ def check_value(spec: ParameterSpec, value: Any) -> Any:
     """
     Return ``value`` if it has the spec's type and range, else raise ParameterError.
 
-    Types follow rclpy: a YAML integer is not a double (write 2.0, not 2).
+    Types follow rclpy: a YAML integer is not a double (write 2.0, not 2).  Arrays may be
+    lists, tuples or ``array.array`` (as rclpy gives them) and are returned as lists; a
+    clearable double[] (goal) takes an empty array of any element type as [] (none).
     """
     name, kind = spec.name, spec.kind
 
     def refuse(why: str):
-        raise ParameterError(f"{name}: {why}")
+        raise ParameterError(f'{name}: {why}')
 
     if kind == DOUBLE:
         if isinstance(value, bool) or not isinstance(value, float):
@@ -248,8 +285,11 @@ def check_value(spec: ParameterSpec, value: Any) -> Any:
             refuse(f"unknown value {unknown[0]!r}: expected any of {', '.join(spec.choices)}")
         value = list(value)
     elif kind == DOUBLE_ARRAY:
-        if not isinstance(value, (list, tuple)) or any(
-                isinstance(v, bool) or not isinstance(v, float) for v in value):
+        if spec.clearable and isinstance(value, (list, tuple, array)) and len(value) == 0:
+            return []
+        if (not isinstance(value, (list, tuple, array))
+                or (isinstance(value, array) and value.typecode not in 'fd')
+                or any(isinstance(v, bool) or not isinstance(v, float) for v in value)):
             refuse(f'expected a list of doubles (e.g. [1.0, 2.0]), got {value!r}')
         if any(not math.isfinite(v) for v in value):
             refuse(f'has a value that is not finite: {list(value)!r}')
@@ -379,48 +419,255 @@ class PlannerConfig:
                                  f'navigation_k {self.navigation_k}')
 
 
+def check_parameters(values: Mapping[str, Any]) -> tuple[PlannerConfig, dict]:
+    """
+    Check a whole parameter set as the node and plan_path both do; return (config, node values).
+
+    ``values`` maps parameter names to plain values (lists for arrays), as load_params_file
+    returns them or as the node reads them; missing parameters take their defaults.  Besides
+    the names in SPECS it accepts rclpy's own parameters (ROS_OWN_PARAMETERS) and QoS
+    overrides (``qos_overrides.`` names, see check_qos_override), and checks them too.
+
+    Returns the checked PlannerConfig (core parameters, cross-parameter rules included) and
+    {name: checked value} of every node-only parameter (defaults filled in).  Raises
+    ParameterError whose message starts with the refused key: ``NAME: unknown parameter`` for a
+    name that is none of these.  The world (overlaps, a start or goal inside an obstacle) is
+    not checked here: PlannerConfig.world() and World.check_free do it.
+    """
+    unknown = sorted(name for name in values if name not in SPEC_BY_NAME
+                     and name not in ROS_OWN_SPEC_BY_NAME
+                     and not name.startswith(QOS_OVERRIDES_PREFIX))
+    if unknown:
+        raise ParameterError(f'{unknown[0]}: unknown parameter')
+    for name in sorted(values):
+        if name in ROS_OWN_SPEC_BY_NAME:
+            check_value(ROS_OWN_SPEC_BY_NAME[name], values[name])
+    merged = default_values(include_node=True)
+    merged.update({name: value for name, value in values.items() if name in SPEC_BY_NAME})
+    checked = {name: check_value(SPEC_BY_NAME[name], value) for name, value in merged.items()}
+    config = PlannerConfig.from_parameters(
+        {name: value for name, value in checked.items() if not SPEC_BY_NAME[name].node_only})
+    for name in sorted(values):
+        if name.startswith(QOS_OVERRIDES_PREFIX):
+            check_qos_override(name, values[name])
+    return config, {name: value for name, value in checked.items()
+                    if SPEC_BY_NAME[name].node_only}
+
+
+def check_qos_override(name: str, value: Any) -> Any:
+    """
+    Return a QoS override's value if rclpy can apply it, else raise ParameterError naming it.
+
+    ``name`` is ``qos_overrides.<topic>.<publisher|subscription>[_<id>].<policy>`` with the
+    fully qualified topic (``/obstacles``), as rclpy's QoSOverridingOptions declares it.
+    """
+    def refuse(why: str):
+        raise ParameterError(f'{name}: {why}')
+
+    match = _QOS_NAME.fullmatch(name)
+    if not match:
+        refuse('expected qos_overrides.</topic>.<publisher|subscription>[_<id>].<policy>')
+    entity, policy = match.group(2), match.group(4)
+    if policy not in QOS_POLICIES:
+        refuse(f"unknown QoS policy {policy!r}: expected one of {', '.join(QOS_POLICIES)}")
+    if policy == 'lifespan' and entity != 'publisher':
+        refuse('lifespan applies to publishers only')
+    allowed = QOS_POLICIES[policy]
+    if allowed == BOOL:
+        if not isinstance(value, bool):
+            refuse(f'expected a bool, got {type(value).__name__} {value!r}')
+    elif allowed == INTEGER:
+        if isinstance(value, bool) or not isinstance(value, int):
+            refuse(f'expected an integer, got {type(value).__name__} {value!r}')
+        if value < 0:
+            refuse(f'{value!r} is out of range [0, {2 ** 63 - 1}]')
+    elif not isinstance(value, str):
+        refuse(f'expected a string, got {type(value).__name__} {value!r}')
+    elif value.lower() not in allowed:
+        refuse(f"unknown value {value!r}: expected one of {', '.join(allowed)}")
+    return value
+
+
+_UNTAGGED = '!untagged'
+_STR_TAG = 'tag:yaml.org,2002:str'
+
+
+class _ParamsLoader(yaml.SafeLoader):
+    """A YAML composer as rcl's params file parser reads: no aliases, scalars left untyped."""
+
+    def resolve(self, kind, value, implicit):
+        """Leave a scalar without an explicit tag untyped (rcl types it, see _rcl_scalar)."""
+        if kind is yaml.ScalarNode:
+            return _UNTAGGED
+        return super().resolve(kind, value, implicit)
+
+    def compose_node(self, parent, index):
+        """Compose a node; refuse an alias (``*name``)."""
+        if self.check_event(yaml.AliasEvent):
+            raise yaml.composer.ComposerError(
+                None, None, 'aliases (*name) are not supported in ROS 2 params files',
+                self.peek_event().start_mark)
+        return super().compose_node(parent, index)
+
+
+_BOOLS = {**dict.fromkeys('y Y yes Yes YES true True TRUE on On ON'.split(), True),
+          **dict.fromkeys('n N no No NO false False FALSE off Off OFF'.split(), False)}
+_INTEGER = re.compile(r'[+-]?(0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)')
+_DOUBLE = re.compile(r'[+-]?(([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?'
+                     r'|inf|infinity|nan)', re.IGNORECASE)
+_YAML_SPECIAL = {f'{sign}.{word}': float(f'{sign}{word}') for sign in ('', '+', '-')
+                 for word in ('inf', 'Inf', 'INF')}
+_YAML_SPECIAL.update({f'.{word}': math.nan for word in ('nan', 'NaN', 'NAN')})
+
+
+def _rcl_scalar(text: str) -> Any:
+    """
+    Type an unquoted YAML scalar as rcl_yaml_param_parser does (tags other than !!str aside).
+
+    In order: its bool words (y, yes, true, on, ... in three cases), an integer as C's
+    strtol(base 0) reads it whole (0x10 = 16, 010 = 8; beyond 64 bits a double), a double as
+    strtod reads it whole without a range error (1e5, .5, inf, not 1e999) or YAML's
+    .inf/.nan, else the string itself (1_000, ~, null, 1e999).
+    """
+    if text in _BOOLS:
+        return _BOOLS[text]
+    if _INTEGER.fullmatch(text):
+        octal = re.fullmatch(r'[+-]?0[0-7]+', text)
+        number = int(text, 8) if octal else int(text, 0)
+        if -2 ** 63 <= number < 2 ** 63:
+            return number
+        if not octal:
+            return float(number)
+    if text in _YAML_SPECIAL:
+        return _YAML_SPECIAL[text]
+    if _DOUBLE.fullmatch(text):
+        number = float(text)
+        if text.lstrip('+-')[:1].isalpha():
+            return number  # inf, infinity, nan
+        mantissa = re.split('[eE]', text)[0]
+        underflow = abs(number) < sys.float_info.min and re.search('[1-9]', mantissa)
+        if math.isfinite(number) and not underflow:
+            return number
+    return text  # strtod sets ERANGE (1e999, 1e-400): rcl keeps the string
+
+
+def _value(node: yaml.Node, name: str) -> Any:
+    """Return the parameter value of a YAML node: a scalar or a list of scalars."""
+    def scalar(item: yaml.Node) -> Any:
+        if not isinstance(item, yaml.ScalarNode):
+            raise ParameterError(f'{name}: a list of lists or of mappings is not a parameter '
+                                 f'value (line {item.start_mark.line + 1})')
+        if item.style in ("'", '"') or item.tag == _STR_TAG:
+            return item.value
+        if item.value == '':
+            raise ParameterError(f'{name}: no value (line {item.start_mark.line + 1})')
+        return _rcl_scalar(item.value)
+
+    if isinstance(node, yaml.SequenceNode):
+        return [scalar(item) for item in node.value]
+    if isinstance(node, yaml.MappingNode):
+        raise ParameterError(f'{name}: a mapping is not a parameter value')
+    return scalar(node)
+
+
+def _flatten(node: yaml.MappingNode, prefix: str = '') -> dict:
+    """Flatten nested mappings into dotted parameter names (keys stay strings)."""
+    flat: dict = {}
+    for key_node, value_node in node.value:
+        name = f'{prefix}{key_node.value}'
+        if isinstance(value_node, yaml.MappingNode):
+            flat.update(_flatten(value_node, name + '.'))
+        else:
+            flat[name] = _value(value_node, name)
+    return flat
+
+
+def _node_sections(node: yaml.MappingNode, path: str, namespace: str = ''):
+    """Yield (node name, ros__parameters node) of every node in a params file document."""
+    for key_node, section in node.value:
+        key = f'{namespace}/{str(key_node.value).strip("/")}' if namespace else \
+            str(key_node.value)
+        if not isinstance(section, yaml.MappingNode):
+            raise ParameterError(f'{path}: {key}: expected a ros__parameters mapping')
+        parameters = [value for name, value in section.value if name.value == 'ros__parameters']
+        if parameters:
+            yield key, parameters[-1]
+        else:
+            yield from _node_sections(section, path, key)
+
+
+def _yaml_error_text(error: yaml.YAMLError) -> str:
+    """Return a YAML error on one line: where and what."""
+    if isinstance(error, yaml.reader.ReaderError):
+        code = error.character if isinstance(error.character, int) else ord(error.character)
+        if error.encoding != 'unicode':
+            return (f'not UTF-8 text: byte {code:#04x} at position {error.position} '
+                    f'({error.reason})')
+        return (f'unacceptable character #x{code:04x} at position {error.position}: '
+                f'{error.reason}')
+    if isinstance(error, yaml.MarkedYAMLError) and error.problem_mark is not None:
+        mark = error.problem_mark
+        return (f'line {mark.line + 1}, column {mark.column + 1}: {error.problem}'
+                + (f' ({error.context})' if error.context else ''))
+    return ' '.join(str(error).split())
+
+
 def load_params_file(path: str, node_name: str = NODE_NAME) -> dict:
     """
     Read a ROS 2 params file and return the flattened parameters of ``node_name``.
 
-    Accepts the node's name (with or without a leading '/' or a namespace) and the '/**'
-    wildcard, as rcl does; nested mappings become dotted names (workspace.radius).
+    Accepts the node's name (with or without a leading '/' or a namespace, also as nested
+    namespace mappings) and the '/**' wildcard, as rcl does; nested mappings become dotted
+    names (workspace.radius).  Scalars are typed as rcl types them (see _rcl_scalar), not as
+    YAML 1.1 does: 1e5 is a double, y a bool, 1_000 a string.  Raises ParameterError, one
+    line starting with ``path``, for a file that cannot be read, is not UTF-8 YAML, or is not
+    a params file.
     """
-    with open(path, encoding='utf-8') as stream:
-        document = yaml.safe_load(stream) or {}
-    if not isinstance(document, dict):
+    try:
+        with open(path, 'rb') as stream:
+            document = yaml.compose(stream, Loader=_ParamsLoader)
+    except OSError as error:
+        raise ParameterError(f'{path}: cannot read the params file: '
+                             f'{error.strerror or error}') from None
+    except yaml.YAMLError as error:
+        raise ParameterError(f'{path}: {_yaml_error_text(error)}') from None
+    if document is None:
+        document = yaml.MappingNode('tag:yaml.org,2002:map', [])
+    if not isinstance(document, yaml.MappingNode):
         raise ParameterError(f'{path}: not a ROS 2 params file (top level is not a mapping)')
     values: dict = {}
-    for key, section in document.items():
-        short = str(key).rstrip('/').split('/')[-1]
-        if str(key) in ('/**', '**') or short == node_name:
-            if not isinstance(section, dict) or 'ros__parameters' not in section:
-                raise ParameterError(f'{path}: {key}: expected a ros__parameters mapping')
-            values.update(_flatten(section['ros__parameters'] or {}))
-    if not values:
+    found = False
+    for key, parameters in _node_sections(document, path):
+        if isinstance(parameters, yaml.ScalarNode) and parameters.value == '':
+            continue  # "ros__parameters:" without any
+        if not isinstance(parameters, yaml.MappingNode):
+            raise ParameterError(f'{path}: {key}: ros__parameters is not a mapping')
+        try:
+            flat = _flatten(parameters)
+        except ParameterError as error:
+            raise ParameterError(f'{path}: {error}') from None
+        short = key.rstrip('/').split('/')[-1]
+        if key in ('/**', '**') or short == node_name:
+            values.update(flat)
+            found = True
+    if not found or not values:
         raise ParameterError(f'{path}: no parameters for node {node_name!r} (expected '
                              f'"{node_name}:" or "/**:" with ros__parameters)')
     return values
 
 
-def _flatten(mapping: Mapping, prefix: str = '') -> dict:
-    """Flatten nested mappings into dotted parameter names."""
-    flat: dict = {}
-    for key, value in mapping.items():
-        name = f'{prefix}{key}'
-        if isinstance(value, dict):
-            flat.update(_flatten(value, name + '.'))
-        else:
-            flat[name] = value
-    return flat
-
-
 def override(values: Mapping[str, Any], assignments: Sequence[str]) -> dict:
-    """Apply ``name:=value`` assignments (YAML-typed, like ``-p name:=value``)."""
+    """Apply ``name:=value`` assignments, typed as ``ros2 run ... -p name:=value`` (rcl)."""
     result = dict(values)
     for assignment in assignments:
         name, sep, text = assignment.partition(':=')
         if not sep:
             raise ParameterError(f'{assignment}: expected name:=value')
-        result[name] = yaml.safe_load(text)
+        try:
+            node = yaml.compose(text, Loader=_ParamsLoader)
+        except yaml.YAMLError as error:
+            raise ParameterError(f'{name}: {_yaml_error_text(error)}') from None
+        if node is None:
+            raise ParameterError(f'{name}: no value')
+        result[name] = _value(node, name)
     return result

@@ -75,7 +75,7 @@ def plan(config: PlannerConfig, world: Optional[World] = None, goal=None,
     planner = rollout.planner
     final = rollout.points[-1]
     return PlanResult(
-        status=tick.state.value, steps=planner.steps, path_length=rollout.length,
+        status=tick.state.value, steps=rollout.steps, path_length=rollout.length,
         final=[final[0], final[1]], switches=planner.switches, k=planner.k,
         path=[list(p) for p in rollout.points], message=events[-1] if events else '',
         events=events, switch_points=[list(p) for p in planner.switch_points],

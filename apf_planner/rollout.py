@@ -7,13 +7,15 @@ Each ``step(pose)``:
 1. records the pose into the path (length, and a bound on the points kept, if asked);
 2. holonomic: asks the planner (hybrid.py) for the descent velocity at the pose and sends it
    as the body-frame cmd_vel (drive.py): the paper's point robot, step for step.
-   Differential: the planner moves a holonomic *target point* instead (the head of the plan,
-   one planner step at a time, starting at the robot) and the unicycle tracks it
-   (DifferentialDrive); the target takes its next step once the robot is within half a moving
-   step of it.  So the planner, its trap detector and its switches see the holonomic plan,
-   unaffected by turning in place, and the robot drives that plan's polyline.  The goal is
-   reached when the robot is within goal_tolerance; a robot that does not catch up with the
-   target for local_minimum.patience_steps steps is stuck;
+   Differential: the planner moves a holonomic *head* instead (one planner step per tick,
+   starting at the robot), which keeps LOOKAHEAD_POINTS planned points ahead of the robot; a
+   point is passed when the robot is within CATCH_STEPS moving steps of it or beyond it
+   towards the next.  The unicycle (DifferentialDrive) pursues the farthest of those points
+   whose command the safety check (3) leaves whole, else the next one, at the speed of the
+   plan still ahead.  So the planner, its trap detector and its switches see the holonomic
+   plan, unaffected by turning in place, and the robot drives close to that plan's polyline.
+   The goal is reached when the robot is within goal_tolerance; a robot that passes no
+   planned point for local_minimum.patience_steps steps is stuck;
 3. checks the motion that this command really drives (plant.predict: the unicycle's arc, not
    the holonomic direction) against the real free space (free_space.py): the end pose must be
    free (clearance > 0, robot radius included), or the command's translation is halved (up to
@@ -26,6 +28,7 @@ and the kinematics, and the node's path equals plan_path's by construction.
 
 from __future__ import annotations
 
+import collections
 from dataclasses import dataclass
 import math
 from typing import Optional
@@ -42,6 +45,10 @@ from .world import World
 
 #: Halvings of a command whose motion would end in contact before the translation is dropped.
 MAX_HALVINGS = 12
+#: Differential drive: the planned points not yet reached that the plan's head keeps ready.
+LOOKAHEAD_POINTS = 2
+#: Differential drive: a planned point is reached within this many moving steps.
+CATCH_STEPS = 1.0
 #: A motion of length s from a clearance > SAFE_MARGIN * s cannot reach a surface.
 SAFE_MARGIN = 1.000001
 
@@ -86,15 +93,35 @@ class Rollout:
         self.target: Optional[tuple] = None
         if isinstance(self.drive, DifferentialDrive):
             self.target = pose.position
-        self._catch = 0.5 * config.step_length
+        self._catch = CATCH_STEPS * config.step_length
+        self._queue: collections.deque = collections.deque()
         self._lag = 0
         self.ticks = 0
+        self.steps = 0  # commands sent (ticks that did not end the plan)
         self.state = self.planner.status
 
     @property
     def done(self) -> bool:
         """Return True once the plan has ended (reached or stuck)."""
         return self.state.final
+
+    def reconfigure(self, config: PlannerConfig, world: World,
+                    free_space: Optional[FreeSpace] = None) -> None:
+        """Go on with the same goal in a new world or with new parameters (no restart)."""
+        self.config = config
+        self.planner.reconfigure(config, world)
+        self.drive = make_drive(config)  # stateless: the previous command is kept here
+        self.free_space = free_space or FreeSpace.of_world(world)
+        self._period = config.period
+        self._catch = CATCH_STEPS * config.step_length
+
+    def set_max_points(self, max_points: Optional[int]) -> None:
+        """Bound the points kept of the path from now on."""
+        self._max_points = max_points
+
+    def hold(self) -> None:
+        """Start the next command from rest (the robot was stopped from outside)."""
+        self._twist = STOP
 
     def restart(self) -> None:
         """Forget the progress history (the robot was teleported); the path starts anew."""
@@ -105,6 +132,7 @@ class Rollout:
         self._lag = 0
         if self.target is not None:
             self.target = None  # set to the robot's position by the next step
+            self._queue.clear()
 
     def step(self, pose: Pose2D) -> Tick:
         """Return the command for one control period from ``pose`` (the module's rule)."""
@@ -120,7 +148,7 @@ class Rollout:
         return self._command(pose, self.drive.command(pose, vx, vy, self._twist), result.event)
 
     def _track(self, pose: Pose2D) -> Tick:
-        """Differential drive: advance the target point when caught up, then track it."""
+        """Differential drive: keep the plan's head ahead, track its next point (rule 2)."""
         config = self.config
         distance = math.hypot(pose.x - self.goal[0], pose.y - self.goal[1])
         if distance <= config.goal_tolerance:
@@ -128,36 +156,70 @@ class Rollout:
         if self.ticks > config.max_steps:
             return self._finish(State.STUCK, f'step budget max_steps={config.max_steps} '
                                              'used up')
+        queue = self._queue
         if self.target is None:
-            self.target = pose.position
-        tx, ty = self.target
-        event = None
-        if math.hypot(pose.x - tx, pose.y - ty) <= self._catch or self.planner.status.final:
+            self.target = pose.position  # the plan's head
+        while queue and self._passed(pose, queue):
+            queue.popleft()
             self._lag = 0
-            if not self.planner.status.final:
-                result = self.planner.step(self.target)
-                event = result.event
-                if result.status is State.STUCK:
-                    return self._finish(State.STUCK, event)
-                if result.status is State.REACHED:
-                    tx, ty = float(self.goal[0]), float(self.goal[1])
-                else:
-                    self.state = result.status
-                    tx += float(result.velocity[0]) * self._period
-                    ty += float(result.velocity[1]) * self._period
-                self.target = (tx, ty)
-        else:
-            self._lag += 1
-            if self._lag > config.local_minimum_patience_steps:
-                return self._finish(State.STUCK, f'the robot did not reach the plan\'s next '
-                                                 f'point ({tx:.3f}, {ty:.3f}) for {self._lag} '
-                                                 'steps')
-        return self._command(pose, self.drive.track(pose, tx, ty, self._twist), event)
+        event = None
+        if len(queue) < LOOKAHEAD_POINTS and not self.planner.status.final:
+            result = self.planner.step(self.target)
+            event = result.event
+            if result.status is State.STUCK:
+                return self._finish(State.STUCK, event)
+            if result.status is State.REACHED:
+                head = (float(self.goal[0]), float(self.goal[1]))
+            else:
+                self.state = result.status
+                head = (self.target[0] + float(result.velocity[0]) * self._period,
+                        self.target[1] + float(result.velocity[1]) * self._period)
+            if head != self.target or not queue:
+                queue.append(head)
+            self.target = head
+        if not queue:
+            queue.append((float(self.goal[0]), float(self.goal[1])))
+        self._lag += 1
+        if self._lag > config.local_minimum_patience_steps:
+            return self._finish(State.STUCK, f'the robot did not reach the plan\'s next point '
+                                             f'({queue[0][0]:.3f}, {queue[0][1]:.3f}) for '
+                                             f'{self._lag} steps')
+        return self._pursue(pose, queue, event)
+
+    def _pursue(self, pose: Pose2D, queue, event: Optional[str]) -> Tick:
+        """
+        Track the farthest planned point whose command the safety check leaves whole.
+
+        Pure pursuit of the plan's head, at the speed of the plan still ahead; where that
+        would cut a corner into an obstacle, the nearer points, down to the next one.
+        """
+        points = [pose.position, *queue]
+        ahead = [0.0]
+        for (x0, y0), (x1, y1) in zip(points, points[1:]):
+            ahead.append(ahead[-1] + math.hypot(x1 - x0, y1 - y0))
+        for index in range(len(points) - 1, 0, -1):
+            twist = self.drive.track(pose, points[index], ahead[index], self._twist)
+            guarded = self._guard(pose, twist)
+            if guarded == twist or index == 1:
+                self._twist = guarded
+                self.steps += 1
+                return Tick(guarded, self.state, event)
+
+    def _passed(self, pose: Pose2D, queue) -> bool:
+        """Return True when the robot is near the next planned point or beyond it."""
+        (x0, y0) = queue[0]
+        if math.hypot(pose.x - x0, pose.y - y0) < self._catch:
+            return True
+        if len(queue) < 2:
+            return False
+        x1, y1 = queue[1]
+        return (pose.x - x0) * (x1 - x0) + (pose.y - y0) * (y1 - y0) > 0.0
 
     def _command(self, pose: Pose2D, twist: BodyTwist, event: Optional[str]) -> Tick:
         """Send ``twist`` once the safety check has shortened it if needed."""
         twist = self._guard(pose, twist)
         self._twist = twist
+        self.steps += 1
         return Tick(twist, self.state, event)
 
     def _finish(self, state: State, event: Optional[str]) -> Tick:

@@ -21,8 +21,7 @@ from typing import Sequence
 
 import numpy as np
 
-#: Chunk of rows for the pairwise overlap check: bounded memory for 10^4+ obstacles.
-_PAIR_CHUNK = 512
+from . import spatial
 
 
 class InvalidWorldError(ValueError):
@@ -164,25 +163,17 @@ class World:
         self._check_disjoint(centers, grown)
 
     def _check_disjoint(self, centers: np.ndarray, grown: np.ndarray) -> None:
-        """Raise for the first pair of grown obstacles that touch or overlap."""
-        m = centers.shape[0]
-        for start in range(0, m, _PAIR_CHUNK):
-            block = slice(start, min(start + _PAIR_CHUNK, m))
-            diff = centers[block, None, :] - centers[None, :, :]
-            gap = np.hypot(diff[..., 0], diff[..., 1]) - (grown[block, None] + grown[None, :])
-            rows = np.arange(block.start, block.stop)
-            gap[rows - start, rows] = np.inf
-            bad = np.argwhere(gap <= 0.0)
-            if bad.size:
-                i, j = int(bad[0, 0] + start), int(bad[0, 1])
-                i, j = min(i, j), max(i, j)
-                raise InvalidWorldError(
-                    f'obstacle {i} (x={centers[i, 0]:g}, y={centers[i, 1]:g}, '
-                    f'radius={self.obstacle_radii[i]:g}) overlaps obstacle {j} '
-                    f'(x={centers[j, 0]:g}, y={centers[j, 1]:g}, '
-                    f'radius={self.obstacle_radii[j]:g})'
-                    + (f' once grown by robot_radius {self.robot_radius:g}'
-                       if self.robot_radius > 0.0 else ''))
+        """Raise for the first pair (lowest i, then lowest j) of grown obstacles that touch."""
+        first, second = spatial.overlapping_pairs(centers, grown)
+        if first.size:
+            i, j = int(first[0]), int(second[0])
+            raise InvalidWorldError(
+                f'obstacle {i} (x={centers[i, 0]:g}, y={centers[i, 1]:g}, '
+                f'radius={self.obstacle_radii[i]:g}) overlaps obstacle {j} '
+                f'(x={centers[j, 0]:g}, y={centers[j, 1]:g}, '
+                f'radius={self.obstacle_radii[j]:g})'
+                + (f' once grown by robot_radius {self.robot_radius:g}'
+                   if self.robot_radius > 0.0 else ''))
 
     def check_free(self, name: str, q: Sequence[float]) -> np.ndarray:
         """Return q as an array, or raise InvalidWorldError naming ``name`` and the reason."""

@@ -9,6 +9,7 @@ ROS_DOMAIN_ID (conftest.py).  Every wait has a deadline; nothing sleeps a fixed 
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 import re
@@ -175,12 +176,19 @@ class Probe:
         self.goal_pub.publish(message)
 
     def send_obstacles(self, obstacles, frame_id: str = 'map',
-                       marker_type: int = Marker.CYLINDER, delete_all_first: bool = False):
-        """Publish a latched obstacle set [(x, y, radius), ...]."""
+                       marker_type: int = Marker.CYLINDER, delete_all_first: bool = False,
+                       bad_index=None):
+        """Publish a latched obstacle set [(x, y, radius), ...].
+
+        ``frame_id`` and ``marker_type`` apply to every marker, or only to the marker
+        ``bad_index`` when it is given.
+        """
         markers = [Marker(action=Marker.DELETEALL)] if delete_all_first else []
         for i, (x, y, radius) in enumerate(obstacles):
-            marker = Marker(ns='obstacles', id=i, type=marker_type, action=Marker.ADD)
-            marker.header.frame_id = frame_id
+            odd = bad_index is None or i == bad_index
+            marker = Marker(ns='obstacles', id=i, type=marker_type if odd else Marker.CYLINDER,
+                            action=Marker.ADD)
+            marker.header.frame_id = frame_id if odd else 'map'
             marker.pose.position.x, marker.pose.position.y = float(x), float(y)
             marker.pose.orientation.w = 1.0
             marker.scale.x = marker.scale.y = 2.0 * float(radius)
@@ -237,3 +245,50 @@ class Probe:
         """Return the label of the node's lifecycle state."""
         return self._call(GetState, f'{self.node_path}/get_state',
                           GetState.Request()).current_state.label
+
+
+class RobotPlayer:
+    """
+    A test robot: integrates the planner's cmd_vel (holonomic or unicycle) and publishes odom.
+
+    It runs in the probe's executor: a timer at ``rate`` Hz integrates the last cmd_vel over
+    the real time since the previous tick and publishes the pose; ``paused`` stops odom (an
+    outage) while the robot keeps integrating, ``bad`` publishes a broken message instead.
+    """
+
+    def __init__(self, probe: 'Probe', x: float, y: float, yaw: float = 0.0,
+                 frame_id: str = 'map', rate: float = 50.0):
+        """Start at (x, y, yaw), publishing odom in ``frame_id``."""
+        from apf_planner.plant import Pose2D
+        self.pose = Pose2D(x, y, yaw)
+        self.frame_id = frame_id
+        self.twist = Twist()
+        self.paused = False
+        self.bad: str = ''
+        self.poses = [self.pose]
+        node = probe.node
+        self.odom_pub = node.create_publisher(Odometry, probe.prefix + 'odom', 10)
+        node.create_subscription(Twist, probe.prefix + 'cmd_vel', self._on_cmd_vel, 10)
+        self._last = time.monotonic()
+        self.timer = node.create_timer(1.0 / rate, self._tick)
+
+    def _on_cmd_vel(self, message: Twist) -> None:
+        self.twist = message
+
+    def _tick(self) -> None:
+        from apf_planner.plant import BodyTwist, predict
+        now = time.monotonic()
+        dt, self._last = now - self._last, now
+        t = self.twist
+        self.pose = predict(self.pose, BodyTwist(t.linear.x, t.linear.y, t.angular.z), dt)
+        self.poses.append(self.pose)
+        if self.paused:
+            return
+        message = Odometry()
+        message.header.frame_id = 'other' if self.bad == 'frame' else self.frame_id
+        message.child_frame_id = 'base_link'
+        message.pose.pose.position.x = float('nan') if self.bad == 'nan' else self.pose.x
+        message.pose.pose.position.y = self.pose.y
+        message.pose.pose.orientation.z = math.sin(0.5 * self.pose.yaw)
+        message.pose.pose.orientation.w = math.cos(0.5 * self.pose.yaw)
+        self.odom_pub.publish(message)

@@ -246,30 +246,79 @@ def test_a_bad_goal_without_a_current_goal_gives_state_invalid_and_zero_cmd_vel(
     probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0)
 
 
-@pytest.mark.parametrize('obstacles,kwargs,expected', [
-    ([(0.0, 0.0, 1.0), (1.5, 0.0, 1.0)], {}, r'obstacle 0 .* overlaps obstacle 1'),
-    ([(9.5, 0.0, 1.0)], {}, r'obstacle 0 .* is not inside the workspace'),
-    ([(0.0, 0.0, 0.0)], {}, r'scale.x 0.0 must be a positive finite diameter'),
-    ([(0.0, 0.0, -1.0)], {}, r'scale.x -2.0 must be a positive finite diameter'),
-    ([(0.0, 0.0, math.nan)], {}, r'scale.x nan must be a positive finite diameter'),
-    ([(math.nan, 0.0, 1.0)], {}, r'position \(nan, 0.0\) is not finite'),
-    ([(0.0, 0.0, 1.0)], {'frame_id': 'odom'}, r"frame_id 'odom' is not 'map'"),
-    ([(0.0, 0.0, 1.0)], {'marker_type': Marker.CUBE}, r'unsupported marker type 1'),
-    ([(-5.0, 0.0, 0.3), (-3.0, 0.0, 0.3), (-1.0, 0.0, 0.3)], {},
-     r'more than max_obstacles = 2 markers'),
-    ([(2.0, 8.0, 0.5)], {}, r'robot position \(.*\) is inside obstacle 0'),
-    ([(6.5, 2.0, 0.5)], {}, r'current goal \(6.5, 2\) is inside obstacle 0'),
+@pytest.mark.parametrize('bad,kwargs,expected', [
+    ((0.0, 0.0, 0.0), {}, r'scale.x 0.0 must be a positive finite diameter'),
+    ((0.0, 0.0, -1.0), {}, r'scale.x -2.0 must be a positive finite diameter'),
+    ((0.0, 0.0, math.nan), {}, r'scale.x nan must be a positive finite diameter'),
+    ((math.nan, 0.0, 1.0), {}, r'position \(nan, 0.0\) is not finite'),
+    ((0.0, 0.0, 1.0), {'frame_id': 'odom'}, r"frame_id 'odom' is not 'map'"),
+    ((0.0, 0.0, 1.0), {'marker_type': Marker.CUBE}, r'unsupported marker type 1'),
 ])
-def test_bad_obstacles_are_rejected_and_the_previous_set_kept(start_node, fast_params, obstacles,
-                                                              kwargs, expected):
+def test_a_bad_marker_is_dropped_alone_and_the_rest_of_the_message_used(
+        start_node, fast_params, bad, kwargs, expected):
+    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params,
+                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=1.0')
+    probe.wait_state('moving')
+    probe.send_obstacles([(-5.0, 0.0, 0.5), bad, (-5.0, -3.0, 0.5)], bad_index=1, **kwargs)
+    node.wait_for_output(r'obstacles: marker 1 .*' + expected + r'.*dropped, the other '
+                         r'markers used')
+    node.wait_for_output(r'obstacles: 2 received \(2 in the planning world\)')
+    probe.spin_until(lambda: latest_obstacle_ids(probe) == {0, 1}, what='two obstacles drawn')
+
+
+def test_more_markers_than_max_obstacles_are_refused_and_the_robot_stops(
+        start_node, fast_params):
     node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params,
                              '-p', 'max_obstacles:=2', '-p', 'control_rate:=20.0',
                              '-p', 'max_speed:=1.0')
     probe.wait_state('moving')
-    probe.send_obstacles(obstacles, **kwargs)
-    node.wait_for_output(r'obstacles rejected, previous obstacle set kept: .*' + expected)
-    probe.spin_until(lambda: latest_obstacle_ids(probe))
-    assert latest_obstacle_ids(probe) == {0, 1, 2, 3}
+    probe.send_obstacles([(-5.0, 0.0, 0.3), (-3.0, 0.0, 0.3), (-1.0, 0.0, 0.3)])
+    node.wait_for_output(r'3 markers, more than max_obstacles = 2: message refused')
+    probe.wait_state('obstacles_stale')
+    probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0)
+    probe.send_obstacles([(-5.0, 0.0, 0.3)])
+    probe.wait_state('moving')
+
+
+def test_overlapping_obstacles_are_merged_into_one(start_node, fast_params):
+    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params,
+                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=1.0')
+    probe.wait_state('moving')
+    probe.send_obstacles([(-3.0, -3.0, 1.0), (-1.5, -3.0, 1.0)])
+    node.wait_for_output(r'obstacles: 2 received \(1 in the planning world\)')
+    assert probe.states[-1] == 'moving'
+
+
+def test_an_obstacle_outside_the_workspace_is_ignored(start_node, fast_params):
+    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params,
+                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=1.0')
+    probe.wait_state('moving')
+    probe.send_obstacles([(14.0, 0.0, 1.0), (-3.0, -3.0, 1.0)])
+    node.wait_for_output(r'obstacles: 2 received \(1 in the planning world\)')
+
+
+def test_an_obstacle_on_the_robot_stops_it_and_it_resumes_when_free(start_node, fast_params):
+    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params,
+                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=0.5')
+    probe.wait_state('moving')
+    probe.spin_until(lambda: probe.odom, what='odometry')
+    position = probe.odom[-1].pose.pose.position
+    probe.send_obstacles([(position.x, position.y, 0.5)])
+    probe.wait_state('robot_covered')
+    node.wait_for_output(r'the robot \(.*\) is inside obstacle 0')
+    probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0)
+    probe.send_obstacles([(-5.0, -5.0, 0.5)])
+    probe.wait_state('moving')
+
+
+def test_an_obstacle_on_the_goal_stops_the_robot_short(start_node, fast_params):
+    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params,
+                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=1.0')
+    probe.wait_state('moving')
+    probe.send_obstacles([(6.5, 2.0, 0.5)])
+    probe.wait_state('goal_covered')
+    node.wait_for_output(r'the goal \(6.500, 2.000\) is inside obstacle 0')
+    probe.spin_until(lambda: probe.cmd_vel and norm(probe.cmd_vel[-1]) == 0.0)
 
 
 def test_teleport_moves_the_robot(start_node, fast_params):
@@ -290,8 +339,8 @@ def test_teleport_into_an_obstacle_is_rejected(start_node, fast_params):
 
 # ----------------------------------------------------------------- parameters
 @pytest.mark.parametrize('line,expected', [
-    ('attractive_gain: 1', r"attractive_gain: .*'INTEGER', expecting type 'DOUBLE'"),
-    ('influence_distance: -2.0', r'influence_distance: .*out of range Min: 0.0, Max: 1000.0'),
+    ('attractive_gain: 1', r'attractive_gain: expected a double, got int 1 \(write 1.0\)'),
+    ('influence_distance: -2.0', r'influence_distance: -2.0 is out of range \(0, 1000\]'),
     ('method: apf', r"method: unknown value 'apf'"),
     ('influnce_distance: 2.0', r'influnce_distance: unknown parameter'),
     ('obstacles:\n      x: [0.0, 1.0]\n      y: [0.0, 0.0]\n      radius: [0.8, 0.8]',
@@ -353,7 +402,7 @@ def test_a_change_that_puts_an_obstacle_on_the_robot_is_refused(start_node, fast
     node, probe = start_node('--params-file', fast_params)
     result = probe.set_parameters_atomically(obstacles__x=[2.0], obstacles__y=[8.0],
                                              obstacles__radius=[0.5])
-    assert not result.successful and 'start (2, 8) is inside obstacle 0' in result.reason
+    assert not result.successful and 'robot position (2, 8) would be inside' in result.reason
 
 
 def test_a_goal_parameter_change_starts_a_plan(start_node, fast_params):

@@ -1,0 +1,162 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The node's visualization: the MarkerArray of the world and of the moving parts.
+
+Two latched publishers share the ``markers`` topic: the world (the planner's obstacles, their
+influence rings, the scan's circles, the workspace) is published when it changes, at most at
+the visualization rate; the moving parts (robot, goal, force arrows, mode text) at the
+visualization rate.  A late subscriber (depth 2 or more) gets the last of both.  Markers that
+went away are deleted (DELETE with their ns and id).  At most MAX_DRAWN obstacles are drawn.
+"""
+
+from __future__ import annotations
+
+import math
+
+from geometry_msgs.msg import Point
+import numpy as np
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .conversions import quaternion_from_yaw
+
+#: Points of an influence ring or of the workspace boundary.
+RING_POINTS = 48
+#: Longest force arrow drawn (m); longer forces are drawn at this length.
+MAX_ARROW_LENGTH = 2.0
+#: Obstacles (and scan circles) drawn at most: a world of 10^4 costs the loop nothing.
+MAX_DRAWN = 500
+
+
+def _colour(r: float, g: float, b: float, a: float = 1.0) -> ColorRGBA:
+    return ColorRGBA(r=r, g=g, b=b, a=a)
+
+
+def _ring(x: float, y: float, radius: float) -> list:
+    angles = np.linspace(0.0, 2.0 * np.pi, RING_POINTS + 1)
+    return [Point(x=float(x + radius * math.cos(a)), y=float(y + radius * math.sin(a)))
+            for a in angles]
+
+
+def _marker(header: Header, ns: str, marker_id: int, marker_type: int) -> Marker:
+    marker = Marker(header=header, ns=ns, id=marker_id, type=marker_type, action=Marker.ADD)
+    marker.pose.orientation.w = 1.0
+    return marker
+
+
+def world_markers(world, influence_distance: float, header: Header, workspace=None,
+                  scan_circles=None) -> list:
+    """
+    Markers of the world: the planner's obstacles, influence rings, workspace, scan circles.
+
+    ``workspace`` (centre, radius) is the real workspace when the planner's has grown over a
+    straddling obstacle; ``scan_circles`` (centres, radii) are the scan's own circles.
+    """
+    markers = []
+    drawn = zip(world.obstacle_centers[:MAX_DRAWN], world.obstacle_radii[:MAX_DRAWN])
+    for i, ((x, y), r) in enumerate(drawn):
+        cylinder = _marker(header, 'obstacles', i, Marker.CYLINDER)
+        cylinder.pose.position.x, cylinder.pose.position.y = float(x), float(y)
+        cylinder.pose.position.z = 0.25
+        cylinder.scale.x = cylinder.scale.y = float(2.0 * r)
+        cylinder.scale.z = 0.5
+        cylinder.color = _colour(0.45, 0.45, 0.45)
+        ring = _marker(header, 'influence', i, Marker.LINE_STRIP)
+        ring.points = _ring(x, y, r + world.robot_radius + influence_distance)
+        ring.scale.x = 0.02
+        ring.color = _colour(0.9, 0.6, 0.1, 0.6)
+        markers += [cylinder, ring]
+    if scan_circles is not None:
+        for i, ((x, y), r) in enumerate(zip(scan_circles[0][:MAX_DRAWN],
+                                            scan_circles[1][:MAX_DRAWN])):
+            circle = _marker(header, 'scan_obstacles', i, Marker.LINE_STRIP)
+            circle.points = _ring(x, y, r)
+            circle.scale.x = 0.03
+            circle.color = _colour(0.8, 0.1, 0.8)
+            markers.append(circle)
+    center, radius = workspace if workspace is not None else (world.center, world.radius)
+    boundary = _marker(header, 'workspace', 0, Marker.LINE_STRIP)
+    boundary.points = _ring(center[0], center[1], radius)
+    boundary.scale.x = 0.05
+    boundary.color = _colour(0.1, 0.1, 0.1)
+    return markers + [boundary]
+
+
+def _arrow(header: Header, marker_id: int, origin, force, colour: ColorRGBA) -> Marker:
+    arrow = _marker(header, 'forces', marker_id, Marker.ARROW)
+    force = np.asarray(force, dtype=float)
+    norm = float(np.hypot(*force))
+    if norm > MAX_ARROW_LENGTH:
+        force = force * (MAX_ARROW_LENGTH / norm)
+    arrow.points = [Point(x=float(origin[0]), y=float(origin[1])),
+                    Point(x=float(origin[0] + force[0]), y=float(origin[1] + force[1]))]
+    arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.04, 0.1, 0.1
+    arrow.color = colour
+    return arrow
+
+
+def robot_markers(position, goal, forces, mode_text: str, header: Header,
+                  yaw: float = 0.0) -> list:
+    """
+    Markers of the moving parts: robot, goal, force arrows and the mode text.
+
+    ``goal`` and ``forces`` may be None (no goal); those markers are then left out.
+    """
+    robot = _marker(header, 'robot', 0, Marker.SPHERE)
+    robot.pose.position.x, robot.pose.position.y = float(position[0]), float(position[1])
+    robot.pose.orientation = quaternion_from_yaw(yaw)
+    robot.scale.x = robot.scale.y = robot.scale.z = 0.3
+    robot.color = _colour(0.1, 0.4, 0.9)
+    text = _marker(header, 'mode', 0, Marker.TEXT_VIEW_FACING)
+    text.pose.position.x, text.pose.position.y = float(position[0]), float(position[1]) + 0.6
+    text.pose.position.z = 0.5
+    text.scale.z = 0.4
+    text.color = _colour(0.0, 0.0, 0.0)
+    text.text = mode_text
+    markers = [robot, text]
+    if goal is not None:
+        target = _marker(header, 'goal', 0, Marker.SPHERE)
+        target.pose.position.x, target.pose.position.y = float(goal[0]), float(goal[1])
+        target.scale.x = target.scale.y = target.scale.z = 0.25
+        target.color = _colour(1.0, 0.8, 0.0)
+        markers.append(target)
+    if forces is not None:
+        markers += [_arrow(header, 0, position, forces['attractive'], _colour(0.1, 0.7, 0.1)),
+                    _arrow(header, 1, position, forces['repulsive'], _colour(0.9, 0.1, 0.1)),
+                    _arrow(header, 2, position, forces['total'], _colour(0.1, 0.1, 0.9))]
+    return markers
+
+
+def marker_array(markers: list, previous_keys: set, header: Header):
+    """Return (MarkerArray with DELETE for each (ns, id) that went away, the new key set)."""
+    keys = {(m.ns, m.id) for m in markers}
+    deletes = [Marker(header=header, ns=ns, id=marker_id, action=Marker.DELETE)
+               for ns, marker_id in sorted(previous_keys - keys)]
+    return MarkerArray(markers=deletes + markers), keys
+
+
+class MarkerPublisher:
+    """The two latched MarkerArray publishers of ``markers`` (world, moving parts)."""
+
+    def __init__(self, create_publisher, qos) -> None:
+        """Create both publishers with ``create_publisher(type, topic, qos)``."""
+        self.world_publisher = create_publisher(MarkerArray, 'markers', qos)
+        self.moving_publisher = create_publisher(MarkerArray, 'markers', qos)
+        self._world_keys: set = set()
+        self._moving_keys: set = set()
+
+    @property
+    def publishers(self) -> tuple:
+        """Return the world and the moving-parts publisher, for the node to destroy."""
+        return self.world_publisher, self.moving_publisher
+
+    def publish_world(self, markers: list, header: Header) -> None:
+        """Publish the world's markers (and DELETE those that went away)."""
+        message, self._world_keys = marker_array(markers, self._world_keys, header)
+        self.world_publisher.publish(message)
+
+    def publish_moving(self, markers: list, header: Header) -> None:
+        """Publish the moving parts' markers (and DELETE those that went away)."""
+        message, self._moving_keys = marker_array(markers, self._moving_keys, header)
+        self.moving_publisher.publish(message)

@@ -1,0 +1,301 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The node's core: the newest data about the goal, the robot and every obstacle, and one rollout.
+
+No rclpy here: the node converts each message into one of these calls and passes the time of
+its clock (s), so every rule below is tested without ROS.
+
+The world.  The obstacle circles are those of the ``obstacles.*`` parameters until a markers
+message arrives (then the latest of the two wins), plus those of the newest scan; they are made
+into a valid sphere world for the planner (sphere_world.py: overlapping circles merged into an
+enclosing one, the workspace grown over straddling ones, circles outside ignored), while every
+step is checked against the real shapes (free_space.py).  Each input replaces only what came
+from the same source: the newest data about each obstacle always wins.
+
+Each ``tick(now)`` stops the robot (a zero command, a state and its reason), in this order:
+no goal (idle, or invalid after a refused goal); odometry missing, older than odom_timeout or
+unusable (no_odometry); the newest obstacle message unusable, obstacle data older than
+obstacle_timeout, or no scan yet with the scan source (obstacles_stale); an obstacle on the
+robot (robot_covered); an obstacle on the goal (goal_covered); the plan ended (reached, stuck).
+Otherwise it steps the rollout, and the simulated plant moves.  A stop ends by itself when its
+cause does: the plan goes on to the same goal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping, Optional
+
+import numpy as np
+
+from .enums import ObstacleSource, RobotSource, State
+from .free_space import FreeSpace
+from .parameters import PlannerConfig
+from .plant import BodyTwist, Pose2D, SimulatedPlant, STOP
+from .planning import start_pose
+from .rollout import Rollout
+from .sphere_world import build_sphere_world
+from .world import InvalidWorldError, World
+
+#: Parameters whose change restarts the plan from where the robot is (the method's own state).
+REPLAN_PARAMETERS = {'method'}
+#: Parameters that only the node's outputs use: they never touch the plan.
+OUTPUT_PARAMETERS = {'path_max_poses', 'visualization_rate', 'max_obstacles',
+                     'odom_timeout', 'obstacle_timeout', 'scan.offset',
+                     'scan.cluster_tolerance'}
+
+
+@dataclass(frozen=True)
+class Output:
+    """What one tick gives the node to publish."""
+
+    twist: BodyTwist
+    state: State
+    reason: str
+    event: Optional[str] = None
+    ended: bool = False  # the plan ended on this tick (the node logs its summary)
+
+
+class Navigator:
+    """Plan and drive with the newest goal, pose and obstacles (the module's rules)."""
+
+    def __init__(self, config: PlannerConfig, values: Mapping, param_world: World) -> None:
+        """Start idle at ``start`` (simulated) or waiting for odometry."""
+        self.config, self.values = config, dict(values)
+        self.source = RobotSource(values['robot.source'])
+        self.plant = SimulatedPlant(start_pose(config)) \
+            if self.source is RobotSource.SIMULATED else None
+        self.odometry: Optional[Pose2D] = None
+        self._odometry_time: Optional[float] = None
+        self._param_world = param_world
+        self._markers: Optional[tuple] = None
+        self._markers_time: Optional[float] = None
+        self._scan = None
+        self._scan_time: Optional[float] = None
+        self._refused: Optional[str] = None
+        self.goal: Optional[np.ndarray] = None
+        self._goal_refused: Optional[str] = None
+        self.rollout: Optional[Rollout] = None
+        self.state, self.reason = State.IDLE, 'no goal'
+        self.world_version = 0
+        self._rebuild()
+
+    # ----------------------------------------------------------------- what is known
+    @property
+    def pose(self) -> Optional[Pose2D]:
+        """Return where the robot is: simulated, or the newest odometry (None before any)."""
+        return self.plant.pose if self.plant is not None else self.odometry
+
+    @property
+    def scan(self):
+        """Return the newest scan's obstacles (scan_obstacles.py), or None."""
+        return self._scan
+
+    def circles(self) -> tuple:
+        """Return (centres, radii) of every obstacle circle as received, all sources."""
+        centers, radii = self._markers or (self._param_world.obstacle_centers,
+                                           self._param_world.obstacle_radii)
+        if self._scan is not None:
+            centers = np.vstack([centers, self._scan.centers])
+            radii = np.concatenate([radii, self._scan.radii])
+        return centers, radii
+
+    def _rebuild(self) -> None:
+        """Make the planning world and the real free space of the newest data."""
+        config = self.config
+        centers, radii = self.circles()
+        built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
+                                   radii, config.robot_radius)
+        self.sphere_world = built
+        self.world = built.world
+        self.free_space = FreeSpace(config.workspace_center, config.workspace_radius, centers,
+                                    radii, config.robot_radius,
+                                    self._scan.segments if self._scan is not None else None)
+        self.world_version += 1
+        if self.rollout is not None:
+            self.rollout.reconfigure(config, self.world, self.free_space)
+
+    # ----------------------------------------------------------------- inputs
+    def set_goal(self, goal, name: str = 'goal') -> None:
+        """Plan to ``goal`` from where the robot is; raise InvalidWorldError if refused."""
+        try:
+            goal = self._check_point(name, goal)
+        except InvalidWorldError as error:
+            if self.goal is None:
+                self._goal_refused = str(error)
+            raise
+        self.goal, self._goal_refused, self.rollout = goal, None, None
+
+    def clear_goal(self) -> None:
+        """Forget the goal: the robot stops, the state is idle."""
+        self.goal, self._goal_refused, self.rollout = None, None, None
+
+    def set_markers(self, centers, radii, now: float) -> None:
+        """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""
+        self._markers = (np.asarray(centers, float).reshape(-1, 2),
+                         np.asarray(radii, float).reshape(-1))
+        self._markers_time, self._refused = now, None
+        self._rebuild()
+
+    def refuse_obstacles(self, reason: str, now: float) -> None:
+        """Stop until a usable obstacle message arrives (the newest was unusable)."""
+        self._refused = reason
+
+    def set_scan(self, scan, now: float) -> None:
+        """Replace the scan obstacles by the newest scan (scan_obstacles.ScanObstacles)."""
+        self._scan, self._scan_time = scan, now
+        self._rebuild()
+
+    def set_odometry(self, pose: Pose2D, now: float) -> None:
+        """Take the robot's pose from odometry (robot.source odometry)."""
+        self.odometry, self._odometry_time = pose, now
+
+    def teleport(self, pose: Pose2D) -> None:
+        """Move the simulated robot (initialpose); raise InvalidWorldError if refused."""
+        if self.plant is None:
+            raise InvalidWorldError('initialpose: the robot is not simulated (robot.source '
+                                    'odometry): its pose comes from odom')
+        self._check_point('initialpose', pose.position)
+        self.plant.teleport(pose)
+        if self.rollout is not None:
+            if self.rollout.done:
+                self.rollout = None
+            else:
+                self.rollout.restart()
+
+    def check_change(self, config: PlannerConfig, values: Mapping, param_world: World,
+                     changed: set) -> None:
+        """Raise InvalidWorldError if a parameter change would put the robot or goal in it."""
+        if changed & {'obstacles.x', 'obstacles.y', 'obstacles.radius', 'robot_radius',
+                      'workspace.center', 'workspace.radius'}:
+            centers = param_world.obstacle_centers if self._markers is None or changed & {
+                'obstacles.x', 'obstacles.y', 'obstacles.radius'} else self._markers[0]
+            radii = param_world.obstacle_radii if centers is param_world.obstacle_centers \
+                else self._markers[1]
+            free = FreeSpace(config.workspace_center, config.workspace_radius, centers, radii,
+                             config.robot_radius)
+            for name, point in (('robot position', self.pose and self.pose.position),
+                                ('current goal', self.goal)):
+                if point is not None and not free.is_free(point[0], point[1]):
+                    raise InvalidWorldError(f'{name} ({point[0]:g}, {point[1]:g}) would be '
+                                            'inside an obstacle or outside the workspace')
+
+    def reconfigure(self, config: PlannerConfig, values: Mapping, param_world: World,
+                    changed: set) -> None:
+        """Apply an accepted parameter change; restart the plan only if it needs it."""
+        self.config, self.values, self._param_world = config, dict(values), param_world
+        if changed & {'obstacles.x', 'obstacles.y', 'obstacles.radius'}:
+            self._markers = None  # the latest of markers and obstacles.* wins
+        if 'goal' in changed:
+            if config.goal:
+                self.set_goal(config.goal)
+            else:
+                self.clear_goal()
+        elif changed & REPLAN_PARAMETERS:
+            self.rollout = None
+        if self.rollout is not None:
+            self.rollout.set_max_points(values['path_max_poses'])
+        if changed - OUTPUT_PARAMETERS:
+            self._rebuild()
+
+    def _check_point(self, name: str, point) -> np.ndarray:
+        """Return a finite point inside the real workspace and off every real obstacle."""
+        point = np.asarray(point, dtype=float).reshape(-1)
+        if point.shape != (2,) or not np.all(np.isfinite(point)):
+            raise InvalidWorldError(f'{name} must be two finite numbers, got {point.tolist()}')
+        clearance = self.free_space.clearance(point[0], point[1])
+        if clearance <= 0.0:
+            raise InvalidWorldError(f'{name} ({point[0]:g}, {point[1]:g}) is '
+                                    f'{self._where(point)}')
+        return point
+
+    def _where(self, point) -> str:
+        """Say why ``point`` is not free: which obstacle covers it, or the workspace."""
+        index = self.free_space.covering(point[0], point[1])
+        if index is not None:
+            centers, radii = self.circles()
+            return (f'inside obstacle {index} (x={centers[index, 0]:g}, '
+                    f'y={centers[index, 1]:g}, radius={radii[index]:g})')
+        if self.free_space.boundary_clearance(point[0], point[1]) <= 0.0:
+            config = self.config
+            return (f'outside the workspace (centre {list(config.workspace_center)}, radius '
+                    f'{config.workspace_radius:g}, robot_radius {config.robot_radius:g})')
+        return 'within robot_radius of a scan point'
+
+    # ----------------------------------------------------------------- the control loop
+    def tick(self, now: float) -> Output:
+        """One control period: the stop rules of the module, else one rollout step."""
+        stop = self._stop_reason(now)
+        if stop is not None:
+            return self._hold(*stop)
+        pose = self.pose
+        if self.rollout is None:
+            self.rollout = Rollout(self.config, self.world, self.goal, pose, self.free_space,
+                                   self.values['path_max_poses'], start_name='robot position')
+        rollout = self.rollout
+        if rollout.done:
+            return self._hold(rollout.state, self.reason)
+        tick = rollout.step(pose)
+        ended = tick.state.final
+        if self.plant is not None and not ended:
+            self.plant.apply(tick.twist, self.config.period)
+        reason = tick.event or (self.reason if tick.state is self.state else
+                                f'{tick.state.value} towards ({self.goal[0]:.3f}, '
+                                f'{self.goal[1]:.3f})')
+        self.state, self.reason = tick.state, reason
+        return Output(tick.twist, tick.state, reason, tick.event, ended)
+
+    def _hold(self, state: State, reason: str) -> Output:
+        """Stop the robot with a state and its reason."""
+        if self.rollout is not None:
+            self.rollout.hold()
+        if self.plant is not None:
+            self.plant.twist = STOP
+        self.state, self.reason = state, reason
+        return Output(STOP, state, reason)
+
+    def _stop_reason(self, now: float) -> Optional[tuple]:
+        """Return (state, reason) when the robot must not move this tick (module's order)."""
+        if self.goal is None:
+            if self._goal_refused:
+                return State.INVALID, self._goal_refused
+            return State.IDLE, 'no goal'
+        values = self.values
+        if self.plant is None:
+            if self.odometry is None:
+                return State.NO_ODOMETRY, 'waiting for the first odometry message'
+            if now - self._odometry_time > values['odom_timeout']:
+                return State.NO_ODOMETRY, (f'no odometry for more than odom_timeout = '
+                                           f"{values['odom_timeout']:g} s")
+        if self._refused:
+            return State.OBSTACLES_STALE, self._refused
+        stale = self._stale_source(now)
+        if stale:
+            return State.OBSTACLES_STALE, stale
+        if self.rollout is not None and self.rollout.done:
+            return None
+        pose = self.pose
+        for name, point, state in (('robot', pose.position, State.ROBOT_COVERED),
+                                   ('goal', self.goal, State.GOAL_COVERED)):
+            if not self.free_space.is_free(point[0], point[1]):
+                return state, (f'the {name} ({point[0]:.3f}, {point[1]:.3f}) is '
+                               f'{self._where(point)}')
+            if self.world.clearance(np.asarray(point)) <= 0.0:
+                return state, (f'the {name} ({point[0]:.3f}, {point[1]:.3f}) is inside the '
+                               'enclosing circle of overlapping obstacles')
+        return None
+
+    def _stale_source(self, now: float) -> Optional[str]:
+        """Return why the obstacle data is too old to drive on, or None."""
+        timeout = self.values['obstacle_timeout']
+        sources = set(self.values['obstacle_sources'])
+        if ObstacleSource.SCAN in sources:
+            if self._scan_time is None:
+                return 'waiting for the first scan'
+            if timeout > 0.0 and now - self._scan_time > timeout:
+                return f'no scan for more than obstacle_timeout = {timeout:g} s'
+        if (ObstacleSource.MARKERS in sources and timeout > 0.0
+                and self._markers_time is not None and now - self._markers_time > timeout):
+            return f'no obstacles message for more than obstacle_timeout = {timeout:g} s'
+        return None

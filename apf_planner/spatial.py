@@ -1,0 +1,309 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Broad-phase disk geometry: which disks overlap, and which disks are connected.
+
+``overlapping_pairs`` finds every pair (i, j), i < j, of disks with::
+
+    |c_i - c_j| <= r_i + r_j + margin
+
+without an O(M^2) distance matrix.
+
+* Radius levels: level k holds the radii in (r_max / 2^(k+1), r_max / 2^k]; all radii below
+  r_max / 2^LEVELS (and zero radii) share the last level.
+* One grid per level L, over the disks of L, with cell side s_L = (2 r_top(L) + margin) / 2
+  (r_top(L): the largest radius of L), made coarser when the disks are sparse so that the
+  grid has at most 4 n_L + 16 cells; a dense table gives the disks of a run of cells.
+* Queries: a disk a no bigger than r_top(L) (of level L or a smaller one) looks at the grid
+  disks b whose centres lie in the square |x_b - x_a|, |y_b - y_a| <= r_a + r_top(L) + margin
+  (one contiguous run of sorted disks per grid column), then keeps those with the exact rule.
+  A pair is so found exactly once, from the grid of the larger disk's level; within a level,
+  a disk looks only forward (later in its own column, and the columns to its right).
+* A huge disk among many small ones is alone in its level's coarse grid: it is compared
+  with the small disks near it once, and the small disks keep fine grids of their own.
+* ``active`` (optional mask): only the pairs with at least one active disk, e.g. the pairs
+  that a few changed disks can make with a set that is known to be pairwise apart.
+
+Cost: O(L M + M log M + K') time for L non-empty levels (L <= LEVELS + 1, usually 3-5) and
+K' candidate pairs, a small multiple (about 3) of the K pairs found; memory O(M + K), and
+O(M + CHUNK) for ``iter_overlapping_pairs`` and ``overlap_components``.  K itself is
+Theta(M^2) only when Theta(M^2) pairs overlap.
+
+``connected_components`` and ``overlap_components`` label the components of the overlap
+graph (hook-and-jump union-find, vectorised), so that callers can merge overlapping disks
+without a Python loop per disk.
+"""
+
+from __future__ import annotations
+
+from typing import Iterator, Optional, Tuple
+
+import numpy as np
+
+#: Radius levels below the largest radius (factor 2 each); smaller radii share the last one.
+LEVELS = 24
+
+#: Candidate pairs tested per chunk (bounds the temporary memory to a few tens of MB).
+CHUNK = 1 << 19
+
+#: Grid cells per level are this many times finer than the largest reach in the level.
+_CELLS_PER_REACH = 2.0
+
+
+def _as_disks(centers: np.ndarray, radii: np.ndarray, margin: float
+              ) -> Tuple[np.ndarray, np.ndarray, float]:
+    """Return (M, 2) and (M,) float arrays; raise ValueError on bad shapes or numbers."""
+    centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    margin = float(margin)
+    if centers.shape[0] != radii.shape[0]:
+        raise ValueError(f'{centers.shape[0]} centres but {radii.shape[0]} radii')
+    if not (np.all(np.isfinite(centers)) and np.all(np.isfinite(radii))):
+        raise ValueError('disk centres and radii must be finite')
+    if np.any(radii < 0.0):
+        raise ValueError('disk radii must be non-negative')
+    if not np.isfinite(margin) or margin < 0.0:
+        raise ValueError(f'margin must be a non-negative finite number, got {margin}')
+    return centers, radii, margin
+
+
+def _levels(radii: np.ndarray) -> np.ndarray:
+    """Radius level of every disk: floor(log2(r_max / r)), clipped to [0, LEVELS]."""
+    r_max = float(radii.max())
+    if r_max <= 0.0:
+        return np.zeros(radii.shape, dtype=np.int64)
+    ratio = np.full(radii.shape, float(LEVELS))
+    positive = radii > 0.0
+    ratio[positive] = np.log2(r_max) - np.log2(radii[positive])
+    return np.clip(np.floor(ratio), 0, LEVELS).astype(np.int64)
+
+
+def expand_ranges(start: np.ndarray, stop: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return (row, k): every k in [start[row], stop[row]) for every row, row-major.
+
+    The vectorised form of ``[(row, k) for row in ... for k in range(start[row], stop[row])]``;
+    empty ranges (stop <= start) give nothing.
+    """
+    count = np.maximum(stop - start, 0)
+    row = np.repeat(np.arange(count.size), count)
+    first = np.cumsum(count) - count
+    return row, np.arange(row.size) - np.repeat(first - start, count)
+
+
+class _Grid:
+    """
+    The disks ``members`` binned in square cells of side ``cell``, keyed column-major.
+
+    The members are sorted by cell key, so all members of one column whose rows lie in
+    [r0, r1] form one contiguous slice of ``sorted``, read off the dense table ``start``:
+    a box query costs one slice per column.  The grid spans the members' bounding box with
+    at most 4 n + 16 cells (coarser cells than asked for when the members are sparse).
+    """
+
+    def __init__(self, x: np.ndarray, y: np.ndarray, members: np.ndarray, cell: float) -> None:
+        """Bin the members in cells of side at least ``cell``."""
+        mx, my = x[members], y[members]
+        self.low = np.array([mx.min(), my.min()])
+        wx, wy = float(mx.max() - self.low[0]), float(my.max() - self.low[1])
+        most = 4.0 * members.size + 16.0
+        cell = max(cell, 2.0 * np.sqrt(wx * wy / most), 4.0 * (wx + wy) / most)
+        self.cell = cell if cell > 0.0 else 1.0
+        self.cols = int(wx / self.cell) + 1
+        self.rows = int(wy / self.cell) + 1
+        col, row = self.cells(mx, my)
+        key = col * self.rows + row
+        order = np.argsort(key, kind='stable')
+        self.sorted = members[order]
+        self.keys = key[order]
+        self.start = np.concatenate(
+            [[0], np.cumsum(np.bincount(key, minlength=self.cols * self.rows))])
+
+    def cells(self, x: np.ndarray, y: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Column and row of the points (x, y); -1 or cols/rows just outside the grid."""
+        col = np.clip(np.floor((x - self.low[0]) / self.cell), -1, self.cols)
+        row = np.clip(np.floor((y - self.low[1]) / self.cell), -1, self.rows)
+        return col.astype(np.int64), row.astype(np.int64)
+
+    def box_slices(self, x: np.ndarray, y: np.ndarray, reach: np.ndarray,
+                   from_col: Optional[np.ndarray] = None
+                   ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """
+        Return (query, col, lo, hi): positions [lo, hi) of ``sorted`` near each query point.
+
+        One slice per grid column in the box [x - reach, x + reach] x [y - reach, y + reach]
+        (columns from ``from_col`` on, when given).
+        """
+        c0, r0 = self.cells(x - reach, y - reach)
+        c1, r1 = self.cells(x + reach, y + reach)
+        c0 = np.maximum(c0, 0)
+        if from_col is not None:
+            c0 = np.maximum(c0, from_col)
+        c1 = np.where((r1 < 0) | (r0 >= self.rows), -1, np.minimum(c1, self.cols - 1))
+        query, col = expand_ranges(c0, c1 + 1)
+        base = col * self.rows
+        lo = self.start[base + np.maximum(r0[query], 0)]
+        hi = self.start[base + np.minimum(r1[query], self.rows - 1) + 1]
+        return query, col, lo, hi
+
+
+def _chunks(query: np.ndarray, lo: np.ndarray, hi: np.ndarray
+            ) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
+    """Yield (query row, position) chunks of every [lo, hi) slice, CHUNK pairs at most."""
+    ends = np.cumsum(np.maximum(hi - lo, 0))
+    if ends.size == 0 or ends[-1] == 0:
+        return
+    cuts = np.searchsorted(ends, np.arange(CHUNK, int(ends[-1]), CHUNK))
+    bounds = np.unique(np.concatenate([[0], cuts, [query.size]]))
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        row, pos = expand_ranges(lo[a:b], hi[a:b])
+        yield query[a:b][row], pos
+
+
+def _once_per_active_pair(chunks: Iterator[Tuple[np.ndarray, np.ndarray]],
+                          active: np.ndarray) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
+    """Drop the (q, g) candidates of two active disks but for q < g: one of each pair."""
+    for q, g in chunks:
+        keep = ~active[g] | (g > q)
+        yield q[keep], g[keep]
+
+
+def iter_overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float = 0.0,
+                           active: Optional[np.ndarray] = None
+                           ) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
+    """
+    Yield chunks (i, j) of the pairs i < j with |c_i - c_j| <= r_i + r_j + margin.
+
+    Each pair is yielded exactly once, in no particular order; see ``overlapping_pairs``.
+    With ``active`` (an (M,) bool mask), only the pairs with at least one active disk.
+    """
+    centers, radii, margin = _as_disks(centers, radii, margin)
+    if radii.shape[0] < 2:
+        return
+    if active is not None:
+        active = np.asarray(active, dtype=bool).reshape(-1)
+        if active.shape != radii.shape:
+            raise ValueError(f'active has shape {active.shape}, expected {radii.shape}')
+    x, y = np.ascontiguousarray(centers[:, 0]), np.ascontiguousarray(centers[:, 1])
+    # Box half-sides grow a little so that rounding never drops a touching pair.
+    slack = 1e-9
+    tiny = 1e-15 * float(np.abs(centers).max()) + np.finfo(float).tiny
+    level = _levels(radii)
+
+    def near(q: np.ndarray, g: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Keep the candidate pairs that obey the exact rule."""
+        dx, dy = x[q] - x[g], y[q] - y[g]
+        reach = (radii[q] + radii[g]) + margin
+        # Cheap squared test with slack first, then the exact hypot rule.
+        keep = np.flatnonzero(dx * dx + dy * dy <= (reach * (1.0 + slack)) ** 2)
+        keep = keep[np.hypot(dx[keep], dy[keep]) <= reach[keep]]
+        return q[keep], g[keep]
+
+    def search(grid: _Grid, query: np.ndarray, r_top: float, forward: bool = False
+               ) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
+        """Candidate (query disk, grid disk) chunks; ``forward``: query is grid.sorted."""
+        reach = (radii[query] + r_top + margin) * (1.0 + slack) + tiny
+        if not forward:
+            qrow, _, lo, hi = grid.box_slices(x[query], y[query], reach)
+        else:
+            # Sorted position p looks only at positions > p in its own column and at the
+            # columns to its right, so each pair of the level is seen once.
+            own_col = grid.keys // grid.rows
+            qrow, col, lo, hi = grid.box_slices(x[query], y[query], reach, from_col=own_col)
+            lo = np.where(col == own_col[qrow], np.maximum(lo, qrow + 1), lo)
+        for q, pos in _chunks(query[qrow], lo, hi):
+            yield q, grid.sorted[pos]
+
+    for lv in np.unique(level):
+        members = np.flatnonzero(level == lv)
+        r_top = float(radii[members].max())
+        cell = (2.0 * r_top + margin) / _CELLS_PER_REACH
+        grid = _Grid(x, y, members, cell)
+        smaller = np.flatnonzero(level > lv)
+        if active is None:
+            searches = [search(grid, grid.sorted, r_top, forward=True)]
+            if smaller.size:
+                searches.append(search(grid, smaller, r_top))
+        else:
+            # Same level: active disks look everywhere; a pair of two active disks is kept
+            # from its smaller index.  Smaller levels: active ones look at every disk of the
+            # level, inactive ones only at the active disks of the level.
+            searches = [_once_per_active_pair(search(grid, members[active[members]], r_top),
+                                              active)]
+            if smaller.size:
+                searches.append(search(grid, smaller[active[smaller]], r_top))
+                lively = members[active[members]]
+                if lively.size:
+                    searches.append(search(_Grid(x, y, lively, cell),
+                                           smaller[~active[smaller]], r_top))
+        for chunks in searches:
+            for q, g in chunks:
+                q, g = near(q, g)
+                if q.size:
+                    yield np.minimum(q, g), np.maximum(q, g)
+
+
+def overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float = 0.0
+                      ) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return (i, j), i < j, of every pair of disks that overlap or touch.
+
+    The rule is ``|c_i - c_j| <= r_i + r_j + margin`` (``margin >= 0`` widens "touch"), with
+    ``hypot`` for the distance.  ``centers`` is (M, 2), ``radii`` is (M,) and non-negative.
+    The pairs come sorted by i, then j.  Time O(M log M + K) for K pairs on typical inputs;
+    never an (M, M) array (see the module docstring).
+    """
+    m = int(np.asarray(radii).size)
+    keys = [i * m + j for i, j in iter_overlapping_pairs(centers, radii, margin)]
+    key = np.concatenate(keys) if keys else np.zeros(0, dtype=np.intp)
+    key.sort()
+    return key // max(m, 1), key % max(m, 1)
+
+
+def _hook_and_jump(parent: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Join the components of the edges (i, j) in the forest ``parent`` (roots: parent[v] = v)."""
+    while i.size:
+        pi, pj = parent[i], parent[j]
+        unsettled = np.flatnonzero(pi != pj)
+        if unsettled.size == 0:
+            break
+        i, j, pi, pj = i[unsettled], j[unsettled], pi[unsettled], pj[unsettled]
+        parent[np.maximum(pi, pj)] = np.minimum(pi, pj)
+        while True:
+            jumped = parent[parent]
+            if np.array_equal(jumped, parent):
+                break
+            parent = jumped
+    return parent
+
+
+def connected_components(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """
+    Label the connected components of the graph on n nodes with the edges (i[k], j[k]).
+
+    Returns ``label`` of shape (n,): ``label[v]`` is the smallest node of v's component.
+    Hook-and-jump union-find: every round hooks, for each unsettled edge, the larger of the
+    two roots under the smaller one, then jumps pointers (parent <- parent[parent]) until
+    every node points at its root.  Parents only decrease, so the rounds end (in practice
+    after a few rounds, each O(n + edges)); the smallest node of a component is its root.
+    """
+    parent = np.arange(int(n), dtype=np.intp)
+    return _hook_and_jump(parent, np.asarray(i, dtype=np.intp).reshape(-1),
+                          np.asarray(j, dtype=np.intp).reshape(-1))
+
+
+def overlap_components(centers: np.ndarray, radii: np.ndarray, margin: float = 0.0,
+                       active: Optional[np.ndarray] = None) -> np.ndarray:
+    """
+    Label the components of the overlap graph (edges: ``iter_overlapping_pairs``).
+
+    ``label[v]`` is the smallest disk index in v's component.  The pairs are joined chunk
+    by chunk as they are found, so the memory stays O(M + CHUNK) even when K is huge.
+    With ``active``, only the edges that touch an active disk count.
+    """
+    parent = np.arange(np.asarray(radii).size, dtype=np.intp)
+    for i, j in iter_overlapping_pairs(centers, radii, margin, active):
+        parent = _hook_and_jump(parent, i, j)
+        if not parent.any():
+            break  # one component already: the remaining pairs cannot change it
+    return parent
