@@ -4,14 +4,14 @@
 
 from glob import glob
 
-from setuptools import find_packages, setup
+from setuptools import setup
 
 PACKAGE = 'apf_planner'
 
 setup(
     name=PACKAGE,
     version='0.1.0',
-    packages=find_packages(exclude=['test']),
+    packages=[PACKAGE],  # benchmarks/ and test/ are not installed
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),

@@ -51,7 +51,9 @@ def yaw_from_quaternion(q: Quaternion, what: str) -> float:
     norm = math.sqrt(sum(v * v for v in values))
     if not all(math.isfinite(v) for v in values) or not 0.5 < norm < 1.5:
         raise MessageError(f'{what}: orientation {values} is not a unit quaternion')
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    # atan2 of the rotated x axis: right for any norm (not only a unit quaternion).
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y),
+                      q.w * q.w + q.x * q.x - q.y * q.y - q.z * q.z)
 
 
 def quaternion_from_yaw(yaw: float) -> Quaternion:
@@ -80,6 +82,104 @@ def marker_count(serialized: bytes) -> int:
     return struct.unpack_from(f'{order}I', serialized, 4)[0]
 
 
+#: The fields of a marker that the obstacles use, as read from a message or its CDR.
+FIELDS = ('frame_id', 'ns', 'id', 'type', 'action', 'x', 'y', 'scale_x', 'scale_y')
+
+
+class _Unsupported(Exception):
+    """A CDR encoding that marker_fields does not read (the caller deserializes instead)."""
+
+
+def _cdr_readers(order: str) -> tuple:
+    return (struct.Struct(f'{order}I').unpack_from, struct.Struct(f'{order}iii').unpack_from,
+            struct.Struct(f'{order}10d').unpack_from)
+
+
+_READERS = {'<': _cdr_readers('<'), '>': _cdr_readers('>')}
+
+
+def marker_fields(serialized: bytes) -> list:
+    """
+    Return one tuple of FIELDS per marker of a serialized MarkerArray, read from its CDR.
+
+    A MarkerArray of 10^4 markers costs rclpy's deserialize_message half a second (it builds
+    every nested message object); this reads only what an obstacle needs and skips the rest
+    (points, colors, texture, text, mesh), about ten times faster.  Plain CDR (XCDR1, either
+    byte order; alignment counted from the end of the 4-byte encapsulation header) as the
+    ROS 2 middlewares send it.  Raise MessageError for a truncated or malformed message and
+    _Unsupported for another encapsulation.
+    """
+    data = bytes(serialized)
+    end = len(data)
+    if end < 8:
+        raise MessageError('obstacles: truncated message')
+    if data[0] != 0 or data[1] not in (0, 1):
+        raise _Unsupported(f'encapsulation {data[0]:#04x}{data[1]:02x}')
+    u32, ints3, doubles = _READERS['<' if data[1] else '>']
+    strings: dict = {}
+
+    def string(pos: int) -> tuple:
+        pos = (pos + 3) & ~3
+        length, = u32(data, pos)
+        start, pos = pos + 4, pos + 4 + length
+        raw = data[start:pos - 1] if length and data[pos - 1] == 0 else data[start:pos]
+        text = strings.get(raw)
+        if text is None:
+            text = strings[raw] = raw.decode('utf-8', 'replace')
+        return text, pos
+
+    def skip_string(pos: int) -> int:
+        pos = (pos + 3) & ~3
+        return pos + 4 + u32(data, pos)[0]
+
+    def skip_sequence(pos: int, size: int, align8: bool = False) -> int:
+        pos = (pos + 3) & ~3
+        count, = u32(data, pos)
+        pos += 4
+        if count and align8:
+            pos = ((pos + 3) & ~7) + 4
+        return pos + count * size
+
+    try:
+        count, = u32(data, 4)
+        if count > (end - 8) // 100:  # a marker takes at least 100 bytes of CDR
+            raise MessageError(f'obstacles: truncated message ({count} markers announced in '
+                               f'{end} bytes)')
+        rows = []
+        pos = 8
+        for _ in range(count):
+            pos = ((pos + 3) & ~3) + 8                   # header.stamp
+            frame_id, pos = string(pos)                  # header.frame_id
+            ns, pos = string(pos)
+            pos = (pos + 3) & ~3
+            marker_id, marker_type, action = ints3(data, pos)
+            pos = ((pos + 12 + 3) & ~7) + 4              # pose: doubles, 8-aligned
+            x, y, _, _, _, _, _, sx, sy, _ = doubles(data, pos)  # pose, scale
+            pos += 80 + 16 + 8 + 1                       # color, lifetime, frame_locked
+            pos = skip_sequence(pos, 24, True)           # points
+            pos = skip_sequence(pos, 16)                 # colors
+            pos = skip_string(pos)                       # texture_resource
+            pos = ((pos + 3) & ~3) + 8                   # texture.header.stamp
+            pos = skip_string(skip_string(pos))          # texture frame_id, format
+            pos = skip_sequence(pos, 1)                  # texture.data
+            pos = skip_sequence(pos, 8)                  # uv_coordinates
+            pos = skip_string(skip_string(pos))          # text, mesh_resource
+            pos = skip_sequence(skip_string(pos), 1)     # mesh_file filename, data
+            pos += 1                                     # mesh_use_embedded_materials
+            if pos > end:
+                raise IndexError
+            rows.append((frame_id, ns, marker_id, marker_type, action, x, y, sx, sy))
+    except (struct.error, IndexError) as error:
+        raise MessageError('obstacles: truncated or malformed message') from error
+    return rows
+
+
+def _message_fields(message: MarkerArray) -> list:
+    """Return one tuple of FIELDS per marker of a MarkerArray message."""
+    return [(m.header.frame_id, m.ns, m.id, m.type, m.action, m.pose.position.x,
+             m.pose.position.y, m.scale.x, m.scale.y) for m in message.markers]
+
+
 @dataclass
 class MarkerObstacles:
     """The obstacles of one MarkerArray: the circles and what was dropped, marker by marker."""
@@ -101,21 +201,51 @@ def obstacles_from_markers(message: MarkerArray, frame_id: str) -> MarkerObstacl
     marker with another action or type, another frame, a position that is not finite or a
     scale that is not a positive finite diameter is dropped and named in ``problems``.
     """
+    return _obstacles(_message_fields(message), frame_id)
+
+
+def obstacles_from_serialized(serialized: bytes, frame_id: str,
+                              deserialize) -> MarkerObstacles:
+    """
+    Return obstacles_from_markers of a serialized MarkerArray, read by marker_fields.
+
+    ``deserialize(serialized)`` (rclpy's deserialize_message) decodes the encodings that
+    marker_fields does not read.
+    """
+    try:
+        rows = marker_fields(serialized)
+    except _Unsupported:
+        try:
+            rows = _message_fields(deserialize(serialized))
+        except Exception as error:  # noqa: B902 - rmw's errors on a corrupt message
+            raise MessageError(f'obstacles: message cannot be decoded ({error})') from error
+    return _obstacles(rows, frame_id)
+
+
+def _obstacles(rows: list, frame_id: str) -> MarkerObstacles:
+    """Judge the markers' FIELDS by the rules of obstacles_from_markers."""
     kept: dict = {}
     problems, duplicates = [], 0
-    for index, marker in enumerate(message.markers):
-        if marker.action == Marker.DELETEALL:
+    add, delete, delete_all = Marker.ADD, Marker.DELETE, Marker.DELETEALL
+    isfinite = math.isfinite
+    for index, (frame, ns, marker_id, marker_type, action, x, y, sx, sy) in enumerate(rows):
+        if action == add and marker_type in OBSTACLE_TYPES and frame == frame_id and \
+                isfinite(x) and isfinite(y) and isfinite(sx) and sx > 0.0 and \
+                isfinite(sy) and sy >= 0.0:
+            circle = (float(x), float(y), 0.5 * max(sx, sy))  # the common case, quickly
+        elif action == delete_all:
             kept.clear()
             continue
-        if marker.action == Marker.DELETE:
+        elif action == delete:
             continue
-        label = f"marker {index} (ns '{marker.ns}', id {marker.id})"
-        try:
-            circle = _circle(marker, frame_id, label)
-        except MessageError as error:
-            problems.append(str(error))
-            continue
-        key = (marker.ns, marker.id)
+        else:
+            try:
+                circle = _circle(frame, marker_type, action, x, y, sx, sy, frame_id,
+                                 f"marker {index} (ns '{ns}', id {marker_id})")
+            except MessageError as error:
+                problems.append(str(error))
+                continue
+        key = (ns, marker_id)
         if key in kept:
             duplicates += 1
             del kept[key]  # the last one wins, in the order of the message
@@ -124,16 +254,19 @@ def obstacles_from_markers(message: MarkerArray, frame_id: str) -> MarkerObstacl
     return MarkerObstacles(circles[:, :2], circles[:, 2], problems, duplicates)
 
 
-def _circle(marker: Marker, frame_id: str, label: str) -> tuple:
+def _circle(frame: str, marker_type: int, action: int, x: float, y: float, sx: float,
+            sy: float, frame_id: str, label: str) -> tuple:
     """Return (x, y, radius) of one obstacle marker, or raise MessageError naming it."""
-    if marker.action != Marker.ADD:
-        raise MessageError(f'{label}: unsupported action {marker.action}')
-    if marker.type not in OBSTACLE_TYPES:
-        raise MessageError(f'{label}: unsupported marker type {marker.type} (use CYLINDER '
+    if action != Marker.ADD:
+        raise MessageError(f'{label}: unsupported action {action}')
+    if marker_type not in OBSTACLE_TYPES:
+        raise MessageError(f'{label}: unsupported marker type {marker_type} (use CYLINDER '
                            f'{Marker.CYLINDER} or SPHERE {Marker.SPHERE})')
-    check_frame(marker.header, frame_id, label)
-    x, y = point_from_pose(marker.pose, label)
-    sx, sy = marker.scale.x, marker.scale.y
+    if frame != frame_id:
+        raise MessageError(f"{label}: frame_id '{frame}' is not '{frame_id}' (transforms "
+                           'are not supported: publish in the planning frame)')
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise MessageError(f'{label}: position ({x}, {y}) is not finite')
     if not (math.isfinite(sx) and sx > 0.0):
         raise MessageError(f'{label}: scale.x {sx} must be a positive finite diameter')
     if not (math.isfinite(sy) and sy >= 0.0):

@@ -9,7 +9,9 @@ of each step uses the real shapes of the newest data instead:
 
     clearance(q) = min( R - rr - |q - c0|,                  the real workspace
                         min_i |q - c_i| - r_i - rr,          every obstacle circle as received
-                        min_j dist(q, segment_j) - rr )       the scan's polylines (lidar)
+                        min_j dist(q, segment_j) - |segment_j|/2 - rr )   the scan's
+                                                     polylines (lidar): a surface between two
+                                                     beams lies within half their chord
 
 with rr the robot radius: positive in free space, zero on contact, negative inside.  The
 circles may overlap each other and straddle the workspace boundary.
@@ -42,6 +44,9 @@ class FreeSpace:
         ab = (segments[:, 1, 0] + 1j * segments[:, 1, 1]) - self._a
         self._ab = ab
         self._ab2 = np.maximum((ab * ab.conjugate()).real, 1e-300)
+        # A surface between two scan points may bulge out of their chord (a corner between
+        # two beams) by at most half the chord: that is the segment's margin.
+        self._half = 0.5 * np.abs(ab) + float(robot_radius)
 
     @staticmethod
     def of_world(world: World) -> 'FreeSpace':
@@ -67,8 +72,7 @@ class FreeSpace:
         if self._a.size:
             aq = q - self._a
             t = np.clip((aq * self._ab.conjugate()).real / self._ab2, 0.0, 1.0)
-            distance = float(np.min(np.abs(aq - t * self._ab)))
-            clearance = min(clearance, distance - self._robot_radius)
+            clearance = min(clearance, float(np.min(np.abs(aq - t * self._ab) - self._half)))
         return clearance
 
     def is_free(self, x: float, y: float) -> bool:

@@ -158,6 +158,7 @@ class HybridPlanner:
     def restart(self) -> None:
         """Forget the progress history (after the robot was teleported)."""
         self._monitor.reset()
+        self._previous_direction = None  # no zig-zag across the jump (rule 1b)
         if self.status is not Status.REACHED:
             self.status = Status.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
                 else Status.MOVING

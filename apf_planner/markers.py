@@ -101,7 +101,8 @@ def robot_markers(position, goal, forces, mode_text: str, header: Header,
     """
     Markers of the moving parts: robot, goal, force arrows and the mode text.
 
-    ``goal`` and ``forces`` may be None (no goal); those markers are then left out.
+    ``goal`` and ``forces`` may be None (no goal); those markers are then left out, as is
+    an arrow whose force is not finite.
     """
     robot = _marker(header, 'robot', 0, Marker.SPHERE)
     robot.pose.position.x, robot.pose.position.y = float(position[0]), float(position[1])
@@ -122,9 +123,11 @@ def robot_markers(position, goal, forces, mode_text: str, header: Header,
         target.color = _colour(1.0, 0.8, 0.0)
         markers.append(target)
     if forces is not None:
-        markers += [_arrow(header, 0, position, forces['attractive'], _colour(0.1, 0.7, 0.1)),
-                    _arrow(header, 1, position, forces['repulsive'], _colour(0.9, 0.1, 0.1)),
-                    _arrow(header, 2, position, forces['total'], _colour(0.1, 0.1, 0.9))]
+        colours = {'attractive': _colour(0.1, 0.7, 0.1), 'repulsive': _colour(0.9, 0.1, 0.1),
+                   'total': _colour(0.1, 0.1, 0.9)}
+        for marker_id, (name, colour) in enumerate(colours.items()):
+            if np.all(np.isfinite(forces[name])):  # never a NaN arrow
+                markers.append(_arrow(header, marker_id, position, forces[name], colour))
     return markers
 
 

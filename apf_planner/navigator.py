@@ -17,14 +17,18 @@ Each ``tick(now)`` stops the robot (a zero command, a state and its reason), in 
 no goal (idle, or invalid after a refused goal); odometry missing, older than odom_timeout or
 unusable (no_odometry); the newest obstacle message unusable, obstacle data older than
 obstacle_timeout, or no scan yet with the scan source (obstacles_stale); an obstacle on the
-robot (robot_covered); an obstacle on the goal (goal_covered); the plan ended (reached, stuck).
+robot, over more than half its radius (robot_covered: a shallower contact is left to the
+safety check of the rollout, which lets the robot move only to a larger clearance); an
+obstacle on the goal (goal_covered); the plan ended (reached, stuck).
 Otherwise it steps the rollout, and the simulated plant moves.  A stop ends by itself when its
 cause does: the plan goes on to the same goal.
 """
 
 from __future__ import annotations
 
+import collections
 from dataclasses import dataclass
+import math
 from typing import Mapping, Optional
 
 import numpy as np
@@ -32,12 +36,18 @@ import numpy as np
 from .enums import ObstacleSource, RobotSource, State
 from .free_space import FreeSpace
 from .parameters import PlannerConfig
-from .plant import BodyTwist, Pose2D, SimulatedPlant, STOP
+from .plant import BodyTwist, Pose2D, SimulatedPlant, STOP, wrap_angle
 from .planning import start_pose
 from .rollout import Rollout
+from .scan_obstacles import scan_to_obstacles
 from .sphere_world import build_sphere_world
 from .world import InvalidWorldError, World
 
+#: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
+#: circle is an estimate, and the planner's descent hugs its surface.
+SCAN_MARGIN = 0.05
+#: Robot poses kept to place a scan where it was taken (at 1 kHz: the last 0.5 s).
+HISTORY = 500
 #: Parameters whose change restarts the plan from where the robot is (the method's own state).
 REPLAN_PARAMETERS = {'method'}
 #: Parameters that only the node's outputs use: they never touch the plan.
@@ -74,10 +84,13 @@ class Navigator:
         self._scan = None
         self._scan_time: Optional[float] = None
         self._refused: Optional[str] = None
+        #: (time, pose) of the last HISTORY poses, to place a scan at the pose it was taken at.
+        self._history: collections.deque = collections.deque(maxlen=HISTORY)
         self.goal: Optional[np.ndarray] = None
         self._goal_refused: Optional[str] = None
         self.rollout: Optional[Rollout] = None
         self.state, self.reason = State.IDLE, 'no goal'
+        self._end_reason = ''  # why the plan ended (kept through later stops)
         self.world_version = 0
         self._rebuild()
 
@@ -92,25 +105,35 @@ class Navigator:
         """Return the newest scan's obstacles (scan_obstacles.py), or None."""
         return self._scan
 
+    def _marker_circles(self) -> tuple:
+        """Return (centres, radii) of the newest markers (or the obstacles.* circles)."""
+        return self._markers or (self._param_world.obstacle_centers,
+                                 self._param_world.obstacle_radii)
+
     def circles(self) -> tuple:
-        """Return (centres, radii) of every obstacle circle as received, all sources."""
-        centers, radii = self._markers or (self._param_world.obstacle_centers,
-                                           self._param_world.obstacle_radii)
+        """Return (centres, radii) of every obstacle circle, all sources (scan included)."""
+        centers, radii = self._marker_circles()
         if self._scan is not None:
             centers = np.vstack([centers, self._scan.centers])
-            radii = np.concatenate([radii, self._scan.radii])
+            radii = np.concatenate([radii, self._scan.radii + SCAN_MARGIN])
         return centers, radii
 
     def _rebuild(self) -> None:
         """Make the planning world and the real free space of the newest data."""
         config = self.config
         centers, radii = self.circles()
+        keep = [point for point in (self.pose.position if self.pose else None, self.goal)
+                if point is not None]
         built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
-                                   radii, config.robot_radius)
+                                   radii, config.robot_radius, keep_free=keep,
+                                   clear_keep_free=True)
         self.sphere_world = built
         self.world = built.world
-        self.free_space = FreeSpace(config.workspace_center, config.workspace_radius, centers,
-                                    radii, config.robot_radius,
+        # The real shapes: the circles as received, and what the lidar saw (its polylines;
+        # its circles are the planner's conservative belief, not observed geometry).
+        marker_centers, marker_radii = self._marker_circles()
+        self.free_space = FreeSpace(config.workspace_center, config.workspace_radius,
+                                    marker_centers, marker_radii, config.robot_radius,
                                     self._scan.segments if self._scan is not None else None)
         self.world_version += 1
         if self.rollout is not None:
@@ -126,6 +149,8 @@ class Navigator:
                 self._goal_refused = str(error)
             raise
         self.goal, self._goal_refused, self.rollout = goal, None, None
+        if self.world.clearance(goal) <= 0.0:
+            self._rebuild()  # a merge of the obstacles may have swallowed the new goal
 
     def clear_goal(self) -> None:
         """Forget the goal: the robot stops, the state is idle."""
@@ -133,10 +158,13 @@ class Navigator:
 
     def set_markers(self, centers, radii, now: float) -> None:
         """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""
-        self._markers = (np.asarray(centers, float).reshape(-1, 2),
-                         np.asarray(radii, float).reshape(-1))
-        self._markers_time, self._refused = now, None
-        self._rebuild()
+        markers = (np.asarray(centers, float).reshape(-1, 2),
+                   np.asarray(radii, float).reshape(-1))
+        same = self._markers is not None and all(
+            np.array_equal(a, b) for a, b in zip(markers, self._markers))
+        self._markers, self._markers_time, self._refused = markers, now, None
+        if not same:  # a re-sent, unchanged set costs nothing but its time stamp
+            self._rebuild()
 
     def refuse_obstacles(self, reason: str, now: float) -> None:
         """Stop until a usable obstacle message arrives (the newest was unusable)."""
@@ -147,9 +175,47 @@ class Navigator:
         self._scan, self._scan_time = scan, now
         self._rebuild()
 
-    def set_odometry(self, pose: Pose2D, now: float) -> None:
-        """Take the robot's pose from odometry (robot.source odometry)."""
+    def take_scan(self, ranges, angle_min: float, angle_increment: float, range_min: float,
+                  range_max: float, stamp: float, now: float) -> None:
+        """
+        Replace the scan obstacles by those of a LaserScan taken at time ``stamp``.
+
+        The points are placed with the robot's pose at the scan (pose_at(stamp)) composed with
+        ``scan.offset`` [x, y, yaw], the mounting in the base frame:
+        s = q + R(yaw) o_xy, yaw_s = yaw + o_yaw.
+        """
+        pose = self.pose_at(stamp)
+        ox, oy, oyaw = (float(v) for v in self.values['scan.offset'])
+        cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+        sensor = (pose.x + cos_yaw * ox - sin_yaw * oy, pose.y + sin_yaw * ox + cos_yaw * oy,
+                  pose.yaw + oyaw)
+        config = self.config
+        self.set_scan(scan_to_obstacles(
+            ranges, angle_min, angle_increment, range_min, range_max, sensor,
+            config.workspace_center, config.workspace_radius, config.robot_radius,
+            self.values['scan.cluster_tolerance'], robot_position=self.pose.position), now)
+
+    def pose_at(self, stamp: float) -> Pose2D:
+        """
+        Return the robot's pose at time ``stamp`` (s), interpolated in the recent history.
+
+        Before the history (or for an unset stamp, 0): the oldest pose kept; after it: the
+        newest pose.
+        """
+        history = self._history
+        if not history or stamp <= 0.0 or stamp >= history[-1][0]:
+            return self.pose
+        for (t0, p0), (t1, p1) in zip(reversed(list(history)[:-1]), reversed(history)):
+            if t0 <= stamp:
+                u = (stamp - t0) / (t1 - t0) if t1 > t0 else 1.0
+                return Pose2D(p0.x + u * (p1.x - p0.x), p0.y + u * (p1.y - p0.y),
+                              p0.yaw + u * wrap_angle(p1.yaw - p0.yaw))
+        return history[0][1]
+
+    def set_odometry(self, pose: Pose2D, now: float, stamp: float = 0.0) -> None:
+        """Take the robot's pose from odometry (robot.source odometry), stamped ``stamp``."""
         self.odometry, self._odometry_time = pose, now
+        self._history.append((stamp if stamp > 0.0 else now, pose))
 
     def teleport(self, pose: Pose2D) -> None:
         """Move the simulated robot (initialpose); raise InvalidWorldError if refused."""
@@ -187,6 +253,8 @@ class Navigator:
         self.config, self.values, self._param_world = config, dict(values), param_world
         if changed & {'obstacles.x', 'obstacles.y', 'obstacles.radius'}:
             self._markers = None  # the latest of markers and obstacles.* wins
+        if changed - OUTPUT_PARAMETERS:
+            self._rebuild()  # first: a goal of the same change is checked in the new world
         if 'goal' in changed:
             if config.goal:
                 self.set_goal(config.goal)
@@ -196,8 +264,6 @@ class Navigator:
             self.rollout = None
         if self.rollout is not None:
             self.rollout.set_max_points(values['path_max_poses'])
-        if changed - OUTPUT_PARAMETERS:
-            self._rebuild()
 
     def _check_point(self, name: str, point) -> np.ndarray:
         """Return a finite point inside the real workspace and off every real obstacle."""
@@ -214,7 +280,7 @@ class Navigator:
         """Say why ``point`` is not free: which obstacle covers it, or the workspace."""
         index = self.free_space.covering(point[0], point[1])
         if index is not None:
-            centers, radii = self.circles()
+            centers, radii = self._marker_circles()
             return (f'inside obstacle {index} (x={centers[index, 0]:g}, '
                     f'y={centers[index, 1]:g}, radius={radii[index]:g})')
         if self.free_space.boundary_clearance(point[0], point[1]) <= 0.0:
@@ -230,19 +296,24 @@ class Navigator:
         if stop is not None:
             return self._hold(*stop)
         pose = self.pose
-        if self.rollout is None:
+        new_plan = self.rollout is None
+        if new_plan:
             self.rollout = Rollout(self.config, self.world, self.goal, pose, self.free_space,
                                    self.values['path_max_poses'], start_name='robot position')
         rollout = self.rollout
         if rollout.done:
-            return self._hold(rollout.state, self.reason)
+            return self._hold(rollout.state, self._end_reason)
         tick = rollout.step(pose)
         ended = tick.state.final
         if self.plant is not None and not ended:
             self.plant.apply(tick.twist, self.config.period)
-        reason = tick.event or (self.reason if tick.state is self.state else
+            self._history.append((now, self.plant.pose))
+        same = tick.state is self.state and not new_plan  # else the reason names the new goal
+        reason = tick.event or (self.reason if same else
                                 f'{tick.state.value} towards ({self.goal[0]:.3f}, '
                                 f'{self.goal[1]:.3f})')
+        if ended:
+            self._end_reason = reason
         self.state, self.reason = tick.state, reason
         return Output(tick.twist, tick.state, reason, tick.event, ended)
 
@@ -273,15 +344,18 @@ class Navigator:
         stale = self._stale_source(now)
         if stale:
             return State.OBSTACLES_STALE, stale
-        if self.rollout is not None and self.rollout.done:
-            return None
         pose = self.pose
-        for name, point, state in (('robot', pose.position, State.ROBOT_COVERED),
-                                   ('goal', self.goal, State.GOAL_COVERED)):
-            if not self.free_space.is_free(point[0], point[1]):
+        contact = -0.5 * self.config.robot_radius  # covered: over half the body overlapped
+        for name, point, state, limit in (('robot', pose.position, State.ROBOT_COVERED, contact),
+                                          ('goal', self.goal, State.GOAL_COVERED, 0.0)):
+            clearance = self.free_space.clearance(point[0], point[1])
+            if clearance < limit or (clearance <= 0.0 and limit == 0.0):
                 return state, (f'the {name} ({point[0]:.3f}, {point[1]:.3f}) is '
                                f'{self._where(point)}')
-            if self.world.clearance(np.asarray(point)) <= 0.0:
+            # The planner starts from this point (the holonomic robot, the goal): it must be
+            # free in the planner's world too.  A differential robot's plan starts at its head.
+            if (name == 'goal' or self.rollout is None or self.rollout.target is None) and \
+                    self.world.clearance(np.asarray(point)) <= 0.0:
                 return state, (f'the {name} ({point[0]:.3f}, {point[1]:.3f}) is inside the '
                                'enclosing circle of overlapping obstacles')
         return None

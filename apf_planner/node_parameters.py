@@ -114,6 +114,7 @@ def markdown_table() -> str:
             '[' + ', '.join(str(v) for v in default) + ']' if isinstance(default, list)
             else str(default))
         flags = ' (read-only)' if spec.read_only else ''
-        rows.append(f'| `{spec.name}` | {spec.kind} | `{text}` | {spec.range_text} | '
+        choices = spec.range_text.replace(' | ', ', ')  # a '|' would split the cell
+        rows.append(f'| `{spec.name}` | {spec.kind} | `{text}` | {choices} | '
                     f'{spec.description}{flags} |')
     return '\n'.join(rows) + '\n'

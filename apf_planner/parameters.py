@@ -450,6 +450,8 @@ def check_parameters(values: Mapping[str, Any]) -> tuple[PlannerConfig, dict]:
     for name in sorted(values):
         if name.startswith(QOS_OVERRIDES_PREFIX):
             check_qos_override(name, values[name])
+    if len(checked['scan.offset']) != 3:
+        raise ParameterError(f"scan.offset: expected [x, y, yaw], got {checked['scan.offset']!r}")
     return config, {name: value for name, value in checked.items()
                     if SPEC_BY_NAME[name].node_only}
 

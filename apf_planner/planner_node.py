@@ -18,13 +18,16 @@ from typing import Optional
 
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path
+import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.lifecycle.publisher import LifecyclePublisher
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
+from rclpy.parameter import Parameter
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
@@ -104,6 +107,13 @@ class PlannerNode(LifecycleNode):
         """Check a runtime change as a whole, against where the robot and the goal are."""
         values = parameter_values(self)
         changed = {p.name for p in parameters if p.name in SPEC_BY_NAME}
+        deleted = [p.name for p in parameters if p.type_ is Parameter.Type.NOT_SET]
+        if deleted:
+            reason = (f'{deleted[0]}: a parameter of apf_planner cannot be deleted (clear the '
+                      'goal with [])')
+            self.get_logger().warning(f'parameter change refused: {reason}',
+                                      throttle_duration_sec=THROTTLE)
+            return SetParametersResult(successful=False, reason=reason)
         values.update({p.name: plain(p.value) for p in parameters if p.name in SPEC_BY_NAME})
         try:
             config, node_values, param_world = check_parameters(values, start=False)
@@ -122,8 +132,12 @@ class PlannerNode(LifecycleNode):
             return
         self._config, self._values, self._param_world = check_parameters(
             parameter_values(self), start=False)
-        self.get_logger().info(f"parameters changed: {', '.join(sorted(changed))}",
-                               throttle_duration_sec=THROTTLE)
+        names = ', '.join(sorted(changed))
+        logger = self.get_logger()
+        logger.debug('parameters changed: ' + ', '.join(
+            f'{p.name} = {plain(p.value)!r}' for p in parameters if p.name in changed))
+        logger.info(f'parameters changed: {names} (further changes within {THROTTLE:g} s are '
+                    'logged at DEBUG)', throttle_duration_sec=THROTTLE)
         if self._navigator is not None:
             try:
                 self._navigator.reconfigure(self._config, self._values, self._param_world,
@@ -222,7 +236,9 @@ class PlannerNode(LifecycleNode):
 
     def _destroy_entities(self) -> None:
         for entity in self._entities:
-            if isinstance(entity, rclpy.publisher.Publisher):
+            if isinstance(entity, LifecyclePublisher):
+                self.destroy_lifecycle_publisher(entity)  # also leaves the managed entities
+            elif isinstance(entity, rclpy.publisher.Publisher):
                 self.destroy_publisher(entity)
             else:
                 self.destroy_subscription(entity)
@@ -257,7 +273,13 @@ class PlannerNode(LifecycleNode):
             self._navigator._goal_refused = f'goal rejected: {text}'
 
     def _on_obstacles(self, serialized: bytes) -> None:
-        """Take the newest obstacle set, marker by marker (count checked before decoding)."""
+        """
+        Take the newest obstacle set, marker by marker.
+
+        The count is checked before anything is decoded, and only the fields an obstacle
+        needs are read from the CDR (conversions.marker_fields): 10^4 markers cost the control
+        loop a few tens of milliseconds, not the half second of deserialize_message.
+        """
         now = self._now()
         limit = self._values['max_obstacles']
         try:
@@ -266,11 +288,12 @@ class PlannerNode(LifecycleNode):
                 raise MessageError(f'obstacles: {count} markers, more than max_obstacles = '
                                    f'{limit}: message refused, robot stopped until a usable '
                                    'one arrives')
-            message = deserialize_message(serialized, MarkerArray)
+            result = conversions.obstacles_from_serialized(
+                serialized, self._config.frame_id,
+                lambda data: deserialize_message(data, MarkerArray))
         except MessageError as error:
             self.get_logger().warning(str(error), throttle_duration_sec=THROTTLE)
             return self._navigator.refuse_obstacles(str(error), now)
-        result = conversions.obstacles_from_markers(message, self._config.frame_id)
         for problem in result.problems[:3]:
             self.get_logger().warning(f'obstacles: {problem}: dropped, the other markers used',
                                       throttle_duration_sec=THROTTLE)
@@ -294,13 +317,9 @@ class PlannerNode(LifecycleNode):
                    f"'{expected}' (no tf2): scan unused" if pose is not None else
                    'scan: no robot pose yet: scan unused')
             return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
-        from .scan_obstacles import scan_obstacles
-        config = self._config
-        navigator.set_scan(scan_obstacles(
-            message.ranges, message.angle_min, message.angle_increment, message.range_min,
-            message.range_max, pose, self._values['scan.offset'], config.workspace_center,
-            config.workspace_radius, config.robot_radius,
-            self._values['scan.cluster_tolerance']), self._now())
+        stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
+        navigator.take_scan(message.ranges, message.angle_min, message.angle_increment,
+                            message.range_min, message.range_max, stamp, self._now())
 
     def _on_odometry(self, message: Odometry) -> None:
         """Take the robot's pose from odom (robot.source odometry)."""
@@ -310,7 +329,8 @@ class PlannerNode(LifecycleNode):
             return self.get_logger().warning(f'{error}: odometry unused (set frame_id to the '
                                              'odometry frame to plan in it)',
                                              throttle_duration_sec=THROTTLE)
-        self._navigator.set_odometry(pose, self._now())
+        stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
+        self._navigator.set_odometry(pose, self._now(), stamp)
 
     def _on_initial_pose(self, message: PoseWithCovarianceStamped) -> None:
         """Teleport the simulated robot (RViz's 2D Pose Estimate)."""
@@ -419,15 +439,39 @@ class PlannerNode(LifecycleNode):
         if pose is None:
             return
         planner = rollout.planner if rollout is not None else None
-        forces = planner.forces(pose.position) if planner is not None else None
+        # The fields are drawn where they are defined: not inside an obstacle (an obstacle
+        # message may cover the robot; at an obstacle's centre the gradient is 0/0).
+        forces = planner.forces(pose.position) if planner is not None and \
+            navigator.world.clearance(np.asarray(pose.position)) > 0.0 else None
         state = navigator.state.value
         mode = state if planner is None else f'{state} ({planner.mode.value}, k = {planner.k:g})'
         self._markers.publish_moving(markers.robot_markers(
             pose.position, navigator.goal, forces, mode, header, pose.yaw), header)
 
 
-def _raise_keyboard_interrupt(signum, frame):
-    raise KeyboardInterrupt
+class StopRequest:
+    """
+    Ctrl-C and SIGTERM: a flag that the spin loop polls.
+
+    The handler never raises, so a signal cannot interrupt a callback half-way (a tick, a
+    parameter change, a lifecycle transition) nor the stop itself: a second signal while the
+    node is stopping only sets the flag again.
+    """
+
+    def __init__(self) -> None:
+        """Install the handler for SIGINT and SIGTERM."""
+        self.signal: Optional[int] = None
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, self._handle)
+
+    def _handle(self, signum, frame) -> None:
+        if self.signal is None:
+            self.signal = signum
+
+    @property
+    def requested(self) -> bool:
+        """Return True once a stop signal arrived."""
+        return self.signal is not None
 
 
 #: The executor wakes at least this often (s), so that a signal is seen within it even when no
@@ -435,9 +479,9 @@ def _raise_keyboard_interrupt(signum, frame):
 WAKE_PERIOD = 0.1
 
 
-def spin(node: 'PlannerNode') -> None:
+def spin(node: 'PlannerNode', stop: Optional[StopRequest] = None) -> None:
     """
-    Spin until the lifecycle shutdown transition completes ``node.finished``.
+    Spin until the lifecycle shutdown transition completes ``node.finished`` or a stop signal.
 
     A plain spin_once loop: rclpy 7.1.6's spin_until_future_complete adds a done-callback to
     the future on every iteration, an unbounded leak for a future that completes only at exit.
@@ -445,7 +489,7 @@ def spin(node: 'PlannerNode') -> None:
     executor = rclpy.get_global_executor()
     executor.add_node(node)
     try:
-        while rclpy.ok() and not node.finished.done():
+        while rclpy.ok() and not node.finished.done() and not (stop and stop.requested):
             executor.spin_once(timeout_sec=WAKE_PERIOD)
     finally:
         executor.remove_node(node)
@@ -453,32 +497,31 @@ def spin(node: 'PlannerNode') -> None:
 
 def main(args=None) -> int:
     """Run the node until Ctrl-C, SIGTERM or the lifecycle shutdown transition."""
-    logger = rclpy.logging.get_logger(NODE_NAME)
     # rclpy's own SIGINT handler would shut the context down before a zero cmd_vel can be
-    # sent; with Python's handlers the node stops the robot first, then shuts down.
+    # sent; with these handlers the node stops the robot first, then shuts down.
+    stop = StopRequest()
+    logger = rclpy.logging.get_logger(NODE_NAME)
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as error:  # noqa: B902 - rcl's argument and params-file errors
         logger.fatal(f'refusing to start: {str(error).splitlines()[0]}')
         return 1
-    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
     node = None
     status = 0
     try:
         node = PlannerNode()
-        if node.get_parameter('autostart').value:
+        if node.get_parameter('autostart').value and not stop.requested:
             node.trigger_configure()
             node.trigger_activate()
-        spin(node)
+        spin(node, stop)
     except StartupError as error:
         logger.fatal(f'refusing to start: {error}')
         status = 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        # A second Ctrl-C while stopping must not interrupt the stop (it never blocks).
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        # Never blocks: one zero cmd_vel, then the node and the context go (no waiting for
+        # acknowledgements, so a subscriber that stopped reading cannot hold the exit).
         if node is not None:
             node.stop_robot()
             node.destroy_node()

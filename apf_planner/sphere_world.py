@@ -21,6 +21,19 @@ c0, R the workspace disk and rho = robot_radius:
    most N rounds (2 for dense sets, about 12 when merges cascade across a sparse set).
    Circles that take part in no merge are kept bit for bit, and the planning obstacles keep
    the order of their smallest input index.
+2b. Shrink instead: a merge would be worse than the overlap when its enclosing circle holds
+   a ``keep_free`` point (the robot, the goal) deeper than COVER_DEPTH (the walls of the
+   room the robot is in, seen as chains of circles, would become one circle swallowing the
+   robot), or, when asked, invents much occupied space (area above ``max_inflation`` times
+   the members').  Then the members stay apart, each shrunk so that no two grown disks
+   touch, r_i' = min(r_i, min_j r_i / (r_i + r_j) (|c_i - c_j| - 2 rho - eps)), and take
+   part in no further merge (a circle shrunk below MIN_SHRUNK_RADIUS leaves).  With rule 2c
+   these are the rules that give up occupied space, in the planner's belief only: every
+   step is still checked against the real shapes, so the robot keeps off them.
+2c. Clear (with ``clear_keep_free``, as the node does for the robot and the goal): a
+   planning disk that would hold a ``keep_free`` point, grown by rho, shrinks about its
+   centre to leave it (the planner must start from free space); the real shapes still stop
+   a robot that is really covered.
 3. Grow the workspace: if some grown obstacle is not strictly inside the shrunk workspace,
    |C_k - c0| + R_k + rho >= R - rho, the *planning* workspace radius grows about the same
    centre to
@@ -29,8 +42,9 @@ c0, R the workspace disk and rho = robot_radius:
    obstacle.  The robot is still held inside the real workspace (radius R) by the planner's
    own safety check.
 4. Result: ``SphereWorld.world`` is a valid ``World`` (it validates itself): every input
-   that is not ignored or dropped lies inside one planning disk, the planning disks are
-   pairwise disjoint once grown by rho, and all are strictly inside the planning workspace.
+   that is not ignored, dropped or shrunk (2b, 2c) lies inside one planning disk, the planning
+   disks are pairwise disjoint once grown by rho, and all are strictly inside the planning
+   workspace.
 
 The smallest enclosing circle of a component is exact (to rounding): the farthest-violator
 iteration of LP-type problems, vectorised over all components.  Each component keeps a
@@ -62,6 +76,22 @@ GROW_MARGIN = 1e-3
 
 #: Relative growth of the planning workspace beyond the farthest grown obstacle (rule 3).
 GROW_RELATIVE = 1e-6
+
+#: Rule 2b: a merge whose enclosing circle has more than this times the members' area of
+#: disks shrinks the members apart instead (off by default: a closed U of obstacles must
+#: become one obstacle for the navigation function to lead around it).
+MAX_MERGE_INFLATION = np.inf
+
+#: Rule 2b: a circle shrunk below this radius (m) leaves the planning world.
+MIN_SHRUNK_RADIUS = 1e-3
+
+#: Rule 2b: a merge gives way to a keep_free point only if it would hold the point deeper than
+#: this (m); a shallower one is merged and cleared off the point by rule 2c (hysteresis: a
+#: robot that reached the surface of a merged obstacle does not dissolve it).
+COVER_DEPTH = 0.5
+
+#: Rule 2c: the gap (m) left between a keep_free point and a planning disk shrunk off it.
+CLEAR_MARGIN = 1e-6
 
 #: Touch tolerance of rule 2, relative to max(1, R).
 MERGE_EPS = 1e-9
@@ -132,7 +162,9 @@ class SphereWorld:
     dropped:
         Indices of the inputs with a non-finite centre or a non-positive radius (rule 0).
     merged:
-        How many inputs were merged into others: kept inputs minus planning obstacles.
+        How many inputs were merged into others (rule 2).
+    shrunk:
+        How many inputs were shrunk away (rule 2b: radius below MIN_SHRUNK_RADIUS).
     rounds:
         Merge rounds that changed something (rule 2).
     grown_workspace:
@@ -151,6 +183,7 @@ class SphereWorld:
     dropped: np.ndarray
     merged: int
     rounds: int
+    shrunk: int
     grown_workspace: bool
     workspace_radius: float
     covered: Dict[int, int] = field(default_factory=dict)
@@ -172,7 +205,9 @@ class SphereWorld:
 def build_sphere_world(center: Sequence[float], radius: float, centers: np.ndarray,
                        radii: np.ndarray, robot_radius: float = 0.0,
                        keep_free: Sequence[Sequence[float]] = (),
-                       grow_margin: float = GROW_MARGIN) -> SphereWorld:
+                       grow_margin: float = GROW_MARGIN,
+                       max_inflation: float = MAX_MERGE_INFLATION,
+                       clear_keep_free: bool = False) -> SphereWorld:
     """
     Build a valid planning world from arbitrary circles by the module's rules 0-4.
 
@@ -194,8 +229,23 @@ def build_sphere_world(center: Sequence[float], radius: float, centers: np.ndarr
         outside[valid] = np.hypot(*(centers[valid] - c0).T) - radii[valid] >= big_r
     kept = np.flatnonzero(valid & ~outside)
 
-    circle_c, circle_r, owner_kept, rounds = _merge(
-        centers[kept], radii[kept], 2.0 * rho + MERGE_EPS * max(1.0, big_r))
+    keep_points = np.asarray(keep_free, dtype=float).reshape(-1, 2)
+    circle_c, circle_r, owner_kept, rounds, shrunk = _merge(
+        centers[kept], radii[kept], 2.0 * rho + MERGE_EPS * max(1.0, big_r), keep_points,
+        max_inflation)
+
+    if clear_keep_free and keep_points.shape[0] and circle_r.size:
+        # Rule 2c: no planning disk holds a keep_free point (the planner's own belief).
+        reach = np.hypot(circle_c[:, None, 0] - keep_points[None, :, 0],
+                         circle_c[:, None, 1] - keep_points[None, :, 1]) - rho - CLEAR_MARGIN
+        circle_r = np.minimum(circle_r, reach.min(axis=1))
+        gone = circle_r < MIN_SHRUNK_RADIUS
+        if gone.any():
+            shrunk += int(np.count_nonzero(np.isin(owner_kept, np.flatnonzero(gone))))
+            remap = np.full(circle_r.size, -1, dtype=np.intp)
+            remap[~gone] = np.arange(np.count_nonzero(~gone))
+            owner_kept = np.where(owner_kept >= 0, remap[np.maximum(owner_kept, 0)], -1)
+            circle_c, circle_r = circle_c[~gone], circle_r[~gone]
 
     need = np.hypot(*(circle_c - c0).T) + (circle_r + rho)
     planning_r = big_r
@@ -209,22 +259,24 @@ def build_sphere_world(center: Sequence[float], radius: float, centers: np.ndarr
     return SphereWorld(
         world=world, source_index=SourceIndex(owner, world.num_obstacles), owner=owner,
         ignored=np.flatnonzero(outside), dropped=np.flatnonzero(~valid),
-        merged=int(kept.size - world.num_obstacles), rounds=rounds,
+        merged=int(kept.size - world.num_obstacles - shrunk), rounds=rounds, shrunk=shrunk,
         grown_workspace=planning_r > big_r, workspace_radius=big_r,
         covered=_covered(world, keep_free))
 
 
-def _merge(centers: np.ndarray, radii: np.ndarray, margin: float
-           ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+def _merge(centers: np.ndarray, radii: np.ndarray, margin: float,
+           keep_free: np.ndarray, max_inflation: float
+           ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int, int]:
     """
-    Rule 2: merge touching circles into enclosing circles until none touch.
+    Rules 2 and 2b: merge touching circles into enclosing circles, or shrink them apart.
 
-    Returns the circles, the circle index of every input and the number of rounds.  After
-    the first round only pairs with a circle made in the round before can touch: the others
-    were apart then and have not changed.
+    Returns the circles, the circle index of every input (-1: shrunk away), the number of
+    rounds and the number of inputs shrunk.  After the first round only pairs with a circle
+    made in the round before can touch: the others were apart then and have not changed.
     """
     owner = np.arange(radii.size, dtype=np.intp)
-    rounds = 0
+    frozen = np.zeros(radii.size, dtype=bool)
+    rounds = shrunk = 0
     # Circles made in the last round; the others are known to be pairwise apart.
     fresh: Optional[np.ndarray] = None
     while radii.size > 1:
@@ -233,10 +285,68 @@ def _merge(centers: np.ndarray, radii: np.ndarray, margin: float
         if roots.size == radii.size:
             break
         rounds += 1
-        centers, radii = _enclose_groups(centers, radii, group, roots.size)
-        owner = group[owner]
-        fresh = np.bincount(group, minlength=roots.size) > 1
-    return centers, radii, owner, rounds
+        merged_c, merged_r = _enclose_groups(centers, radii, group, roots.size)
+        sizes = np.bincount(group, minlength=roots.size)
+        area = np.bincount(group, weights=radii * radii, minlength=roots.size)
+        bad = (sizes > 1) & ((merged_r * merged_r > max_inflation * area)
+                             | (np.bincount(group, weights=frozen, minlength=roots.size) > 0)
+                             | _covers(merged_c, merged_r + 0.5 * margin - COVER_DEPTH,
+                                       keep_free))
+        if not bad.any():
+            frozen = np.bincount(group, weights=frozen, minlength=roots.size) > 0
+            centers, radii = merged_c, merged_r
+            owner = np.where(owner >= 0, group[np.maximum(owner, 0)], -1)
+            fresh = sizes > 1
+            continue
+        # Rule 2b: the members of a bad group stay apart, each shrunk for every neighbour.
+        members = bad[group]
+        good = np.flatnonzero(~bad)
+        index = np.full(roots.size, -1, dtype=np.intp)
+        index[good] = np.arange(good.size)
+        new_index = np.where(members, good.size + np.cumsum(members) - 1, index[group])
+        small = _shrink(centers[members], radii[members], margin)
+        centers = np.concatenate([merged_c[good], centers[members]])
+        radii = np.concatenate([merged_r[good], small])
+        was_frozen = np.bincount(group, weights=frozen, minlength=roots.size) > 0
+        frozen = np.concatenate([was_frozen[good], np.ones(small.size, dtype=bool)])
+        fresh = np.concatenate([sizes[good] > 1, np.zeros(small.size, dtype=bool)])
+        owner = np.where(owner >= 0, new_index[np.maximum(owner, 0)], -1)
+        gone = radii < MIN_SHRUNK_RADIUS
+        if gone.any():
+            shrunk += int(np.count_nonzero(np.isin(owner, np.flatnonzero(gone))))
+            keep = np.flatnonzero(~gone)
+            remap = np.full(radii.size, -1, dtype=np.intp)
+            remap[keep] = np.arange(keep.size)
+            owner = np.where(owner >= 0, remap[np.maximum(owner, 0)], -1)
+            centers, radii = centers[keep], radii[keep]
+            frozen, fresh = frozen[keep], fresh[keep]
+    return centers, radii, owner, rounds, shrunk
+
+
+def _covers(centers: np.ndarray, reach: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Return, per circle, whether it reaches any of ``points`` (one row per circle)."""
+    if points.shape[0] == 0:
+        return np.zeros(reach.size, dtype=bool)
+    d = np.hypot(centers[:, None, 0] - points[None, :, 0],
+                 centers[:, None, 1] - points[None, :, 1])
+    return np.any(d <= reach[:, None], axis=1)
+
+
+def _shrink(centers: np.ndarray, radii: np.ndarray, margin: float) -> np.ndarray:
+    """
+    Rule 2b: radii for which no two grown disks of ``centers`` touch.
+
+    Each touching pair shares the room between them in proportion to the radii:
+    r_i' = min(r_i, min_j r_i / (r_i + r_j) (|c_i - c_j| - margin) (1 - 1e-9)).
+    """
+    i, j = spatial.overlapping_pairs(centers, radii, margin)
+    out = radii.copy()
+    if i.size:
+        room = (np.hypot(*(centers[i] - centers[j]).T) - margin) * (1.0 - 1e-9)
+        total = radii[i] + radii[j]
+        np.minimum.at(out, i, radii[i] / total * room)
+        np.minimum.at(out, j, radii[j] / total * room)
+    return np.maximum(out, 0.0)
 
 
 def enclosing_circle(centers: np.ndarray, radii: np.ndarray) -> Tuple[np.ndarray, float]:

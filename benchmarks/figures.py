@@ -1,7 +1,7 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Regenerate the pictures in docs/: the paper's three comparisons and a field picture.
+Regenerate the pictures in docs/: the paper's comparisons, the fields, the two drives.
 
     python -m benchmarks.figures [--out docs]
 """
@@ -85,6 +85,28 @@ def field_picture(out: Path) -> None:
     plt.close(fig)
 
 
+def differential_picture(out: Path) -> None:
+    """Draw the hybrid on the trap world: the holonomic point robot and the differential drive."""
+    plt = _pyplot()
+    values = load_params_file(str(ROOT / 'config' / 'paper_local_minimum.yaml'))
+    config = PlannerConfig.from_parameters(values)
+    world = config.world()
+    fig, ax = plt.subplots(figsize=(5.5, 5.5), dpi=100)
+    draw_world(ax, world, config.influence_distance, config.start, config.goal)
+    for kinematics, colour in (('holonomic', 'tab:green'), ('differential', 'tab:purple')):
+        result = plan(config.replace(**{'robot.kinematics': kinematics}))
+        draw_path(ax, result.path, f'{kinematics}: {result.steps} steps, '
+                  f'{result.path_length:.2f} m', colour, result.switch_points, result.status)
+    ax.set_xlim(-1.0, 10.0)
+    ax.set_ylim(-1.0, 10.0)
+    ax.legend(loc='lower left', fontsize=7)
+    ax.set_title('hybrid on the local-minimum world: holonomic and differential drive '
+                 f'(start yaw {config.start_yaw:g} rad)', fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / 'differential.png')
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     """Write the figures."""
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
@@ -95,6 +117,7 @@ def main(argv=None) -> int:
     for name in WORLDS:
         comparison(name, out)
     field_picture(out)
+    differential_picture(out)
     print(f'figures written to {out}')
     return 0
 

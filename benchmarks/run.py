@@ -38,7 +38,8 @@ PAPER_HYBRID = {'method': 'hybrid', 'navigation.k_per_obstacle': 0.0,
                 'navigation.release_alignment': 0.0, 'local_minimum.window_steps': 20,
                 'local_minimum.min_displacement': 0.25}
 METHODS = {'traditional': {'method': 'traditional'}, 'improved': {'method': 'improved'},
-           'hybrid': {'method': 'hybrid'}, 'paper_hybrid': PAPER_HYBRID}
+           'hybrid': {'method': 'hybrid'}, 'paper_hybrid': PAPER_HYBRID,
+           'hybrid_differential': {'method': 'hybrid', 'robot.kinematics': 'differential'}}
 
 
 def progress(iterable, **kwargs):
@@ -71,7 +72,8 @@ def world_benchmark(worlds: int, seed0: int = 10000) -> dict:
                                    'length': result.path_length, 'ratio': result.path_length
                                    / shortest, 'clearance': clearance,
                                    'switches': result.switches, 'k': result.k,
-                                   'ms': 1000.0 * elapsed})
+                                   'ms': 1000.0 * elapsed,
+                                   'drive_s': result.steps * config.period})
         for name, runs in rows.items():
             reached = [r for r in runs if r['reached']]
             ratios = [r['ratio'] for r in reached]
@@ -84,7 +86,8 @@ def world_benchmark(worlds: int, seed0: int = 10000) -> dict:
                 'min_clearance': float(min(r['clearance'] for r in runs)),
                 'mean_switches': _mean([r['switches'] for r in runs]),
                 'mean_k': _mean([r['k'] for r in runs]), 'max_k': max(r['k'] for r in runs),
-                'mean_plan_ms': _mean([r['ms'] for r in runs])}
+                'mean_plan_ms': _mean([r['ms'] for r in runs]),
+                'mean_drive_s': _mean([r['drive_s'] for r in reached])}
     return results
 
 
@@ -154,6 +157,34 @@ def _grid_world(m: int):
     return world, q, np.array([8.0, 0.3])
 
 
+def world_building_benchmark(sizes=(100, 1000, 10000)) -> dict:
+    """Cost of making n random (overlapping) circles a valid sphere world, as the node does."""
+    from apf_planner.sphere_world import build_sphere_world
+    from apf_planner.world import World
+    results = {}
+    rng = np.random.default_rng(3)
+    for n in sizes:
+        radius = 10.0 * np.sqrt(n / 100.0)
+        centers = rng.uniform(-radius, radius, size=(n, 2))
+        radii = rng.uniform(0.05, 0.3, size=n)
+        built = build_sphere_world([0.0, 0.0], radius, centers, radii, 0.1)
+        world = built.world
+        results[n] = {
+            'build_ms': 1e3 * min(timeit.repeat(lambda: build_sphere_world(
+                [0.0, 0.0], radius, centers, radii, 0.1), number=1, repeat=3)),
+            'validate_ms': 1e3 * min(timeit.repeat(lambda: World(
+                world.center, world.radius, world.obstacle_centers, world.obstacle_radii,
+                world.robot_radius), number=1, repeat=3)),
+            'obstacles': world.num_obstacles}
+    return results
+
+
+def scan_benchmark() -> dict:
+    """Cost of one scan's conversion to obstacles (benchmarks/scan_bench.py)."""
+    from benchmarks import scan_bench
+    return {n: scan_bench.run(n, scans=10, repeats=20) for n in (360, 2000)}
+
+
 def paper_world_benchmark() -> dict:
     """Full plan time (ms) of every method on the paper's worlds (best of 5)."""
     results = {}
@@ -173,16 +204,17 @@ def markdown(results: dict) -> str:
     """Return the results as Markdown tables."""
     lines = ['## Random sphere worlds (success, path ratio to the exact shortest path)', '',
              '| method | N | worlds | success | mean steps | mean length (m) | mean ratio | '
-             'median ratio | min clearance (m) | switches | mean k | plan (ms) |',
-             '|---|---|---|---|---|---|---|---|---|---|---|---|']
+             'median ratio | min clearance (m) | switches | mean k | plan (ms) | drive (s) |',
+             '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for row in results.get('worlds', {}).values():
         lines.append('| {method} | {N} | {worlds} | {s:.1%} | {st} | {le} | {mr} | {md} | '
-                     '{cl:.4f} | {sw:.2f} | {k:.1f} | {ms:.1f} |'.format(
+                     '{cl:.4f} | {sw:.2f} | {k:.1f} | {ms:.1f} | {dr} |'.format(
                          s=row['success_rate'], st=_fmt(row['mean_steps'], '.0f'),
                          le=_fmt(row['mean_path_length'], '.2f'),
                          mr=_fmt(row['mean_ratio'], '.3f'), md=_fmt(row['median_ratio'], '.3f'),
                          cl=row['min_clearance'], sw=row['mean_switches'], k=row['mean_k'],
-                         ms=row['mean_plan_ms'], **row))
+                         ms=row['mean_plan_ms'], dr=_fmt(row.get('mean_drive_s'), '.1f'),
+                         **row))
     costs = results.get('step_cost', {})
     if costs:
         keys = list(next(iter(costs.values())))
@@ -198,6 +230,22 @@ def markdown(results: dict) -> str:
         for name, row in paper.items():
             lines.append(f"| {name} | {row['status']} | {row['steps']} | "
                          f"{row['path_length']:.2f} | {row['plan_ms']:.2f} |")
+    building = results.get('world_building', {})
+    if building:
+        lines += ['', '## World building: circles to a valid sphere world (ms, best of 3)', '',
+                  '| circles | build_sphere_world | World validation | planning obstacles |',
+                  '|---|---|---|---|']
+        for n, row in building.items():
+            lines.append(f"| {n} | {row['build_ms']:.1f} | {row['validate_ms']:.1f} | "
+                         f"{row['obstacles']} |")
+    scans = results.get('scan', {})
+    if scans:
+        lines += ['', '## Scan to obstacles (a room with pillars and boxes)', '',
+                  '| beams | mean (ms) | worst (ms) | clearance check (us) | circles |',
+                  '|---|---|---|---|---|']
+        for row in scans.values():
+            lines.append(f"| {row['beams']} | {row['mean_ms']:.3f} | {row['worst_ms']:.3f} | "
+                         f"{row['clearance_us']:.1f} | {row['circles']:.1f} |")
     for section in ('node', 'peers'):
         if results.get(section):
             lines += ['', f'## {section}', '', '```', json.dumps(results[section], indent=2),
@@ -215,7 +263,8 @@ def plot(results: dict, out: Path) -> None:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.6), dpi=110)
-    styles = {'traditional': 'o-', 'improved': 's-', 'hybrid': 'D-', 'paper_hybrid': '^--'}
+    styles = {'traditional': 'o-', 'improved': 's-', 'hybrid': 'D-', 'paper_hybrid': '^--',
+              'hybrid_differential': 'v-.'}
     for method in METHODS:
         rows = [r for r in results['worlds'].values() if r['method'] == method]
         ns = [r['N'] for r in rows]
@@ -251,6 +300,8 @@ def main(argv=None) -> int:
     results['worlds'] = world_benchmark(worlds)
     results['step_cost'] = step_cost_benchmark()
     results['paper_worlds'] = paper_world_benchmark()
+    results['world_building'] = world_building_benchmark()
+    results['scan'] = scan_benchmark()
     if not (args.quick or args.skip_peers):
         from benchmarks import peers
         results['peers'] = peers.benchmark()

@@ -153,12 +153,12 @@ class Probe:
             if value:
                 return value
             self.executor.spin_once(timeout_sec=0.02)
-        raise AssertionError(f'{what} not met within {timeout} s')
+        raise AssertionError(f'{what() if callable(what) else what} not met within {timeout} s')
 
     def wait_state(self, state: str, timeout: float = DEADLINE) -> None:
         """Wait until the planner's latest ~/state is ``state``."""
         self.spin_until(lambda: self.states and self.states[-1] == state, timeout,
-                        f'state {state!r} (states so far: {self.states})')
+                        lambda: f'state {state!r} (states so far: {self.states})')
 
     def _wait_subscriber(self, publisher) -> None:
         self.spin_until(lambda: publisher.get_subscription_count() > 0,
@@ -292,3 +292,220 @@ class RobotPlayer:
         message.pose.pose.orientation.z = math.sin(0.5 * self.pose.yaw)
         message.pose.pose.orientation.w = math.cos(0.5 * self.pose.yaw)
         self.odom_pub.publish(message)
+
+
+class ObstaclePlayer:
+    """
+    Moving obstacles: a timer in the probe's executor publishes ``trajectory(t)`` at ``rate``.
+
+    ``trajectory(t)`` returns [(x, y, radius), ...] (the same ns and ids in every message) for
+    t seconds after ``start()`` (t = 0 until then).  Each message is recorded with the time of
+    the probe's clock when it was published, so that a test can interpolate where every
+    obstacle really was at any stamp (``position_at``).
+    """
+
+    def __init__(self, probe: 'Probe', trajectory, rate: float = 25.0):
+        """Publish the obstacles at t = 0 at once, then every 1 / ``rate`` s."""
+        self.probe = probe
+        self.trajectory = trajectory
+        self.samples = []  # (clock time s, [(x, y, radius), ...])
+        self._started = None
+        self._publish()
+        self.timer = probe.node.create_timer(1.0 / rate, self._publish)
+
+    def now(self) -> float:
+        """Return the probe's clock (s); the node stamps odom with the same system clock."""
+        return self.probe.node.get_clock().now().nanoseconds * 1e-9
+
+    def start(self) -> None:
+        """Start the motion (t counts from now)."""
+        self._started = self.now()
+
+    def stop(self) -> None:
+        """Stop publishing."""
+        self.probe.node.destroy_timer(self.timer)
+
+    def _publish(self) -> None:
+        now = self.now()
+        obstacles = [tuple(map(float, o)) for o in
+                     self.trajectory(0.0 if self._started is None else now - self._started)]
+        self.samples.append((now, obstacles))
+        self.probe.send_obstacles(obstacles)
+
+    def position_at(self, index: int, times):
+        """Return the (N, 2) positions of obstacle ``index`` at ``times`` (interpolated)."""
+        import numpy as np
+        stamps = np.array([s[0] for s in self.samples])
+        xy = np.array([s[1][index][:2] for s in self.samples])
+        times = np.asarray(times, dtype=float)
+        return np.column_stack([np.interp(times, stamps, xy[:, 0]),
+                                np.interp(times, stamps, xy[:, 1])])
+
+
+# ----------------------------------------------------------------- helpers of test_node_edges.py
+class TracedNodeProcess(NodeProcess):
+    """A NodeProcess whose whole output, to its exit, is kept after stop() (final_output)."""
+
+    final_output = ''
+
+    def stop(self) -> None:
+        """End the process (SIGINT, then SIGKILL), keep its output and remove the log."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGINT)
+            try:
+                self.process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        self.final_output = self.output()
+        super().stop()
+
+
+def log_lines(text: str, severity: str = 'INFO') -> list:
+    """Return the lines of a node's output logged at ``severity`` (INFO, WARN, FATAL...)."""
+    return [line for line in text.splitlines() if line.startswith(f'[{severity}]')]
+
+
+def _template_marker(frame_id: str, ns: str, marker_type: int) -> Marker:
+    marker = Marker(ns=ns, id=0x5A5A5A5A, type=marker_type, action=Marker.ADD)
+    marker.header.frame_id = frame_id
+    marker.pose.position.x, marker.pose.position.y = 1234.5678, -8765.4321
+    marker.pose.orientation.w = 1.0
+    marker.scale.x, marker.scale.y, marker.scale.z = 111.125, 222.375, 1.0
+    return marker
+
+
+def marker_array_bytes(circles, frame_id: str = 'map', ns: str = 'obstacles',
+                       marker_type: int = Marker.CYLINDER) -> bytes:
+    """
+    Return a serialized MarkerArray of circles [(x, y, radius), ...] (ids 0, 1, ...).
+
+    One marker's CDR replicated with numpy: 10^5 markers in a fraction of a second, where
+    building the message objects takes seconds.  rclpy publishes the bytes as they are.
+    """
+    from rclpy.serialization import serialize_message
+    import numpy as np
+    template = _template_marker(frame_id, ns, marker_type)
+    one = serialize_message(MarkerArray(markers=[template]))
+    two = serialize_message(MarkerArray(markers=[template, template]))
+    stride = len(two) - len(one)
+    assert stride % 8 == 0, 'the replicated markers would lose their CDR alignment'
+    chunk = np.frombuffer(two[len(one):], dtype=np.uint8)  # padding, then the 2nd marker
+
+    def offset(value, dtype) -> int:
+        pattern = np.asarray([value], dtype=dtype).tobytes()
+        return bytes(chunk).index(pattern)
+
+    circles = np.asarray(circles, dtype=float).reshape(-1, 3)
+    count = len(circles)
+    body = np.tile(chunk, (count, 1))
+    for value, dtype, column in ((0x5A5A5A5A, '<i4', np.arange(count)),
+                                 (1234.5678, '<f8', circles[:, 0]),
+                                 (-8765.4321, '<f8', circles[:, 1]),
+                                 (111.125, '<f8', 2.0 * circles[:, 2]),
+                                 (222.375, '<f8', 2.0 * circles[:, 2])):
+        start = offset(value, dtype)
+        width = np.dtype(dtype).itemsize
+        body[:, start:start + width] = np.ascontiguousarray(column, dtype=dtype).view(
+            np.uint8).reshape(count, width)
+    padding = len(chunk) - (len(one) - 8)  # the first marker starts aligned, unpadded
+    header = one[:4] + np.asarray([count], dtype='<u4').tobytes()
+    return header + body.tobytes()[padding:]
+
+
+class StampRecorder:
+    """Record the header stamps (s) of every odom message of the planner (a deep queue)."""
+
+    def __init__(self, probe: 'Probe') -> None:
+        """Subscribe to the probe's odom topic with room for minutes of messages."""
+        self.stamps: list = []
+        queue = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+        probe.node.create_subscription(Odometry, probe.prefix + 'odom', self._record, queue)
+
+    def _record(self, message: Odometry) -> None:
+        self.stamps.append(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
+
+    def largest_gap(self, since: float = 0.0) -> float:
+        """Return the largest interval (s) between consecutive stamps from ``since`` on."""
+        stamps = [s for s in self.stamps if s >= since]
+        return max((b - a for a, b in zip(stamps, stamps[1:])), default=0.0)
+
+
+class ParameterClient:
+    """One set_parameters client kept for a burst of changes (no discovery per call)."""
+
+    def __init__(self, probe: 'Probe') -> None:
+        """Create the client of the planner's set_parameters service and wait for it."""
+        self.probe = probe
+        self.client = probe.node.create_client(SetParameters,
+                                               f'{probe.node_path}/set_parameters')
+        probe.spin_until(self.client.service_is_ready, what='the set_parameters service')
+
+    def set(self, *messages) -> list:
+        """Set rcl_interfaces/Parameter messages; return the SetParametersResults."""
+        future = self.client.call_async(SetParameters.Request(parameters=list(messages)))
+        self.probe.spin_until(future.done, what='the set_parameters response')
+        return future.result().results
+
+
+def parameter_message(name: str, value=None, kind=None):
+    """Return an rcl_interfaces/Parameter; ``kind`` (a ParameterType) for an empty array."""
+    from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+    if kind is None:
+        return Parameter(name, value=value).to_parameter_msg()
+    field = {ParameterType.PARAMETER_DOUBLE_ARRAY: 'double_array_value',
+             ParameterType.PARAMETER_INTEGER_ARRAY: 'integer_array_value',
+             ParameterType.PARAMETER_STRING_ARRAY: 'string_array_value',
+             ParameterType.PARAMETER_BOOL_ARRAY: 'bool_array_value',
+             ParameterType.PARAMETER_BYTE_ARRAY: 'byte_array_value'}.get(kind)
+    message = ParameterValue(type=kind)
+    if field:
+        setattr(message, field, list(value or []))
+    return ParameterMsg(name=name, value=message)
+
+
+_SUBSCRIBER = '''
+import sys
+import rclpy
+from geometry_msgs.msg import Twist
+rclpy.init()
+node = rclpy.create_node('frozen_cmd_vel_reader')
+received = []
+sub = node.create_subscription(Twist, sys.argv[1], received.append, 10)
+try:
+    while rclpy.ok():
+        rclpy.spin_once(node, timeout_sec=0.05)
+        if len(received) == 1:  # the writer has matched this reader
+            print('matched', flush=True)
+            received.append(None)
+except Exception:  # the context shut down by SIGTERM while waiting
+    pass
+'''
+
+
+class FrozenSubscriber:
+    """A cmd_vel reader in its own process, SIGSTOPped: it never acknowledges anything."""
+
+    def __init__(self, topic: str = '/cmd_vel') -> None:
+        """Start the reader; wait until it got a cmd_vel (the planner's writer matched it)."""
+        self.process = subprocess.Popen([sys.executable, '-c', _SUBSCRIBER, topic],
+                                        stdout=subprocess.PIPE, text=True)
+        import select
+        ready, _, _ = select.select([self.process.stdout], [], [], DEADLINE)
+        line = self.process.stdout.readline() if ready else ''
+        assert line.strip() == 'matched', f'the cmd_vel reader said {line!r}'
+
+    def freeze(self) -> None:
+        """Stop the reader process (SIGSTOP): it keeps its DDS endpoints but reads nothing."""
+        self.process.send_signal(signal.SIGSTOP)
+
+    def end(self) -> None:
+        """Resume and end the reader."""
+        self.process.send_signal(signal.SIGCONT)
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+        self.process.stdout.close()

@@ -78,3 +78,9 @@ def test_installed_plan_path_runs_on_an_installed_params_file(install_prefix):
                          env=env, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     assert json.loads(run.stdout)['status'] == 'reached'
+
+
+def test_only_the_apf_planner_package_is_installed(install_prefix):
+    site = next((install_prefix / 'apf_planner').glob('lib/python3*/site-packages'))
+    packages = {p.name for p in site.iterdir() if (p / '__init__.py').is_file()}
+    assert packages == {'apf_planner'}

@@ -119,7 +119,7 @@ def test_bad_odometry_is_answered_with_a_clear_warning_and_no_motion(start_node,
     node, probe, robot = odometry_node(start_node, tmp_path)
     robot.bad = bad
     probe.send_goal(6.5, 2.0)
-    node.wait_for_output(warning)
+    probe.spin_until(lambda: warning in node.output(), what=f'the warning {warning!r}')
     probe.wait_state('no_odometry')
     probe.spin_until(lambda: len(probe.cmd_vel) >= 5, what='a few cmd_vel')
     assert all(t.linear.x == 0.0 for t in probe.cmd_vel)

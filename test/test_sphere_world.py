@@ -19,10 +19,13 @@ from apf_planner.world import InvalidWorldError, World
 SETTINGS = settings(derandomize=True, max_examples=120, deadline=None)
 
 
-def build(circles, radius=10.0, robot_radius=0.0, keep_free=()) -> SphereWorld:
+def build(circles, radius=10.0, robot_radius=0.0, keep_free=(),
+          max_inflation=np.inf) -> SphereWorld:
+    """Build with rule 2 alone (no shrinking) unless ``max_inflation`` is given."""
     circles = np.asarray(circles, dtype=float).reshape(-1, 3)
     return build_sphere_world([0.0, 0.0], radius, circles[:, :2], circles[:, 2],
-                              robot_radius=robot_radius, keep_free=keep_free)
+                              robot_radius=robot_radius, keep_free=keep_free,
+                              max_inflation=max_inflation)
 
 
 def obstacles(result: SphereWorld) -> list:
@@ -140,16 +143,15 @@ def test_non_finite_and_non_positive_inputs_are_dropped_and_reported():
 
 # keep_free and covering.
 
-def test_keep_free_reports_a_robot_and_a_goal_swallowed_by_a_merge():
-    # The robot at (0, 1.5) is free beside the two circles, but inside their merged circle.
+def test_keep_free_reports_a_goal_inside_an_input_and_no_merge_swallows_the_robot():
+    # The robot at (0, 1.2) is free beside the two circles, but would be 0.7 m deep inside
+    # their merged circle (rule 2b shrinks them apart instead); the goal is in the third.
     circles = [[-0.9, 0.0, 1.0], [0.9, 0.0, 1.0], [6.0, 6.0, 1.0]]
-    robot, goal, elsewhere = [0.0, 1.5], [6.0, 6.5], [-6.0, -6.0]
-    assert World.from_lists([0.0, 0.0], 10.0, [-0.9, 6.0], [0.0, 6.0],
-                            [1.0] * 2).is_free(robot)
-    assert World.from_lists([0.0, 0.0], 10.0, [0.9], [0.0], [1.0]).is_free(robot)
+    robot, goal, elsewhere = [0.0, 1.2], [6.0, 6.5], [-6.0, -6.0]
     result = build(circles, keep_free=[robot, goal, elsewhere])
-    assert result.covered == {0: 0, 1: 1}
-    assert result.covering(robot) == [0, 1]
+    third = result.owner[2]
+    assert result.covered == {1: third}
+    assert result.covering(robot) == []
     assert result.covering(goal) == [2]
     assert result.covering(elsewhere) == []
 
@@ -302,3 +304,52 @@ def test_an_input_that_is_already_a_valid_world_comes_back_unchanged(case):
     result = build(valid, radius, robot_radius)
     assert obstacles(result) == valid.tolist()
     assert result.world.radius == radius and result.rounds == 0
+
+
+# ----------------------------------------------------------------- rule 2b: shrink apart
+def test_a_wall_seen_as_a_chain_of_circles_is_not_merged_into_one_circle():
+    # Ten circles of radius 0.3 along y = 4, 0.55 m apart: they touch once grown by 0.2 m.
+    wall = [[x, 4.0, 0.3] for x in np.arange(-2.5, 3.0, 0.55)]
+    result = build(wall, robot_radius=0.2, max_inflation=4.0)
+    world = result.world
+    assert world.num_obstacles == len(wall) and result.merged == 0
+    assert np.allclose(world.obstacle_centers, np.array(wall)[:, :2])
+    assert np.all(world.obstacle_radii < 0.3) and world.is_free(np.array([0.0, 0.0]))
+
+
+def test_a_merge_that_would_cover_the_robot_shrinks_the_circles_apart_instead():
+    circles = [[-0.9, 0.0, 1.0], [0.9, 0.0, 1.0]]
+    robot = [0.0, 1.2]
+    result = build(circles, keep_free=[robot], max_inflation=4.0)
+    assert result.world.num_obstacles == 2 and result.covered == {}
+    assert result.world.is_free(np.array(robot))
+
+
+def test_two_overlapping_pillars_are_still_merged_by_default():
+    result = build_sphere_world([0.0, 0.0], 10.0, np.array([[0.0, 0.0], [1.5, 0.0]]),
+                                np.array([1.0, 1.0]))
+    assert result.world.num_obstacles == 1 and result.shrunk == 0
+
+
+@SETTINGS
+@given(CASES)
+def test_with_shrinking_the_planning_world_is_valid_and_keeps_the_robot_free(case):
+    circles, radius, robot_radius = case
+    robot = np.array([0.0, 0.0])
+    free = np.hypot(*circles[:, :2].T) - circles[:, 2] - robot_radius > 1e-6
+    circles = circles[free]
+    result = build_sphere_world([0.0, 0.0], radius, circles[:, :2], circles[:, 2],
+                                robot_radius=robot_radius, keep_free=[robot],
+                                clear_keep_free=True)
+    assert result.covered == {}
+    assert result.world.num_obstacles <= len(circles)
+
+
+def test_a_robot_at_the_surface_of_a_merged_obstacle_does_not_dissolve_it():
+    # The robot at (0, 1.5) is 0.4 m inside the enclosing circle (0, 0, 1.9) of the two: less
+    # than COVER_DEPTH, so they merge and rule 2c shrinks the merged circle off the robot.
+    circles = np.array([[-0.9, 0.0, 1.0], [0.9, 0.0, 1.0]])
+    result = build_sphere_world([0.0, 0.0], 10.0, circles[:, :2], circles[:, 2],
+                                keep_free=[[0.0, 1.5]], clear_keep_free=True)
+    assert result.world.num_obstacles == 1
+    assert result.world.obstacle_radii[0] == pytest.approx(1.5, abs=1e-5)

@@ -1,0 +1,24 @@
+# A TurtleBot-style differential-drive base that reports its pose on odom (README: "Driving a
+# real robot"). Plan in the odometry frame: there is no tf2 in this package.
+#   ros2 run apf_planner planner_node --ros-args --params-file config/turtlebot_differential.yaml
+apf_planner:
+  ros__parameters:
+    robot:
+      kinematics: differential
+      source: odometry
+    frame_id: odom
+    max_speed: 0.22
+    max_angular_speed: 2.0
+    max_linear_acceleration: 2.5
+    max_angular_acceleration: 3.2
+    rotate_in_place_angle: 0.785
+    odom_timeout: 0.5
+    robot_radius: 0.105
+    goal_tolerance: 0.05
+    workspace:
+      center: [0.0, 0.0]
+      radius: 3.0
+    obstacles:
+      x: []
+      y: []
+      radius: []

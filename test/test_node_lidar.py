@@ -1,0 +1,169 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Obstacles from the robot's own lidar: the node on LaserScan alone.
+
+The test plays a lidar: it ray-casts a world of pillars and boxes inside square room walls
+from the pose on odom (scan_simulation.py) and publishes a LaserScan at 10 Hz, best effort, as
+lidar drivers do.  The node, with ``obstacle_sources: [scan]`` and no other obstacle input,
+must reach its goals without the robot's body (robot_radius 0.2) touching a real shape.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import LaserScan
+
+from apf_planner.scan_simulation import box_edges, room_edges, simulate_scan
+from ros_harness import NodeProcess, Probe, write_params
+
+ROBOT_RADIUS = 0.2
+ROOM = 5.0  # the walls of [-5, 5]^2 reach into the workspace disk of radius 6
+BEAMS, RANGE_MIN, RANGE_MAX = 360, 0.1, 12.0
+CLUTTER = {'circles': [(0.5, 0.8, 0.4), (-2.0, 2.0, 0.5), (2.0, -0.5, 0.35)],
+           'boxes': [(1.5, -3.0, 2.5, -2.0), (-1.0, -1.5, -0.4, -0.9)]}
+#: A U of boxes opening towards the start: the APF's local minimum, which the hybrid escapes.
+U_TRAP = {'circles': [],
+          'boxes': [(0.6, -1.6, 0.9, 1.6), (-1.2, 1.3, 0.9, 1.6), (-1.2, -1.6, 0.9, -1.3)]}
+
+
+@pytest.fixture(scope='module', autouse=True)
+def ros_context():
+    rclpy.init()
+    yield
+    rclpy.try_shutdown()
+
+
+class Lidar:
+    """Ray-cast the world from the newest odom pose; publish a LaserScan at 10 Hz."""
+
+    def __init__(self, probe: Probe, world: dict):
+        """Publish best effort on scan, in base_scan."""
+        self.world, self.probe = world, probe
+        self.publisher = probe.node.create_publisher(LaserScan, probe.prefix + 'scan',
+                                                     qos_profile_sensor_data)
+        probe.node.create_timer(0.1, self._tick)
+
+    def _tick(self) -> None:
+        if not self.probe.odom:
+            return
+        odom = self.probe.odom[-1]
+        pose = odom.pose.pose
+        yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
+        ranges = simulate_scan((pose.position.x, pose.position.y, yaw), self.world['circles'],
+                               self.world['boxes'], ROOM, BEAMS, RANGE_MIN, RANGE_MAX)
+        message = LaserScan(angle_min=-math.pi, angle_max=math.pi - 2.0 * math.pi / BEAMS,
+                            angle_increment=2.0 * math.pi / BEAMS, range_min=RANGE_MIN,
+                            range_max=RANGE_MAX)
+        message.header.frame_id = 'base_scan'
+        message.header.stamp = odom.header.stamp  # the scan is taken at the pose of odom
+        message.ranges = [float(r) for r in ranges]
+        self.publisher.publish(message)
+
+
+def true_clearance(points: np.ndarray, world: dict) -> float:
+    """Smallest distance from the robot centres to a real shape, minus the robot radius."""
+    best = np.inf
+    for x, y, r in world['circles']:
+        best = min(best, float(np.min(np.hypot(points[:, 0] - x, points[:, 1] - y)) - r))
+    edges = np.concatenate([box_edges(world['boxes']).reshape(-1, 2, 2),
+                            room_edges(ROOM).reshape(-1, 2, 2)])
+    a, b = edges[:, 0][None], edges[:, 1][None]
+    q = points[:, None, :]
+    t = np.clip(np.sum((q - a) * (b - a), -1) / np.sum((b - a) ** 2, -1), 0.0, 1.0)
+    distance = np.linalg.norm(q - (a + t[..., None] * (b - a)), axis=-1)
+    return min(best, float(distance.min())) - ROBOT_RADIUS
+
+
+def wait_reached(node, probe, timeout):
+    """Wait for state reached; on a time-out, show what the node said."""
+    try:
+        probe.wait_state('reached', timeout=timeout)
+    except AssertionError as error:
+        raise AssertionError(f'{error} (odom {len(probe.odom)}, cmd_vel {len(probe.cmd_vel)}, '
+                             f'markers {len(probe.markers)}, paths {len(probe.paths)})'
+                             f'\n{node.output()[-3000:]}') from None
+
+
+def lidar_node(tmp_path, world: dict, start, kinematics='holonomic'):
+    params = write_params(tmp_path, 'lidar.yaml', obstacle_sources='[scan]',
+                          robot_radius=str(ROBOT_RADIUS), workspace__radius='6.0',
+                          obstacles__x='[]', obstacles__y='[]', obstacles__radius='[]',
+                          start=f'[{start[0]}, {start[1]}]', control_rate='50.0',
+                          max_speed='1.5', obstacle_timeout='0.5',
+                          robot__kinematics=kinematics, visualization_rate='5.0')
+    node = NodeProcess(['--params-file', params])
+    probe = Probe()
+    Lidar(probe, world)
+    return node, probe
+
+
+@pytest.mark.parametrize('kinematics, goal', [('holonomic', (3.5, 3.0)),
+                                              ('holonomic', (-3.8, 3.2)),
+                                              ('differential', (-3.8, 3.2))])
+def test_the_node_on_a_lidar_alone_reaches_the_goal_without_touching(tmp_path, kinematics,
+                                                                     goal):
+    node, probe = lidar_node(tmp_path, CLUTTER, (-3.5, -3.5), kinematics)
+    try:
+        probe.wait_state('idle')
+        probe.send_goal(*goal)
+        wait_reached(node, probe, 60)
+        points = np.array([[o.pose.pose.position.x, o.pose.pose.position.y]
+                           for o in probe.odom])
+        assert true_clearance(points, CLUTTER) > 0.0
+        assert 'robot_covered' not in probe.states
+    finally:
+        node.stop()
+        probe.destroy()
+
+
+@pytest.mark.xfail(strict=True, reason='known gap: the U seen by the lidar is merged into one '
+                   'obstacle only while the robot is outside its enclosing circle; inside the '
+                   'pocket its walls are shrunk apart and the navigation function leads into '
+                   'the gaps, which the safety check blocks (README: Obstacles from a lidar)')
+def test_the_hybrid_escapes_a_u_trap_made_of_boxes_seen_by_the_lidar(tmp_path):
+    node, probe = lidar_node(tmp_path, U_TRAP, (-3.0, 0.0))
+    try:
+        probe.wait_state('idle')
+        probe.send_goal(3.0, 0.0)
+        wait_reached(node, probe, 90)
+        points = np.array([[o.pose.pose.position.x, o.pose.pose.position.y]
+                           for o in probe.odom])
+        assert true_clearance(points, U_TRAP) > 0.0
+    finally:
+        node.stop()
+        probe.destroy()
+
+
+def test_a_scan_in_another_frame_is_refused_with_a_warning(tmp_path):
+    params = write_params(tmp_path, 'lidar.yaml', obstacle_sources='[scan]',
+                          scan__frame_id='laser', goal='[3.0, 3.0]')
+    node = NodeProcess(['--params-file', params])
+    probe = Probe()
+    Lidar(probe, CLUTTER)
+    try:
+        probe.spin_until(lambda: "scan: frame_id 'base_scan' is not scan.frame_id 'laser'"
+                         in node.output(), what='the frame warning')
+        probe.wait_state('obstacles_stale')
+        node.wait_for_output('waiting for the first scan')
+    finally:
+        node.stop()
+        probe.destroy()
+
+
+def test_a_lidar_that_stops_publishing_stops_the_robot(tmp_path):
+    node, probe = lidar_node(tmp_path, CLUTTER, (-3.5, -3.5))
+    try:
+        probe.wait_state('idle')
+        probe.send_goal(3.5, 3.0)
+        probe.wait_state('moving')
+        for timer in list(probe.node.timers):
+            probe.node.destroy_timer(timer)
+        probe.wait_state('obstacles_stale', timeout=3.0)
+        node.wait_for_output(r'no scan for more than obstacle_timeout = 0.5 s')
+    finally:
+        node.stop()
+        probe.destroy()
