@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import math
 import struct
 
-from geometry_msgs.msg import Pose, PoseStamped, Quaternion
+from geometry_msgs.msg import Pose, PoseStamped, Quaternion, TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from std_msgs.msg import Header
@@ -280,3 +280,37 @@ def pose_stamped(point, header: Header, yaw: float = 0.0) -> PoseStamped:
     message.pose.position.x, message.pose.position.y = float(point[0]), float(point[1])
     message.pose.orientation = quaternion_from_yaw(yaw)
     return message
+
+
+def fill_cmd_vel(message, twist, stamp) -> None:
+    """Write a body twist (plant.BodyTwist) into a Twist or TwistStamped (stamped ``stamp``)."""
+    body = message.twist if isinstance(message, TwistStamped) else message
+    body.linear.x, body.linear.y = twist.linear_x, twist.linear_y
+    body.angular.z = twist.angular_z
+    if isinstance(message, TwistStamped):
+        message.header.stamp = stamp
+
+
+def fill_odometry(message: Odometry, pose: Pose2D, twist, stamp) -> None:
+    """Write the simulated robot's pose and body twist into an Odometry (stamped ``stamp``)."""
+    message.header.stamp = stamp
+    message.pose.pose.position.x, message.pose.pose.position.y = pose.x, pose.y
+    message.pose.pose.orientation = quaternion_from_yaw(pose.yaw)
+    message.twist.twist.linear.x, message.twist.twist.linear.y = (twist.linear_x,
+                                                                  twist.linear_y)
+    message.twist.twist.angular.z = twist.angular_z
+
+
+def scan_problem(message, frame_id: str):
+    """Return why a LaserScan cannot be used (another frame, broken geometry), or None."""
+    if message.header.frame_id != frame_id:
+        return (f"scan: frame_id '{message.header.frame_id}' is not scan.frame_id "
+                f"'{frame_id}' (no tf2): scan unused")
+    numbers = (message.angle_min, message.angle_increment, message.range_min,
+               message.range_max)
+    if not all(math.isfinite(v) for v in numbers) or message.angle_increment == 0.0 \
+            or not 0.0 <= message.range_min < message.range_max:
+        return (f'scan: angle_min {message.angle_min}, angle_increment '
+                f'{message.angle_increment}, range_min {message.range_min}, range_max '
+                f'{message.range_max} do not describe a scan: scan unused')
+    return None

@@ -15,11 +15,12 @@ from __future__ import annotations
 import math
 
 from geometry_msgs.msg import Point
+from nav_msgs.msg import Path
 import numpy as np
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .conversions import quaternion_from_yaw
+from .conversions import pose_stamped, quaternion_from_yaw
 
 #: Points of an influence ring or of the workspace boundary.
 RING_POINTS = 48
@@ -163,3 +164,49 @@ class MarkerPublisher:
         """Publish the moving parts' markers (and DELETE those that went away)."""
         message, self._moving_keys = marker_array(markers, self._moving_keys, header)
         self.moving_publisher.publish(message)
+
+
+class Visualization:
+    """
+    The node's visualization outputs: ``path`` and the two ``markers`` writers.
+
+    ``publish`` sends the path travelled, the world (only when the Navigator's world changed)
+    and the moving parts; the node calls it at the visualization rate.
+    """
+
+    def __init__(self, create_publisher, qos) -> None:
+        """Create the path publisher and the marker publishers."""
+        self.path_publisher = create_publisher(Path, 'path', qos)
+        self.markers = MarkerPublisher(create_publisher, qos)
+        self._world_version = -1
+
+    @property
+    def publishers(self) -> tuple:
+        """Return the path and marker publishers, for the node to destroy."""
+        return (self.path_publisher, *self.markers.publishers)
+
+    def publish(self, navigator, config, header: Header) -> None:
+        """Publish the path, the world if it changed, and the moving parts."""
+        rollout = navigator.rollout
+        points = rollout.points if rollout is not None else []
+        self.path_publisher.publish(Path(header=header, poses=[
+            pose_stamped(p, header) for p in points]))
+        if navigator.world_version != self._world_version:
+            self._world_version = navigator.world_version
+            scan = navigator.scan
+            self.markers.publish_world(world_markers(
+                navigator.world, config.influence_distance, Header(frame_id=config.frame_id),
+                (config.workspace_center, config.workspace_radius),
+                (scan.centers, scan.radii) if scan is not None else None), header)
+        pose = navigator.pose
+        if pose is None:
+            return
+        planner = rollout.planner if rollout is not None else None
+        # The fields are drawn where they are defined: not inside an obstacle (an obstacle
+        # message may cover the robot; at an obstacle's centre the gradient is 0/0).
+        forces = planner.forces(pose.position) if planner is not None and \
+            navigator.world.clearance(np.asarray(pose.position)) > 0.0 else None
+        state = navigator.state.value
+        mode = state if planner is None else f'{state} ({planner.mode.value}, k = {planner.k:g})'
+        self.markers.publish_moving(robot_markers(
+            pose.position, navigator.goal, forces, mode, header, pose.yaw), header)

@@ -317,6 +317,13 @@ class Navigator:
         self.state, self.reason = tick.state, reason
         return Output(tick.twist, tick.state, reason, tick.event, ended)
 
+    def hold(self) -> None:
+        """Stop the robot from outside (deactivated): the next command starts from rest."""
+        if self.rollout is not None:
+            self.rollout.hold()
+        if self.plant is not None:
+            self.plant.twist = STOP
+
     def _hold(self, state: State, reason: str) -> Output:
         """Stop the robot with a state and its reason."""
         if self.rollout is not None:
@@ -354,8 +361,10 @@ class Navigator:
                                f'{self._where(point)}')
             # The planner starts from this point (the holonomic robot, the goal): it must be
             # free in the planner's world too.  A differential robot's plan starts at its head.
-            if (name == 'goal' or self.rollout is None or self.rollout.target is None) and \
-                    self.world.clearance(np.asarray(point)) <= 0.0:
+            planned_from = name == 'goal' or self.rollout is None or self.rollout.target is None
+            if planned_from and self.world.clearance(np.asarray(point)) <= 0.0:
+                self._rebuild()  # the world was built for where the robot or goal was then
+            if planned_from and self.world.clearance(np.asarray(point)) <= 0.0:
                 return state, (f'the {name} ({point[0]:.3f}, {point[1]:.3f}) is inside the '
                                'enclosing circle of overlapping obstacles')
         return None

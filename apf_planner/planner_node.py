@@ -17,10 +17,10 @@ import time
 from typing import Optional
 
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry, Path
-import numpy as np
+from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
@@ -81,7 +81,6 @@ class PlannerNode(LifecycleNode):
         self._timer = None
         self._entities: list = []
         self._published_state: Optional[tuple] = None
-        self._world_version = -1
         self._obstacle_count = None
         self._next_visualization = 0
         self._goal_started = time.monotonic()
@@ -156,11 +155,10 @@ class PlannerNode(LifecycleNode):
             self._cmd_vel_msg.header.frame_id = values['base_frame_id']
         self._cmd_vel_pub = self.create_lifecycle_publisher(self._cmd_vel_type, 'cmd_vel',
                                                             COMMANDS)
-        self._path_pub = self.create_lifecycle_publisher(Path, 'path', LATCHED)
-        self._markers = markers.MarkerPublisher(self.create_lifecycle_publisher, LATCHED)
+        self._visualization = markers.Visualization(self.create_lifecycle_publisher, LATCHED)
         self._state_pub = self.create_publisher(String, '~/state', LATCHED)
         self._reason_pub = self.create_publisher(String, '~/state_reason', LATCHED)
-        self._entities = [self._cmd_vel_pub, self._path_pub, *self._markers.publishers,
+        self._entities = [self._cmd_vel_pub, *self._visualization.publishers,
                           self._state_pub, self._reason_pub]
         self._navigator = Navigator(self._config, values, self._param_world)
         simulated = self._navigator.source is RobotSource.SIMULATED
@@ -188,7 +186,6 @@ class PlannerNode(LifecycleNode):
             self.get_logger().info('robot.source odometry: the pose comes from odom; the '
                                    'start parameter is ignored')
         self._published_state = None
-        self._world_version = -1
         self._publish_state(State.IDLE, 'configured')
         return TransitionCallbackReturn.SUCCESS
 
@@ -232,6 +229,7 @@ class PlannerNode(LifecycleNode):
             self._timer = None
         self.stop_robot()
         if self._navigator is not None:
+            self._navigator.hold()  # the next command starts from rest
             self._publish_state(State.IDLE, reason)
 
     def _destroy_entities(self) -> None:
@@ -312,10 +310,10 @@ class PlannerNode(LifecycleNode):
         navigator = self._navigator
         expected = self._values['scan.frame_id']
         pose = navigator.pose
-        if message.header.frame_id != expected or pose is None:
-            why = (f"scan: frame_id '{message.header.frame_id}' is not scan.frame_id "
-                   f"'{expected}' (no tf2): scan unused" if pose is not None else
-                   'scan: no robot pose yet: scan unused')
+        why = conversions.scan_problem(message, expected)
+        if why is None and pose is None:
+            why = 'scan: no robot pose yet: scan unused'
+        if why is not None:
             return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
         stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
         navigator.take_scan(message.ranges, message.angle_min, message.angle_increment,
@@ -340,10 +338,10 @@ class PlannerNode(LifecycleNode):
             yaw = conversions.yaw_from_quaternion(message.pose.pose.orientation, 'initialpose')
             self._navigator.teleport(Pose2D(float(x), float(y), yaw))
         except (MessageError, InvalidWorldError) as error:
-            position = self._navigator.pose
-            return self.get_logger().warning(
-                f'teleport rejected, robot kept at ({position.x:.3f}, {position.y:.3f}): '
-                f'{error}', throttle_duration_sec=THROTTLE)
+            pose = self._navigator.pose
+            kept = f', robot kept at ({pose.x:.3f}, {pose.y:.3f})' if pose is not None else ''
+            return self.get_logger().warning(f'teleport rejected{kept}: {error}',
+                                             throttle_duration_sec=THROTTLE)
         self.get_logger().info(f'robot teleported to ({x:.3f}, {y:.3f})')
 
     # ----------------------------------------------------------------- control
@@ -364,7 +362,7 @@ class PlannerNode(LifecycleNode):
         now = self.get_clock().now().nanoseconds
         if now >= self._next_visualization or output.ended:
             self._next_visualization = now + int(1e9 / self._values['visualization_rate'])
-            self._publish_visualization()
+            self._visualization.publish(self._navigator, self._config, self._header())
 
     def _log_summary(self, output) -> None:
         rollout = self._navigator.rollout
@@ -376,10 +374,21 @@ class PlannerNode(LifecycleNode):
             f'k = {planner.k:g}, {elapsed:.3f} s ({rollout.ticks / max(elapsed, 1e-9):.1f} '
             'ticks/s)')
 
-    def stop_robot(self) -> None:
-        """Publish one zero cmd_vel (never waits for it to be delivered)."""
+    def stop_robot(self, deliver_within: float = 0.0) -> None:
+        """
+        Publish one zero cmd_vel; the control loop never waits for its delivery.
+
+        At exit only (``deliver_within`` > 0, the loop is over) the node gives the reliable
+        subscribers that long to acknowledge it before the publisher goes; a subscriber that
+        never acknowledges delays the exit by that much, never more.
+        """
         if self._entities and self._cmd_vel_pub.is_activated:
             self._publish_cmd_vel(STOP)
+            if deliver_within > 0.0:
+                try:
+                    self._cmd_vel_pub.wait_for_all_acked(Duration(seconds=deliver_within))
+                except Exception:  # noqa: B902 - best effort while the process ends
+                    pass
 
     # ----------------------------------------------------------------- outputs
     def _header(self) -> Header:
@@ -387,24 +396,14 @@ class PlannerNode(LifecycleNode):
 
     def _publish_cmd_vel(self, twist) -> None:
         # One message object, refilled each tick: publish() copies it.
-        message = self._cmd_vel_msg
-        body = message.twist if self._cmd_vel_type is TwistStamped else message
-        body.linear.x, body.linear.y = twist.linear_x, twist.linear_y
-        body.angular.z = twist.angular_z
-        if self._cmd_vel_type is TwistStamped:
-            message.header.stamp = self.get_clock().now().to_msg()
-        self._cmd_vel_pub.publish(message)
+        conversions.fill_cmd_vel(self._cmd_vel_msg, twist, self.get_clock().now().to_msg())
+        self._cmd_vel_pub.publish(self._cmd_vel_msg)
 
     def _publish_odometry(self) -> None:
         plant = self._navigator.plant
-        message, pose, twist = self._odom_msg, plant.pose, plant.twist
-        message.header.stamp = self.get_clock().now().to_msg()
-        message.pose.pose.position.x, message.pose.pose.position.y = pose.x, pose.y
-        message.pose.pose.orientation = conversions.quaternion_from_yaw(pose.yaw)
-        message.twist.twist.linear.x, message.twist.twist.linear.y = (twist.linear_x,
-                                                                      twist.linear_y)
-        message.twist.twist.angular.z = twist.angular_z
-        self._odom_pub.publish(message)
+        conversions.fill_odometry(self._odom_msg, plant.pose, plant.twist,
+                                  self.get_clock().now().to_msg())
+        self._odom_pub.publish(self._odom_msg)
 
     def _publish_state(self, state: State, reason: str) -> bool:
         """Publish ~/state and ~/state_reason when either changes; return whether it did."""
@@ -419,34 +418,6 @@ class PlannerNode(LifecycleNode):
         self._published_state = (state, reason)
         self._reason_pub.publish(String(data=f'{state.value}: {reason}'))
         return True
-
-    def _publish_visualization(self) -> None:
-        navigator = self._navigator
-        header = self._header()
-        rollout = navigator.rollout
-        points = rollout.points if rollout is not None else []
-        self._path_pub.publish(Path(header=header, poses=[
-            conversions.pose_stamped(p, header) for p in points]))
-        if navigator.world_version != self._world_version:
-            self._world_version = navigator.world_version
-            config = self._config
-            scan = navigator.scan
-            self._markers.publish_world(markers.world_markers(
-                navigator.world, config.influence_distance, Header(frame_id=config.frame_id),
-                (config.workspace_center, config.workspace_radius),
-                (scan.centers, scan.radii) if scan is not None else None), header)
-        pose = navigator.pose
-        if pose is None:
-            return
-        planner = rollout.planner if rollout is not None else None
-        # The fields are drawn where they are defined: not inside an obstacle (an obstacle
-        # message may cover the robot; at an obstacle's centre the gradient is 0/0).
-        forces = planner.forces(pose.position) if planner is not None and \
-            navigator.world.clearance(np.asarray(pose.position)) > 0.0 else None
-        state = navigator.state.value
-        mode = state if planner is None else f'{state} ({planner.mode.value}, k = {planner.k:g})'
-        self._markers.publish_moving(markers.robot_markers(
-            pose.position, navigator.goal, forces, mode, header, pose.yaw), header)
 
 
 class StopRequest:
@@ -477,6 +448,8 @@ class StopRequest:
 #: The executor wakes at least this often (s), so that a signal is seen within it even when no
 #: timer runs (with SignalHandlerOptions.NO, Python handles a signal only when rclpy returns).
 WAKE_PERIOD = 0.1
+#: At exit, the longest wait (s) for the zero cmd_vel to be acknowledged.
+EXIT_DELIVERY = 0.3
 
 
 def spin(node: 'PlannerNode', stop: Optional[StopRequest] = None) -> None:
@@ -523,7 +496,7 @@ def main(args=None) -> int:
         # Never blocks: one zero cmd_vel, then the node and the context go (no waiting for
         # acknowledgements, so a subscriber that stopped reading cannot hold the exit).
         if node is not None:
-            node.stop_robot()
+            node.stop_robot(deliver_within=EXIT_DELIVERY)
             node.destroy_node()
         rclpy.try_shutdown()
     return status

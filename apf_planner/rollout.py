@@ -8,14 +8,16 @@ Each ``step(pose)``:
 2. holonomic: asks the planner (hybrid.py) for the descent velocity at the pose and sends it
    as the body-frame cmd_vel (drive.py): the paper's point robot, step for step.
    Differential: the planner moves a holonomic *head* instead (one planner step per tick,
-   starting at the robot), which keeps LOOKAHEAD_POINTS planned points ahead of the robot; a
-   point is passed when the robot is within CATCH_STEPS moving steps of it or beyond it
+   starting at the robot), which keeps at least LOOKAHEAD_STEPS moving steps (and
+   LOOKAHEAD_MIN m) of plan ahead of the robot; a point is passed when the robot is within
+   CATCH_STEPS moving steps (at least CATCH_MIN m) of it or beyond it
    towards the next.  The unicycle (DifferentialDrive) pursues the farthest of those points
    whose command the safety check (3) leaves whole, else the next one, at the speed of the
    plan still ahead.  So the planner, its trap detector and its switches see the holonomic
    plan, unaffected by turning in place, and the robot drives close to that plan's polyline.
    The goal is reached when the robot is within goal_tolerance; a robot that passes no
-   planned point for local_minimum.patience_steps steps is stuck;
+   planned point for local_minimum.patience_steps steps and LAG_SECONDS is stuck (distances
+   and times, so that the tracking does not depend on the control rate);
 3. checks the motion that this command really drives (plant.predict: the unicycle's arc, not
    the holonomic direction) against the real free space (free_space.py): the end pose must be
    free (clearance > 0, robot radius included), or the command's translation is halved (up to
@@ -45,10 +47,19 @@ from .world import World
 
 #: Halvings of a command whose motion would end in contact before the translation is dropped.
 MAX_HALVINGS = 12
-#: Differential drive: the planned points not yet reached that the plan's head keeps ready.
-LOOKAHEAD_POINTS = 2
-#: Differential drive: a planned point is reached within this many moving steps.
+#: Differential drive: the plan's head keeps this many moving steps ready ahead of the robot,
+#: and at least LOOKAHEAD_MIN (m): the tracking must not depend on the control rate.
+LOOKAHEAD_STEPS = 2.0
+LOOKAHEAD_MIN = 0.1
+#: Differential drive: a planned point is reached within this many moving steps, and at least
+#: within CATCH_MIN (m).
 CATCH_STEPS = 1.0
+CATCH_MIN = 0.05
+#: Differential drive: stuck when no planned point was passed for this long (s) and for
+#: local_minimum.patience_steps steps.
+LAG_SECONDS = 20.0
+#: Differential drive: planned points tried as the pursuit target, farthest first.
+PURSUIT_CANDIDATES = 8
 #: A motion of length s from a clearance > SAFE_MARGIN * s cannot reach a surface.
 SAFE_MARGIN = 1.000001
 
@@ -85,6 +96,9 @@ class Rollout:
         self.planner = HybridPlanner(config, world, goal)
         self.drive = make_drive(config)
         self.free_space = free_space or FreeSpace.of_world(world)
+        # The holonomic planner's own safe step already checks its world: without other real
+        # shapes (plan_path) the second check is skipped; the unicycle's arcs are always checked.
+        self._guarded = free_space is not None or isinstance(self.drive, DifferentialDrive)
         self.points: list = []
         self.length = 0.0
         self._max_points = max_path_points
@@ -93,7 +107,7 @@ class Rollout:
         self.target: Optional[tuple] = None
         if isinstance(self.drive, DifferentialDrive):
             self.target = pose.position
-        self._catch = CATCH_STEPS * config.step_length
+        self._set_distances(config)
         self._queue: collections.deque = collections.deque()
         self._lag = 0
         self.ticks = 0
@@ -112,8 +126,16 @@ class Rollout:
         self.planner.reconfigure(config, world)
         self.drive = make_drive(config)  # stateless: the previous command is kept here
         self.free_space = free_space or FreeSpace.of_world(world)
+        self._guarded = free_space is not None or isinstance(self.drive, DifferentialDrive)
         self._period = config.period
-        self._catch = CATCH_STEPS * config.step_length
+        self._set_distances(config)
+
+    def _set_distances(self, config: PlannerConfig) -> None:
+        """Set the differential drive's catch, lookahead (m) and lag limit (steps)."""
+        self._catch = max(CATCH_STEPS * config.step_length, CATCH_MIN)
+        self._lookahead = max(LOOKAHEAD_STEPS * config.step_length, LOOKAHEAD_MIN)
+        self._lag_limit = max(config.local_minimum_patience_steps,
+                              int(math.ceil(LAG_SECONDS * config.control_rate)))
 
     def set_max_points(self, max_points: Optional[int]) -> None:
         """Bound the points kept of the path from now on."""
@@ -163,7 +185,8 @@ class Rollout:
             queue.popleft()
             self._lag = 0
         event = None
-        if len(queue) < LOOKAHEAD_POINTS and not self.planner.status.final:
+        ahead = (math.hypot(queue[-1][0] - pose.x, queue[-1][1] - pose.y) if queue else 0.0)
+        if ahead < self._lookahead and not self.planner.status.final:
             result = self.planner.step(self.target)
             event = result.event
             if result.status is State.STUCK:
@@ -180,7 +203,7 @@ class Rollout:
         if not queue:
             queue.append((float(self.goal[0]), float(self.goal[1])))
         self._lag += 1
-        if self._lag > config.local_minimum_patience_steps:
+        if self._lag > self._lag_limit:
             return self._finish(State.STUCK, f'the robot did not reach the plan\'s next point '
                                              f'({queue[0][0]:.3f}, {queue[0][1]:.3f}) for '
                                              f'{self._lag} steps')
@@ -197,7 +220,8 @@ class Rollout:
         ahead = [0.0]
         for (x0, y0), (x1, y1) in zip(points, points[1:]):
             ahead.append(ahead[-1] + math.hypot(x1 - x0, y1 - y0))
-        for index in range(len(points) - 1, 0, -1):
+        stride = max(1, (len(points) - 1) // PURSUIT_CANDIDATES)
+        for index in [*range(len(points) - 1, 1, -stride), 1]:
             twist = self.drive.track(pose, points[index], ahead[index], self._twist)
             guarded = self._guard(pose, twist)
             if guarded == twist or index == 1:
@@ -231,7 +255,7 @@ class Rollout:
     def _guard(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
         """Shorten the command until the motion it drives ends in free space (rule 4)."""
         vx, vy, w = twist.linear_x, twist.linear_y, twist.angular_z
-        if vx == 0.0 and vy == 0.0:
+        if (vx == 0.0 and vy == 0.0) or not self._guarded:
             return twist
         here = self.free_space.clearance(pose.x, pose.y)
         if here > SAFE_MARGIN * math.hypot(vx, vy) * self._period:

@@ -107,6 +107,67 @@ def differential_picture(out: Path) -> None:
     plt.close(fig)
 
 
+def lidar_picture(out: Path) -> None:
+    """Draw a lidar run: the scan points, the scan's circles, the planner's world, the path."""
+    import math
+
+    from apf_planner.navigator import Navigator
+    from apf_planner.parameters import check_parameters
+    from apf_planner.scan_simulation import simulate_scan
+    from matplotlib.patches import Circle, Rectangle
+    plt = _pyplot()
+    values = load_params_file(str(ROOT / 'config' / 'lidar.yaml'))
+    config, node_values = check_parameters({**values, 'control_rate': 50.0,
+                                            'max_speed': 1.5})
+    circles = [(0.5, 0.8, 0.4), (-2.0, 2.0, 0.5), (2.0, -0.5, 0.35)]
+    boxes = [(1.5, -3.0, 2.5, -2.0), (-1.0, -1.5, -0.4, -0.9)]
+    navigator = Navigator(config, {**config.to_parameters(), **node_values}, config.world())
+    navigator.set_goal([3.5, 3.0])
+    beams, path, shots, now = 360, [], [], 0.0
+    for tick in range(4000):
+        if tick % 5 == 0:
+            pose = navigator.pose
+            ranges = simulate_scan((pose.x, pose.y, pose.yaw), circles, boxes, 5.0, beams,
+                                   0.1, 12.0)
+            navigator.take_scan(ranges, -math.pi, 2.0 * math.pi / beams, 0.1, 12.0, now, now)
+            if tick % 100 == 0:
+                shots.append((pose.position, navigator.scan, navigator.world))
+        output = navigator.tick(now)
+        path.append(navigator.pose.position)
+        if output.state.final:
+            break
+        now += config.period
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.3), dpi=90)
+    for ax, (position, scan, world) in zip(axes, (shots[1], shots[len(shots) // 2])):
+        for x, y, r in circles:
+            ax.add_patch(Circle((x, y), r, color='0.8'))
+        for x0, y0, x1, y1 in boxes:
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color='0.8'))
+        ax.add_patch(Rectangle((-5.0, -5.0), 10.0, 10.0, fill=False, color='0.5', lw=2))
+        for (x, y), r in zip(world.obstacle_centers, world.obstacle_radii):
+            ax.add_patch(Circle((x, y), r, fill=False, color='tab:blue', lw=1.0))
+        for (x, y), r in zip(scan.centers, scan.radii):
+            ax.add_patch(Circle((x, y), r, fill=False, color='tab:purple', ls=':', lw=1.0))
+        ax.plot(scan.points[:, 0], scan.points[:, 1], '.', color='tab:red', ms=2,
+                label='scan points')
+        trail = np.array(path)
+        ax.plot(trail[:, 0], trail[:, 1], '-', color='tab:green', lw=1.5,
+                label=f'path ({output.state.value})')
+        ax.plot(*position, 'ko', ms=5, label='robot at this scan')
+        ax.plot(3.5, 3.0, marker='*', color='gold', mec='k', ms=14, ls='')
+        ax.plot([], [], color='tab:purple', ls=':', label="the scan's circles")
+        ax.plot([], [], color='tab:blue', label="the planner's sphere world")
+        ax.set_aspect('equal')
+        ax.set_xlim(-6.2, 6.2)
+        ax.set_ylim(-6.2, 6.2)
+        ax.legend(loc='lower right', fontsize=7)
+    fig.suptitle('obstacle_sources [scan]: grey = the real world (room walls, pillars, boxes)',
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / 'lidar.png')
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     """Write the figures."""
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
@@ -118,6 +179,7 @@ def main(argv=None) -> int:
         comparison(name, out)
     field_picture(out)
     differential_picture(out)
+    lidar_picture(out)
     print(f'figures written to {out}')
     return 0
 
