@@ -471,3 +471,30 @@ def test_sigint_sends_a_zero_cmd_vel_and_exits_with_status_0(start_node, fast_pa
     node.interrupt()
     probe.spin_until(lambda: norm(probe.cmd_vel[-1]) == 0.0, what='a zero cmd_vel')
     assert node.wait_exit() == 0
+
+
+def latest_obstacle_centres(probe):
+    """Return the (x, y) of the obstacle markers of the latest array that carried the world."""
+    for array in reversed(probe.markers):
+        centres = {(round(m.pose.position.x, 3), round(m.pose.position.y, 3))
+                   for m in array.markers if m.ns == 'obstacles' and m.action == Marker.ADD}
+        if centres:
+            return centres
+    return set()
+
+
+def test_three_changes_within_one_control_period_are_all_applied_in_order(
+        start_node, fast_params):
+    # At 2 Hz the three accepted changes land between two ticks: none may be lost.
+    node, probe = start_node('--params-file', fast_params, '-p', 'control_rate:=2.0',
+                             '-p', 'max_speed:=0.1', '-p', 'visualization_rate:=2.0')
+    probe.wait_state('idle')
+    assert probe.set_parameters_atomically(obstacles__x=[-6.0], obstacles__y=[0.0],
+                                           obstacles__radius=[0.5]).successful
+    assert probe.set_parameters(max_speed=0.2)[0].successful
+    assert probe.set_parameters(goal=[-2.0, -2.0])[0].successful
+    probe.spin_until(lambda: latest_obstacle_centres(probe) == {(-6.0, 0.0)},
+                     what='the world markers at the new obstacle')
+    probe.wait_state('moving')
+    assert probe.get_parameters('max_speed', 'goal') == [0.2, [-2.0, -2.0]]
+    node.wait_for_output(r'moving towards \(-2.000, -2.000\)')
