@@ -12,6 +12,7 @@ import contextlib
 import os
 
 import domain_coordinator
+import pytest
 
 _DOMAIN = contextlib.ExitStack()
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -21,3 +22,12 @@ os.environ['ROS_DOMAIN_ID'] = str(_DOMAIN.enter_context(domain_coordinator.domai
 def pytest_unconfigure(config):
     """Release the ROS domain."""
     _DOMAIN.close()
+
+
+@pytest.fixture(scope='module')
+def ros_context():
+    """Initialise rclpy for a module of topic-level tests (pytestmark usefixtures)."""
+    import rclpy  # after the domain is set above
+    rclpy.init()
+    yield
+    rclpy.try_shutdown()

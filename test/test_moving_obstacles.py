@@ -20,7 +20,6 @@ import math
 
 import numpy as np
 import pytest
-import rclpy
 
 from ros_harness import NodeProcess, ObstaclePlayer, Probe
 
@@ -31,11 +30,7 @@ ROBOT_RADIUS = 0.3
 TIMEOUT = 40.0           # s until reached
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
+pytestmark = pytest.mark.usefixtures('ros_context')
 
 
 @pytest.fixture

@@ -14,7 +14,6 @@ import math
 from geometry_msgs.msg import TwistStamped
 from lifecycle_msgs.msg import Transition
 import pytest
-import rclpy
 from visualization_msgs.msg import Marker
 
 from apf_planner.plan_path import main as plan_path
@@ -25,11 +24,7 @@ FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.
 PAPER_OBSTACLES = [(4.28, 4.96, 0.8), (5.3, 6.35, 0.8), (2.66, 4.37, 0.8), (7.38, 3.76, 0.8)]
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
+pytestmark = pytest.mark.usefixtures('ros_context')
 
 
 @pytest.fixture

@@ -17,7 +17,6 @@ import time
 from lifecycle_msgs.msg import Transition
 import pytest
 from rcl_interfaces.msg import ParameterType
-import rclpy
 from visualization_msgs.msg import Marker, MarkerArray
 
 from apf_planner.conversions import marker_fields, obstacles_from_markers
@@ -35,11 +34,7 @@ CONFIGURE, CLEANUP = Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_CLEA
 SUMMARY = r'goal \(([-\d.]+), ([-\d.]+)\) (reached|stuck): (\d+) steps, .* (\d+) switches'
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
+pytestmark = pytest.mark.usefixtures('ros_context')
 
 
 @pytest.fixture

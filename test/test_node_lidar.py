@@ -13,7 +13,6 @@ import math
 
 import numpy as np
 import pytest
-import rclpy
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 
@@ -30,11 +29,7 @@ U_TRAP = {'circles': [],
           'boxes': [(0.6, -1.6, 0.9, 1.6), (-1.2, 1.3, 0.9, 1.6), (-1.2, -1.6, 0.9, -1.3)]}
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
+pytestmark = pytest.mark.usefixtures('ros_context')
 
 
 class Lidar:

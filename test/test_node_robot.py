@@ -6,7 +6,6 @@ import json
 import math
 
 import pytest
-import rclpy
 
 from apf_planner.plan_path import main as plan_path
 from ros_harness import NodeProcess, Probe, RobotPlayer, write_params
@@ -17,11 +16,7 @@ FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.
         'max_angular_acceleration': '800.0'}
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
+pytestmark = pytest.mark.usefixtures('ros_context')
 
 
 @pytest.fixture

@@ -41,11 +41,7 @@ OBSTACLE_PERIOD = 1.0   # s: the obstacle set is re-sent (same positions)
 SAMPLE_PERIOD = 0.1     # s
 
 
-@pytest.fixture(scope='module', autouse=True)
-def ros_context():
-    rclpy.init()
-    yield
-    rclpy.try_shutdown()
+pytestmark = pytest.mark.usefixtures('ros_context')
 
 
 def rss_kib(pid: int) -> int:
