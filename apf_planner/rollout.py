@@ -20,9 +20,10 @@ Each ``step(pose)``:
    and times, so that the tracking does not depend on the control rate);
 3. checks the motion that this command really drives (plant.predict: the unicycle's arc, not
    the holonomic direction) against the real free space (free_space.py): the end pose must be
-   free (clearance > 0, robot radius included), or the command's translation is halved (up to
-   MAX_HALVINGS times) and finally dropped; turning in place is always allowed.  A robot that
-   is already in contact may only move to a larger clearance.
+   free (clearance > 0, robot radius included), or the command's translation is halved (up
+   to MAX_STEP_HALVINGS times, as the planner's own step) and finally dropped; turning in
+   place is always allowed.  A robot that is already in contact may only move to a larger
+   clearance.
 
 So a step never ends inside an obstacle or outside the workspace, whatever the planner's mode
 and the kinematics, and the node's path equals plan_path's by construction.
@@ -40,13 +41,11 @@ import numpy as np
 from .drive import DifferentialDrive, make_drive
 from .enums import State
 from .free_space import FreeSpace
-from .hybrid import HybridPlanner
+from .hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
 from .parameters import PlannerConfig
 from .plant import BodyTwist, Pose2D, predict, STOP
 from .world import World
 
-#: Halvings of a command whose motion would end in contact before the translation is dropped.
-MAX_HALVINGS = 12
 #: Differential drive: the plan's head keeps this many moving steps ready ahead of the robot,
 #: and at least LOOKAHEAD_MIN (m): the tracking must not depend on the control rate.
 LOOKAHEAD_STEPS = 2.0
@@ -60,8 +59,6 @@ CATCH_MIN = 0.05
 LAG_SECONDS = 20.0
 #: Differential drive: planned points tried as the pursuit target, farthest first.
 PURSUIT_CANDIDATES = 8
-#: A motion of length s from a clearance > SAFE_MARGIN * s cannot reach a surface.
-SAFE_MARGIN = 1.000001
 
 
 @dataclass(frozen=True)
@@ -260,7 +257,7 @@ class Rollout:
         here = self.free_space.clearance(pose.x, pose.y)
         if here > SAFE_MARGIN * math.hypot(vx, vy) * self._period:
             return twist
-        for _ in range(MAX_HALVINGS + 1):
+        for _ in range(MAX_STEP_HALVINGS + 1):
             end = predict(pose, twist, self._period)
             there = self.free_space.clearance(end.x, end.y)
             if there > 0.0 or (here <= 0.0 and there > here):

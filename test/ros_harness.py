@@ -96,8 +96,11 @@ class NodeProcess:
         """Send SIGINT (Ctrl-C)."""
         self.process.send_signal(signal.SIGINT)
 
+    #: Everything the process printed, to its exit (set by stop()).
+    final_output = ''
+
     def stop(self) -> None:
-        """End the process (SIGINT, then SIGKILL) and remove the log."""
+        """End the process (SIGINT, then SIGKILL), keep its output and remove the log."""
         if self.process.poll() is None:
             self.process.send_signal(signal.SIGINT)
             try:
@@ -105,6 +108,7 @@ class NodeProcess:
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait()
+        self.final_output = self.output()
         self._log.close()
         os.unlink(self._log.name)
 
@@ -343,22 +347,8 @@ class ObstaclePlayer:
 
 
 # ----------------------------------------------------------------- helpers of test_node_edges.py
-class TracedNodeProcess(NodeProcess):
-    """A NodeProcess whose whole output, to its exit, is kept after stop() (final_output)."""
-
-    final_output = ''
-
-    def stop(self) -> None:
-        """End the process (SIGINT, then SIGKILL), keep its output and remove the log."""
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
-        self.final_output = self.output()
-        super().stop()
+#: test_node_edges.py's name for it: every NodeProcess keeps its output after stop().
+TracedNodeProcess = NodeProcess
 
 
 def log_lines(text: str, severity: str = 'INFO') -> list:
