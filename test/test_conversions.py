@@ -393,3 +393,17 @@ def test_odometry_gives_a_finite_pose_in_the_planning_frame_or_a_message_error(m
 def test_odometry_in_another_frame_is_refused_naming_both_frames():
     with pytest.raises(MessageError, match="frame_id 'odom' is not 'map'"):
         conversions.pose_from_odometry(Odometry(header=Header(frame_id='odom')), FRAME)
+
+
+def test_a_scan_whose_geometry_is_broken_is_refused_not_taken_for_free_space():
+    from sensor_msgs.msg import LaserScan
+    good = LaserScan(angle_min=-math.pi, angle_increment=0.01, range_min=0.1, range_max=10.0)
+    good.header.frame_id = 'base_scan'
+    assert conversions.scan_problem(good, 'base_scan') is None
+    for field, value in (('range_max', math.nan), ('angle_increment', math.nan),
+                         ('angle_increment', 0.0), ('range_min', 20.0)):
+        bad = LaserScan(angle_min=-math.pi, angle_increment=0.01, range_min=0.1,
+                        range_max=10.0)
+        bad.header.frame_id = 'base_scan'
+        setattr(bad, field, value)
+        assert 'do not describe a scan' in conversions.scan_problem(bad, 'base_scan'), field

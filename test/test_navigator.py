@@ -622,3 +622,16 @@ NavigatorMachine.TestCase.settings = settings(
     derandomize=True, deadline=None, max_examples=100, stateful_step_count=25,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 test_navigator_machine = NavigatorMachine.TestCase
+
+
+def test_a_teleport_beside_merged_obstacles_rebuilds_the_planner_world_around_the_robot():
+    # Two markers 0.4 m apart, grown by 0.3 m, merge; the robot is then teleported into the
+    # merged circle but off both real markers: the planner's belief must give way.
+    nav = navigator(goal=False, robot_radius=0.3, obstacles__x=[], obstacles__y=[],
+                    obstacles__radius=[])
+    nav.set_markers([[0.0, 0.0], [2.4, 0.0]], [1.0, 1.0], 0.0)
+    nav.teleport(Pose2D(1.2, 1.5))
+    nav.set_goal([-5.0, 5.0])
+    nav.set_markers([[0.0, 0.0], [2.4, 0.0]], [1.0, 1.0], 0.0)  # re-sent unchanged
+    output = nav.tick(0.0)
+    assert output.state is not State.ROBOT_COVERED, output.reason
