@@ -38,6 +38,8 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 LATCHED_QUEUE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DEADLINE = 15.0
+#: An idempotent service request is sent again after this long without a response (s).
+RESEND = 2.0
 
 # setup.cfg installs the scripts where ros2 run looks: <prefix>/lib/apf_planner (also in .venv).
 _PREFIX = Path(sys.executable).parent.parent
@@ -209,13 +211,29 @@ class Probe:
         message.pose.pose.orientation.w = 1.0
         self.initialpose_pub.publish(message)
 
-    def _call(self, service_type, name: str, request):
+    def _call(self, service_type, name: str, request, idempotent: bool = False):
+        """
+        Call a service and return its response.
+
+        A fresh client can be ready before the server has matched its response reader, and
+        the response is then lost (DDS discovery): an ``idempotent`` request (parameters,
+        states) is sent again every RESEND s until the deadline.
+        """
         client = self.node.create_client(service_type, name)
         try:
             self.spin_until(lambda: client.service_is_ready(), what=f'service {name}')
-            future = client.call_async(request)
-            self.spin_until(future.done, what=f'response of {name}')
-            return future.result()
+            deadline = time.monotonic() + DEADLINE
+            while True:
+                future = client.call_async(request)
+                wait = RESEND if idempotent else DEADLINE
+                try:
+                    self.spin_until(future.done, timeout=min(wait, deadline - time.monotonic()),
+                                    what=f'response of {name}')
+                    return future.result()
+                except AssertionError:
+                    client.remove_pending_request(future)
+                    if not idempotent or time.monotonic() >= deadline:
+                        raise
         finally:
             self.node.destroy_client(client)
 
@@ -224,7 +242,8 @@ class Probe:
         request = SetParameters.Request(parameters=[
             Parameter(name.replace('__', '.'), value=value).to_parameter_msg()
             for name, value in values.items()])
-        return self._call(SetParameters, f'{self.node_path}/set_parameters', request).results
+        return self._call(SetParameters, f'{self.node_path}/set_parameters', request,
+                          idempotent=True).results
 
     def set_parameters_atomically(self, **values):
         """Set parameters all at once over the graph; return the SetParametersResult."""
@@ -232,12 +251,14 @@ class Probe:
             Parameter(name.replace('__', '.'), value=value).to_parameter_msg()
             for name, value in values.items()])
         return self._call(SetParametersAtomically,
-                          f'{self.node_path}/set_parameters_atomically', request).result
+                          f'{self.node_path}/set_parameters_atomically', request,
+                          idempotent=True).result
 
     def get_parameters(self, *names):
         """Get parameter values over the graph ('__' = '.')."""
         request = GetParameters.Request(names=[n.replace('__', '.') for n in names])
-        response = self._call(GetParameters, f'{self.node_path}/get_parameters', request)
+        response = self._call(GetParameters, f'{self.node_path}/get_parameters', request,
+                              idempotent=True)
         return [parameter_value_to_python(value) for value in response.values]
 
     def lifecycle(self, transition_id: int) -> bool:
@@ -247,8 +268,8 @@ class Probe:
 
     def lifecycle_state(self) -> str:
         """Return the label of the node's lifecycle state."""
-        return self._call(GetState, f'{self.node_path}/get_state',
-                          GetState.Request()).current_state.label
+        return self._call(GetState, f'{self.node_path}/get_state', GetState.Request(),
+                          idempotent=True).current_state.label
 
 
 class RobotPlayer:
