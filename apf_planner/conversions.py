@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import math
 import struct
 
-from geometry_msgs.msg import Pose, PoseStamped, Quaternion, TwistStamped
+from geometry_msgs.msg import Pose, Quaternion, TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from std_msgs.msg import Header
@@ -274,12 +274,66 @@ def _circle(frame: str, marker_type: int, action: int, x: float, y: float, sx: f
     return float(x), float(y), 0.5 * max(sx, sy)
 
 
-def pose_stamped(point, header: Header, yaw: float = 0.0) -> PoseStamped:
-    """Return a PoseStamped at [x, y] with the orientation of ``yaw``."""
-    message = PoseStamped(header=header)
-    message.pose.position.x, message.pose.position.y = float(point[0]), float(point[1])
-    message.pose.orientation = quaternion_from_yaw(yaw)
-    return message
+#: The CDR encapsulation header that serialized_path writes: plain CDR, little endian.
+CDR_LITTLE_ENDIAN = b'\x00\x01\x00\x00'
+#: Bytes of a geometry_msgs/Pose in CDR: position x, y, z and orientation x, y, z, w.
+_POSE_BYTES = 7 * 8
+
+
+def path_yaws(points: np.ndarray) -> np.ndarray:
+    """Return the heading of each pose of a path: towards the next point (the last: as before)."""
+    n = len(points)
+    if n < 2:
+        return np.zeros(n)
+    step = np.diff(points, axis=0)
+    yaws = np.arctan2(step[:, 1], step[:, 0])
+    return np.append(yaws, yaws[-1])
+
+
+def serialized_path(points, sec: int, nanosec: int, frame_id: str) -> bytes:
+    """
+    Return the CDR of a nav_msgs/Path through ``points`` (each pose headed along the path).
+
+    Every pose has the path's header (stamp ``sec``/``nanosec``, ``frame_id``), z = 0 and the
+    orientation of path_yaws.  Written with numpy: for a 1000-pose path a fraction of a
+    millisecond, where building 1000 PoseStamped objects and converting them costs about
+    10 ms of the control loop.  Layout (XCDR1, alignment counted after the encapsulation
+    header): the header, uint32 pose count, then per pose its header (4-aligned) and 7
+    doubles (8-aligned).  A pose ends 8-aligned, so every pose after the first starts
+    8-aligned and all of them share one layout: one template row, tiled.
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    n = len(points)
+    frame = frame_id.encode('utf-8') + b'\0'
+    header = struct.pack('<iII', sec, nanosec, len(frame)) + frame
+    out = bytearray(CDR_LITTLE_ENDIAN)
+
+    def pad(size: int) -> None:
+        out.extend(bytes(-(len(out) - len(CDR_LITTLE_ENDIAN)) % size))
+
+    out += header
+    pad(4)
+    out += struct.pack('<I', n)
+    if n == 0:
+        return bytes(out)
+    yaws = path_yaws(points)
+    poses = np.zeros((n, 7), dtype='<f8')
+    poses[:, 0:2] = points
+    poses[:, 5], poses[:, 6] = np.sin(0.5 * yaws), np.cos(0.5 * yaws)
+    out += header
+    pad(8)
+    out += poses[0].tobytes()
+    if n > 1:
+        start = len(out)
+        out += header
+        pad(8)
+        at = len(out) - start
+        rows = np.zeros((n - 1, at + _POSE_BYTES), dtype=np.uint8)
+        rows[:, :at] = np.frombuffer(bytes(out[start:]), dtype=np.uint8)
+        rows[:, at:] = poses[1:].view(np.uint8).reshape(n - 1, _POSE_BYTES)
+        del out[start:]
+        out += rows.tobytes()
+    return bytes(out)
 
 
 def fill_cmd_vel(message, twist, stamp) -> None:

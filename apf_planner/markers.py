@@ -4,7 +4,7 @@
 The node's visualization: the MarkerArray of the world and of the moving parts.
 
 Two latched publishers share the ``markers`` topic: the world (the planner's obstacles, their
-influence rings, the scan's circles, the workspace) is published when it changes, at most at
+influence discs, the scan's circles, the workspace) is published when it changes, at most at
 the visualization rate; the moving parts (robot, goal, force arrows, mode text) at the
 visualization rate.  A late subscriber (depth 2 or more) gets the last of both.  Markers that
 went away are deleted (DELETE with their ns and id).  At most MAX_DRAWN obstacles are drawn.
@@ -20,9 +20,9 @@ import numpy as np
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .conversions import pose_stamped, quaternion_from_yaw
+from .conversions import quaternion_from_yaw, serialized_path
 
-#: Points of an influence ring or of the workspace boundary.
+#: Points of the workspace boundary ring.
 RING_POINTS = 48
 #: Longest force arrow drawn (m); longer forces are drawn at this length.
 MAX_ARROW_LENGTH = 2.0
@@ -46,10 +46,26 @@ def _marker(header: Header, ns: str, marker_id: int, marker_type: int) -> Marker
     return marker
 
 
+def _disc(header: Header, ns: str, marker_id: int, x: float, y: float, radius: float,
+          height: float, colour: ColorRGBA) -> Marker:
+    """Return a CYLINDER of ``radius`` standing on z = 0 (no points: cheap to send)."""
+    cylinder = _marker(header, ns, marker_id, Marker.CYLINDER)
+    cylinder.pose.position.x, cylinder.pose.position.y = float(x), float(y)
+    cylinder.pose.position.z = 0.5 * height
+    cylinder.scale.x = cylinder.scale.y = float(2.0 * radius)
+    cylinder.scale.z = height
+    cylinder.color = colour
+    return cylinder
+
+
 def world_markers(world, influence_distance: float, header: Header, workspace=None,
                   scan_circles=None) -> list:
     """
-    Markers of the world: the planner's obstacles, influence rings, workspace, scan circles.
+    Markers of the world: the planner's obstacles, influence discs, workspace, scan circles.
+
+    Obstacles are grey cylinders, their influence zones (radius r + robot_radius + d0) flat
+    translucent orange discs, the scan's circles flat purple discs: cylinders, not line
+    strips, so that a world of hundreds of obstacles costs the control loop little.
 
     ``workspace`` (centre, radius) is the real workspace when the planner's has grown over a
     straddling obstacle; ``scan_circles`` (centres, radii) are the scan's own circles.
@@ -57,25 +73,15 @@ def world_markers(world, influence_distance: float, header: Header, workspace=No
     markers = []
     drawn = zip(world.obstacle_centers[:MAX_DRAWN], world.obstacle_radii[:MAX_DRAWN])
     for i, ((x, y), r) in enumerate(drawn):
-        cylinder = _marker(header, 'obstacles', i, Marker.CYLINDER)
-        cylinder.pose.position.x, cylinder.pose.position.y = float(x), float(y)
-        cylinder.pose.position.z = 0.25
-        cylinder.scale.x = cylinder.scale.y = float(2.0 * r)
-        cylinder.scale.z = 0.5
-        cylinder.color = _colour(0.45, 0.45, 0.45)
-        ring = _marker(header, 'influence', i, Marker.LINE_STRIP)
-        ring.points = _ring(x, y, r + world.robot_radius + influence_distance)
-        ring.scale.x = 0.02
-        ring.color = _colour(0.9, 0.6, 0.1, 0.6)
-        markers += [cylinder, ring]
+        markers.append(_disc(header, 'obstacles', i, x, y, r, 0.5, _colour(0.45, 0.45, 0.45)))
+        markers.append(_disc(header, 'influence', i, x, y,
+                             r + world.robot_radius + influence_distance, 0.01,
+                             _colour(0.9, 0.6, 0.1, 0.15)))
     if scan_circles is not None:
         for i, ((x, y), r) in enumerate(zip(scan_circles[0][:MAX_DRAWN],
                                             scan_circles[1][:MAX_DRAWN])):
-            circle = _marker(header, 'scan_obstacles', i, Marker.LINE_STRIP)
-            circle.points = _ring(x, y, r)
-            circle.scale.x = 0.03
-            circle.color = _colour(0.8, 0.1, 0.8)
-            markers.append(circle)
+            markers.append(_disc(header, 'scan_obstacles', i, x, y, r, 0.02,
+                                 _colour(0.8, 0.1, 0.8, 0.5)))
     center, radius = workspace if workspace is not None else (world.center, world.radius)
     boundary = _marker(header, 'workspace', 0, Marker.LINE_STRIP)
     boundary.points = _ring(center[0], center[1], radius)
@@ -189,8 +195,8 @@ class Visualization:
         """Publish the path, the world if it changed, and the moving parts."""
         rollout = navigator.rollout
         points = rollout.points if rollout is not None else []
-        self.path_publisher.publish(Path(header=header, poses=[
-            pose_stamped(p, header) for p in points]))
+        self.path_publisher.publish(serialized_path(points, header.stamp.sec,
+                                                    header.stamp.nanosec, header.frame_id))
         if navigator.world_version != self._world_version:
             self._world_version = navigator.world_version
             scan = navigator.scan

@@ -82,6 +82,10 @@ class PlannerNode(LifecycleNode):
         self._entities: list = []
         self._published_state: Optional[tuple] = None
         self._obstacle_count = None
+        #: The newest obstacle message and scan not yet handed to the Navigator (with their
+        #: receipt times): each tick takes them (_take_pending).
+        self._pending_obstacles: Optional[tuple] = None
+        self._pending_scan: Optional[tuple] = None
         self._next_visualization = 0
         self._goal_started = time.monotonic()
 
@@ -185,6 +189,7 @@ class PlannerNode(LifecycleNode):
             self._entities.append(subscribe(Odometry, 'odom', self._on_odometry, COMMANDS))
             self.get_logger().info('robot.source odometry: the pose comes from odom; the '
                                    'start parameter is ignored')
+        self._pending_obstacles = self._pending_scan = None
         self._published_state = None
         self._publish_state(State.IDLE, 'configured')
         return TransitionCallbackReturn.SUCCESS
@@ -192,6 +197,7 @@ class PlannerNode(LifecycleNode):
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Start the control timer; plan to the ``goal`` parameter if one is set."""
         super().on_activate(state)
+        self._take_pending()  # what came while inactive
         self._timer = self.create_timer(self._config.period, self._on_tick)
         navigator = self._navigator
         if navigator.goal is None and self._config.goal:
@@ -271,14 +277,36 @@ class PlannerNode(LifecycleNode):
             self._navigator._goal_refused = f'goal rejected: {text}'
 
     def _on_obstacles(self, serialized: bytes) -> None:
+        """Keep the newest obstacle message (and when it came) for the next tick."""
+        self._pending_obstacles = (serialized, self._now())
+
+    def _on_scan(self, message: LaserScan) -> None:
+        """Keep the newest scan (and when it came) for the next tick."""
+        self._pending_scan = (message, self._now())
+
+    def _take_pending(self) -> None:
         """
-        Take the newest obstacle set, marker by marker.
+        Hand the Navigator the newest obstacle message and scan that came since the last tick.
+
+        A message superseded within one control period is never decoded: at 500 obstacle
+        messages per second the world is rebuilt at most once per tick, so the newest data
+        always wins and the control rate holds.
+        """
+        if self._pending_obstacles is not None:
+            (serialized, received), self._pending_obstacles = self._pending_obstacles, None
+            self._take_obstacles(serialized, received)
+        if self._pending_scan is not None:
+            (message, received), self._pending_scan = self._pending_scan, None
+            self._take_scan(message, received)
+
+    def _take_obstacles(self, serialized: bytes, now: float) -> None:
+        """
+        Take an obstacle set, marker by marker.
 
         The count is checked before anything is decoded, and only the fields an obstacle
         needs are read from the CDR (conversions.marker_fields): 10^4 markers cost the control
         loop a few tens of milliseconds, not the half second of deserialize_message.
         """
-        now = self._now()
         limit = self._values['max_obstacles']
         try:
             count = conversions.marker_count(serialized)
@@ -305,8 +333,8 @@ class PlannerNode(LifecycleNode):
         self._obstacle_count = count
         log(f'obstacles: {count[0]} received ({count[1]} in the planning world)')
 
-    def _on_scan(self, message: LaserScan) -> None:
-        """Take the newest scan's obstacles (the pose of the robot now, the mounting offset)."""
+    def _take_scan(self, message: LaserScan, now: float) -> None:
+        """Take a scan's obstacles (placed with the robot's pose at its stamp and the offset)."""
         navigator = self._navigator
         expected = self._values['scan.frame_id']
         pose = navigator.pose
@@ -317,7 +345,7 @@ class PlannerNode(LifecycleNode):
             return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
         stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
         navigator.take_scan(message.ranges, message.angle_min, message.angle_increment,
-                            message.range_min, message.range_max, stamp, self._now())
+                            message.range_min, message.range_max, stamp, now)
 
     def _on_odometry(self, message: Odometry) -> None:
         """Take the robot's pose from odom (robot.source odometry)."""
@@ -350,8 +378,8 @@ class PlannerNode(LifecycleNode):
 
     def _on_tick(self) -> None:
         """One control period: one Navigator tick, then publish."""
-        navigator = self._navigator
-        output = navigator.tick(self._now())
+        self._take_pending()
+        output = self._navigator.tick(self._now())
         self._publish_cmd_vel(output.twist)
         if self._odom_pub is not None:
             self._publish_odometry()

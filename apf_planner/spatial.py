@@ -7,7 +7,8 @@ Broad-phase disk geometry: which disks overlap, and which disks are connected.
 
     |c_i - c_j| <= r_i + r_j + margin
 
-without an O(M^2) distance matrix.
+without an O(M^2) distance matrix once M is large (up to DENSE_MAX disks, one dense
+comparison of every pair is faster than building grids: a few numpy calls).
 
 * Radius levels: level k holds the radii in (r_max / 2^(k+1), r_max / 2^k]; all radii below
   r_max / 2^LEVELS (and zero radii) share the last level.
@@ -36,6 +37,7 @@ without a Python loop per disk.
 
 from __future__ import annotations
 
+import functools
 from typing import Iterator, Optional, Tuple
 
 import numpy as np
@@ -45,6 +47,11 @@ LEVELS = 24
 
 #: Candidate pairs tested per chunk (bounds the temporary memory to a few tens of MB).
 CHUNK = 1 << 19
+
+#: Up to this many disks the pairs come from one dense (M, M) comparison (same rule, same
+#: pairs): for the tens to hundreds of obstacles of a live world it costs a fraction of the
+#: grids' fixed cost (benchmarks/run.py, world building).
+DENSE_MAX = 200
 
 #: Grid cells per level are this many times finer than the largest reach in the level.
 _CELLS_PER_REACH = 2.0
@@ -168,6 +175,31 @@ def _once_per_active_pair(chunks: Iterator[Tuple[np.ndarray, np.ndarray]],
         yield q[keep], g[keep]
 
 
+@functools.lru_cache(maxsize=4)
+def _upper_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
+    """Return (i, j) of every i < j < m, sorted by i then j (cached: M changes rarely)."""
+    i, j = np.triu_indices(m, 1)
+    i.flags.writeable = j.flags.writeable = False
+    return i, j
+
+
+def _dense_pairs(centers: np.ndarray, radii: np.ndarray, margin: float,
+                 active: Optional[np.ndarray]) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
+    """Yield the pairs i < j with hypot(c_i - c_j) <= r_i + r_j + margin, all at once."""
+    i, j = _upper_pairs(radii.shape[0])
+    if active is not None:
+        keep = active[i] | active[j]
+        i, j = i[keep], j[keep]
+    x, y = centers[:, 0], centers[:, 1]
+    dx, dy = x[i] - x[j], y[i] - y[j]
+    reach = (radii[i] + radii[j]) + margin
+    # Cheap squared test with slack first, then the exact hypot rule (as the grids do).
+    k = np.flatnonzero(dx * dx + dy * dy <= (reach * (1.0 + 1e-9)) ** 2)
+    k = k[np.hypot(dx[k], dy[k]) <= reach[k]]
+    if k.size:
+        yield i[k], j[k]
+
+
 def iter_overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float = 0.0,
                            active: Optional[np.ndarray] = None
                            ) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
@@ -184,6 +216,9 @@ def iter_overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float
         active = np.asarray(active, dtype=bool).reshape(-1)
         if active.shape != radii.shape:
             raise ValueError(f'active has shape {active.shape}, expected {radii.shape}')
+    if radii.shape[0] <= DENSE_MAX:
+        yield from _dense_pairs(centers, radii, margin, active)
+        return
     x, y = np.ascontiguousarray(centers[:, 0]), np.ascontiguousarray(centers[:, 1])
     # Box half-sides grow a little so that rounding never drops a touching pair.
     slack = 1e-9
@@ -251,7 +286,7 @@ def overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float = 0.
     The rule is ``|c_i - c_j| <= r_i + r_j + margin`` (``margin >= 0`` widens "touch"), with
     ``hypot`` for the distance.  ``centers`` is (M, 2), ``radii`` is (M,) and non-negative.
     The pairs come sorted by i, then j.  Time O(M log M + K) for K pairs on typical inputs;
-    never an (M, M) array (see the module docstring).
+    an (M, M) array only for M <= DENSE_MAX (see the module docstring).
     """
     m = int(np.asarray(radii).size)
     keys = [i * m + j for i, j in iter_overlapping_pairs(centers, radii, margin)]

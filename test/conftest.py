@@ -31,3 +31,30 @@ def ros_context():
     rclpy.init()
     yield
     rclpy.try_shutdown()
+
+
+@pytest.fixture
+def start_node(request):
+    """
+    Start planner_node processes (each with a probe); at the end stop them all.
+
+    ``start(*ros_args, namespace='', topics=None, probe=True, **probe_options)`` returns
+    (NodeProcess, Probe or None).  A node whose output shows a traceback fails the test.
+    """
+    from ros_harness import NodeProcess, Probe  # after the domain is set above
+    started = []
+
+    def start(*ros_args, namespace='', topics=None, probe=True, **probe_options):
+        node = NodeProcess(ros_args)
+        started.append(node)
+        if not probe:
+            return node, None
+        watcher = Probe(namespace, topics=topics, **probe_options)
+        request.addfinalizer(watcher.destroy)
+        return node, watcher
+
+    yield start
+    for node in started:
+        node.stop()
+    for node in started:
+        assert 'Traceback' not in node.final_output, node.final_output

@@ -368,9 +368,6 @@ class ObstaclePlayer:
 
 
 # ----------------------------------------------------------------- helpers of test_node_edges.py
-#: test_node_edges.py's name for it: every NodeProcess keeps its output after stop().
-TracedNodeProcess = NodeProcess
-
 
 def log_lines(text: str, severity: str = 'INFO') -> list:
     """Return the lines of a node's output logged at ``severity`` (INFO, WARN, FATAL...)."""

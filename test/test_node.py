@@ -17,7 +17,7 @@ import pytest
 from visualization_msgs.msg import Marker
 
 from apf_planner.plan_path import main as plan_path
-from ros_harness import NodeProcess, Probe, write_params
+from ros_harness import Probe, write_params
 from scenarios import GOAL_FAR, GOAL_NEAR_OBSTACLE, LOCAL_MINIMUM
 
 FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.0'}
@@ -30,24 +30,6 @@ pytestmark = pytest.mark.usefixtures('ros_context')
 @pytest.fixture
 def fast_params(tmp_path):
     return write_params(tmp_path, 'fast.yaml', **FAST)
-
-
-@pytest.fixture
-def start_node(request):
-    started = []
-
-    def start(*ros_args, namespace='', topics=None, probe=True, **probe_options):
-        node = NodeProcess(ros_args)
-        started.append(node)
-        if not probe:
-            return node, None
-        watcher = Probe(namespace, topics=topics, **probe_options)
-        request.addfinalizer(watcher.destroy)
-        return node, watcher
-
-    yield start
-    for node in started:
-        node.stop()
 
 
 def norm(twist):
@@ -143,7 +125,7 @@ def test_markers_have_the_expected_namespaces_and_types(start_node, fast_params)
     probe.spin_until(lambda: latest_obstacle_ids(probe), what='the world markers')
     kinds = {(m.ns, m.type) for array in probe.markers for m in array.markers
              if m.action == Marker.ADD}
-    assert {('obstacles', Marker.CYLINDER), ('influence', Marker.LINE_STRIP),
+    assert {('obstacles', Marker.CYLINDER), ('influence', Marker.CYLINDER),
             ('workspace', Marker.LINE_STRIP), ('goal', Marker.SPHERE), ('robot', Marker.SPHERE),
             ('forces', Marker.ARROW), ('mode', Marker.TEXT_VIEW_FACING)} <= kinds
     assert latest_obstacle_ids(probe) == {0, 1, 2}

@@ -24,7 +24,7 @@ from apf_planner.markers import MAX_DRAWN
 from apf_planner.plan_path import main as plan_path
 from ros_harness import (FrozenSubscriber, log_lines, marker_array_bytes,
                          parameter_message, ParameterClient, Probe, StampRecorder,
-                         TracedNodeProcess, write_params)
+                         write_params)
 from scenarios import LOCAL_MINIMUM
 
 FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.0'}
@@ -40,27 +40,6 @@ pytestmark = pytest.mark.usefixtures('ros_context')
 @pytest.fixture
 def fast_params(tmp_path):
     return write_params(tmp_path, 'fast.yaml', **FAST)
-
-
-@pytest.fixture
-def start_node(request):
-    """Start planner_node (and a probe); at the end, stop it and check it for tracebacks."""
-    started = []
-
-    def start(*ros_args, namespace='', probe=True, **probe_options):
-        node = TracedNodeProcess(ros_args)
-        started.append(node)
-        if not probe:
-            return node, None
-        watcher = Probe(namespace, **probe_options)
-        request.addfinalizer(watcher.destroy)
-        return node, watcher
-
-    yield start
-    for node in started:
-        node.stop()
-    for node in started:
-        assert 'Traceback' not in node.final_output, node.final_output
 
 
 def norm(twist):

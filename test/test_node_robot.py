@@ -8,7 +8,7 @@ import math
 import pytest
 
 from apf_planner.plan_path import main as plan_path
-from ros_harness import NodeProcess, Probe, RobotPlayer, write_params
+from ros_harness import RobotPlayer, write_params
 from scenarios import LOCAL_MINIMUM
 
 FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.0',
@@ -17,22 +17,6 @@ FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.
 
 
 pytestmark = pytest.mark.usefixtures('ros_context')
-
-
-@pytest.fixture
-def start_node(request):
-    started = []
-
-    def start(*ros_args):
-        node = NodeProcess(ros_args)
-        started.append(node)
-        probe = Probe()
-        request.addfinalizer(probe.destroy)
-        return node, probe
-
-    yield start
-    for node in started:
-        node.stop()
 
 
 def test_differential_drive_in_simulation_sends_no_linear_y_and_bounded_turns(start_node,

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Overlapping disk pairs and their components: the same answers as brute force, no M^2."""
 
+import contextlib
 import tracemalloc
 
 from hypothesis import given, settings, strategies as st
@@ -40,11 +41,28 @@ def brute_components(n, i, j):
     return label
 
 
+@contextlib.contextmanager
+def dense_max(value):
+    """Use the dense comparison up to ``value`` disks (0: the grids always)."""
+    kept = spatial.DENSE_MAX
+    spatial.DENSE_MAX = value
+    try:
+        yield
+    finally:
+        spatial.DENSE_MAX = kept
+
+
+#: The grids, and the dense comparison for every set (the two must give the same pairs).
+BOTH_WAYS = (0, 10 ** 9)
+
+
 def assert_same_pairs(centers, radii, margin=0.0):
-    got_i, got_j = overlapping_pairs(centers, radii, margin)
     want_i, want_j = brute_pairs(centers, radii, margin)
-    np.testing.assert_array_equal(got_i, want_i)
-    np.testing.assert_array_equal(got_j, want_j)
+    for limit in BOTH_WAYS:
+        with dense_max(limit):
+            got_i, got_j = overlapping_pairs(centers, radii, margin)
+        np.testing.assert_array_equal(got_i, want_i)
+        np.testing.assert_array_equal(got_j, want_j)
 
 
 # Disks on a half-metre lattice: equal centres, zero radii and exact touching are common.
@@ -68,10 +86,12 @@ def test_pairs_equal_the_brute_force_on_any_disk_set(disks, margin):
 def test_active_disks_give_exactly_the_pairs_that_touch_an_active_disk(case):
     disks, active = case
     active = np.array(active, dtype=bool)
-    chunks = list(iter_overlapping_pairs(disks[:, :2], disks[:, 2], 0.25, active))
-    got = sorted((int(a), int(b)) for i, j in chunks for a, b in zip(i, j))
     i, j = brute_pairs(disks[:, :2], disks[:, 2], 0.25)
-    assert got == sorted((int(a), int(b)) for a, b in zip(i, j) if active[a] or active[b])
+    want = sorted((int(a), int(b)) for a, b in zip(i, j) if active[a] or active[b])
+    for limit in BOTH_WAYS:
+        with dense_max(limit):
+            chunks = list(iter_overlapping_pairs(disks[:, :2], disks[:, 2], 0.25, active))
+        assert sorted((int(a), int(b)) for i, j in chunks for a, b in zip(i, j)) == want
 
 
 @pytest.mark.parametrize('seed', range(6))
@@ -138,7 +158,8 @@ def test_chunks_hold_every_pair_once(monkeypatch):
     monkeypatch.setattr(spatial, 'CHUNK', 64)
     rng = np.random.default_rng(4)
     centers, radii = rng.uniform(0, 4, (200, 2)), rng.uniform(0.1, 0.5, 200)
-    chunks = list(iter_overlapping_pairs(centers, radii))
+    with dense_max(0):
+        chunks = list(iter_overlapping_pairs(centers, radii))
     assert len(chunks) > 5
     got = sorted(zip(np.concatenate([c[0] for c in chunks]).tolist(),
                      np.concatenate([c[1] for c in chunks]).tolist()))
