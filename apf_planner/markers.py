@@ -13,6 +13,7 @@ went away are deleted (DELETE with their ns and id).  At most MAX_DRAWN obstacle
 from __future__ import annotations
 
 import math
+from typing import Optional
 
 from geometry_msgs.msg import Point
 from nav_msgs.msg import Path
@@ -20,7 +21,8 @@ import numpy as np
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .conversions import quaternion_from_yaw, serialized_path
+from .cdr import serialized_path
+from .conversions import quaternion_from_yaw
 
 #: Points of the workspace boundary ring.
 RING_POINTS = 48
@@ -46,42 +48,61 @@ def _marker(header: Header, ns: str, marker_id: int, marker_type: int) -> Marker
     return marker
 
 
-def _disc(header: Header, ns: str, marker_id: int, x: float, y: float, radius: float,
-          height: float, colour: ColorRGBA) -> Marker:
-    """Return a CYLINDER of ``radius`` standing on z = 0 (no points: cheap to send)."""
-    cylinder = _marker(header, ns, marker_id, Marker.CYLINDER)
-    cylinder.pose.position.x, cylinder.pose.position.y = float(x), float(y)
-    cylinder.pose.position.z = 0.5 * height
-    cylinder.scale.x = cylinder.scale.y = float(2.0 * radius)
-    cylinder.scale.z = height
-    cylinder.color = colour
-    return cylinder
+class Discs:
+    """
+    Flat CYLINDER markers kept from one world publish to the next: only their numbers change.
+
+    Building a Marker object costs tens of microseconds; a world that moves at every message
+    is redrawn at the visualization rate, so its markers are made once per (ns, id) and then
+    only moved and resized.  At most MAX_DRAWN per namespace are kept.
+    """
+
+    def __init__(self) -> None:
+        """Start with no markers."""
+        self._markers: dict = {}
+
+    def get(self, header: Header, ns: str, marker_id: int, x: float, y: float,
+            radius: float, height: float, colour: ColorRGBA) -> Marker:
+        """Return the CYLINDER (ns, marker_id) of ``radius`` at (x, y), standing on z = 0."""
+        cylinder = self._markers.get((ns, marker_id))
+        if cylinder is None:
+            cylinder = self._markers[(ns, marker_id)] = _marker(header, ns, marker_id,
+                                                                Marker.CYLINDER)
+        cylinder.header = header
+        cylinder.pose.position.x, cylinder.pose.position.y = float(x), float(y)
+        cylinder.pose.position.z = 0.5 * height
+        cylinder.scale.x = cylinder.scale.y = float(2.0 * radius)
+        cylinder.scale.z = height
+        cylinder.color = colour
+        return cylinder
 
 
 def world_markers(world, influence_distance: float, header: Header, workspace=None,
-                  scan_circles=None) -> list:
+                  scan_circles=None, discs: Optional[Discs] = None) -> list:
     """
     Markers of the world: the planner's obstacles, influence discs, workspace, scan circles.
 
     Obstacles are grey cylinders, their influence zones (radius r + robot_radius + d0) flat
     translucent orange discs, the scan's circles flat purple discs: cylinders, not line
-    strips, so that a world of hundreds of obstacles costs the control loop little.
+    strips, so that a world of hundreds of obstacles costs the control loop little; ``discs``
+    keeps them from one call to the next.
 
     ``workspace`` (centre, radius) is the real workspace when the planner's has grown over a
     straddling obstacle; ``scan_circles`` (centres, radii) are the scan's own circles.
     """
+    discs = discs if discs is not None else Discs()
+    grey, orange, purple = (_colour(0.45, 0.45, 0.45), _colour(0.9, 0.6, 0.1, 0.15),
+                            _colour(0.8, 0.1, 0.8, 0.5))
     markers = []
     drawn = zip(world.obstacle_centers[:MAX_DRAWN], world.obstacle_radii[:MAX_DRAWN])
     for i, ((x, y), r) in enumerate(drawn):
-        markers.append(_disc(header, 'obstacles', i, x, y, r, 0.5, _colour(0.45, 0.45, 0.45)))
-        markers.append(_disc(header, 'influence', i, x, y,
-                             r + world.robot_radius + influence_distance, 0.01,
-                             _colour(0.9, 0.6, 0.1, 0.15)))
+        markers.append(discs.get(header, 'obstacles', i, x, y, r, 0.5, grey))
+        markers.append(discs.get(header, 'influence', i, x, y,
+                                 r + world.robot_radius + influence_distance, 0.01, orange))
     if scan_circles is not None:
         for i, ((x, y), r) in enumerate(zip(scan_circles[0][:MAX_DRAWN],
                                             scan_circles[1][:MAX_DRAWN])):
-            markers.append(_disc(header, 'scan_obstacles', i, x, y, r, 0.02,
-                                 _colour(0.8, 0.1, 0.8, 0.5)))
+            markers.append(discs.get(header, 'scan_obstacles', i, x, y, r, 0.02, purple))
     center, radius = workspace if workspace is not None else (world.center, world.radius)
     boundary = _marker(header, 'workspace', 0, Marker.LINE_STRIP)
     boundary.points = _ring(center[0], center[1], radius)
@@ -185,6 +206,7 @@ class Visualization:
         self.path_publisher = create_publisher(Path, 'path', qos)
         self.markers = MarkerPublisher(create_publisher, qos)
         self._world_version = -1
+        self._discs = Discs()
 
     @property
     def publishers(self) -> tuple:
@@ -203,7 +225,7 @@ class Visualization:
             self.markers.publish_world(world_markers(
                 navigator.world, config.influence_distance, Header(frame_id=config.frame_id),
                 (config.workspace_center, config.workspace_radius),
-                (scan.centers, scan.radii) if scan is not None else None), header)
+                (scan.centers, scan.radii) if scan is not None else None, self._discs), header)
         pose = navigator.pose
         if pose is None:
             return

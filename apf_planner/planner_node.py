@@ -36,7 +36,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header, String
 from visualization_msgs.msg import MarkerArray
 
-from . import conversions, markers
+from . import cdr, conversions, markers
 from .conversions import MessageError
 from .enums import ObstacleSource, RobotSource, State
 from .navigator import Navigator
@@ -304,12 +304,12 @@ class PlannerNode(LifecycleNode):
         Take an obstacle set, marker by marker.
 
         The count is checked before anything is decoded, and only the fields an obstacle
-        needs are read from the CDR (conversions.marker_fields): 10^4 markers cost the control
+        needs are read from the CDR (cdr.marker_columns): 10^4 markers cost the control
         loop a few tens of milliseconds, not the half second of deserialize_message.
         """
         limit = self._values['max_obstacles']
         try:
-            count = conversions.marker_count(serialized)
+            count = cdr.marker_count(serialized)
             if count > limit:
                 raise MessageError(f'obstacles: {count} markers, more than max_obstacles = '
                                    f'{limit}: message refused, robot stopped until a usable '

@@ -12,9 +12,9 @@ import math
 import re
 
 from builtin_interfaces.msg import Duration, Time
-from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
+from geometry_msgs.msg import Point, Pose, Quaternion
 from hypothesis import given, HealthCheck, settings, strategies as st
-from nav_msgs.msg import Odometry, Path
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
@@ -22,7 +22,7 @@ from sensor_msgs.msg import CompressedImage
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray, MeshFile, UVCoordinate
 
-from apf_planner import conversions
+from apf_planner import cdr, conversions
 from apf_planner.conversions import MessageError
 from apf_planner.plant import Pose2D, wrap_angle
 
@@ -252,7 +252,7 @@ def test_an_empty_array_has_no_obstacles():
 def test_marker_count_reads_the_length_of_a_serialized_array(markers, more):
     for m, fields in zip(markers, more):
         marker_with(m, fields)
-    assert conversions.marker_count(serialize_message(MarkerArray(markers=markers))) == \
+    assert cdr.marker_count(serialize_message(MarkerArray(markers=markers))) == \
         len(markers)
 
 
@@ -300,7 +300,7 @@ def test_a_truncated_or_corrupted_array_raises_only_message_error(markers, more,
         raise AssertionError('plain CDR must not need deserialize_message')
 
     try:
-        count = conversions.marker_count(bytes(serialized))
+        count = cdr.marker_count(bytes(serialized))
         result = conversions.obstacles_from_serialized(bytes(serialized), FRAME, refuse)
     except MessageError as error:
         assert str(error).startswith('obstacles: ')
@@ -311,7 +311,7 @@ def test_a_truncated_or_corrupted_array_raises_only_message_error(markers, more,
 
 def test_a_serialized_array_shorter_than_its_header_is_truncated():
     with pytest.raises(MessageError, match='truncated'):
-        conversions.marker_count(b'\x00\x01\x00')
+        cdr.marker_count(b'\x00\x01\x00')
 
 
 # ------------------------------------------------------------------ poses and odometry
@@ -407,31 +407,3 @@ def test_a_scan_whose_geometry_is_broken_is_refused_not_taken_for_free_space():
         bad.header.frame_id = 'base_scan'
         setattr(bad, field, value)
         assert 'do not describe a scan' in conversions.scan_problem(bad, 'base_scan'), field
-
-
-# ----------------------------------------------------------------- the path, written as CDR
-def path_message(points, sec, nanosec, frame_id) -> Path:
-    """The Path that serialized_path stands for, built from message objects."""
-    header = Header(frame_id=frame_id, stamp=Time(sec=sec, nanosec=nanosec))
-    poses = []
-    for (x, y), yaw in zip(points, conversions.path_yaws(np.asarray(points).reshape(-1, 2))):
-        pose = PoseStamped(header=header)
-        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
-        pose.pose.orientation.z, pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-        poses.append(pose)
-    return Path(header=header, poses=poses)
-
-
-@settings(max_examples=60, deadline=None)
-@given(st.lists(st.tuples(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3)), max_size=12),
-       st.integers(-2 ** 31, 2 ** 31 - 1), st.integers(0, 2 ** 32 - 1),
-       st.text(st.characters(blacklist_characters='\0'), max_size=9))
-def test_the_path_written_as_cdr_decodes_to_the_path_of_message_objects(
-        points, sec, nanosec, frame_id):
-    data = conversions.serialized_path(points, sec, nanosec, frame_id)
-    assert deserialize_message(data, Path) == path_message(points, sec, nanosec, frame_id)
-
-
-def test_the_poses_of_a_path_head_towards_the_next_point():
-    yaws = conversions.path_yaws(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
-    np.testing.assert_allclose(yaws, [0.0, math.pi / 2, math.pi / 2])

@@ -19,7 +19,7 @@ import pytest
 from rcl_interfaces.msg import ParameterType
 from visualization_msgs.msg import Marker, MarkerArray
 
-from apf_planner.conversions import marker_fields, obstacles_from_markers
+from apf_planner.conversions import obstacles_from_markers
 from apf_planner.markers import MAX_DRAWN
 from apf_planner.plan_path import main as plan_path
 from ros_harness import (FrozenSubscriber, log_lines, marker_array_bytes,
@@ -316,34 +316,6 @@ def test_10000_markers_within_max_obstacles_are_used_and_the_loop_keeps_ticking(
     print(f'largest odom gap while 10^4 markers were used: {gap:.3f} s')
     assert gap < 0.5
     assert probe.states[-1] == 'moving'
-
-
-def test_the_cdr_reader_reads_what_deserialize_message_reads():
-    from geometry_msgs.msg import Point
-    from rclpy.serialization import deserialize_message, serialize_message
-    from std_msgs.msg import ColorRGBA
-    from visualization_msgs.msg import UVCoordinate
-    markers = []
-    for i in range(40):
-        marker = ellipse_marker(0.1 * i, -0.2 * i, 0.3 + i, 0.1 * i, ns='n' * (i % 7),
-                                marker_id=i - 20)
-        marker.header.frame_id = 'f' * (i % 5)
-        marker.type, marker.action = i % 12, i % 4
-        marker.points = [Point(x=float(k)) for k in range(i % 3)]
-        marker.colors = [ColorRGBA(r=1.0)] * (i % 2)
-        marker.texture_resource, marker.texture.format = 't' * (i % 3), 'png'[:i % 4]
-        marker.texture.header.frame_id = 'h' * (i % 6)
-        marker.texture.data = bytes(i % 5)
-        marker.uv_coordinates = [UVCoordinate(u=0.5)] * (i % 3)
-        marker.text, marker.mesh_resource = 'é' * (i % 4), 'm' * (i % 2)
-        marker.mesh_file.filename, marker.mesh_file.data = 'x' * (i % 3), bytes(i % 7)
-        marker.frame_locked = marker.mesh_use_embedded_materials = bool(i % 2)
-        markers.append(marker)
-    serialized = serialize_message(MarkerArray(markers=markers))
-    decoded = deserialize_message(serialized, MarkerArray).markers
-    assert marker_fields(serialized) == [
-        (m.header.frame_id, m.ns, m.id, m.type, m.action, m.pose.position.x,
-         m.pose.position.y, m.scale.x, m.scale.y) for m in decoded]
 
 
 # ----------------------------------------------------------------- 6, 7. odd markers

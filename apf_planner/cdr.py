@@ -1,0 +1,359 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Hand-written CDR for the node's two heavy messages (numpy; no rclpy, no message types).
+
+* Read: of a serialized ``visualization_msgs/MarkerArray``, only what an obstacle needs,
+  as one array per field (``marker_columns``).  rclpy's deserialize_message builds every
+  nested message object (half a second for 10^4 markers); a reader that walks the CDR
+  marker by marker is ten times faster, and one that reads every marker at once, faster
+  again.  Markers built the same way (the same string lengths, the same empty sequences) have
+  the same layout, so the first one or two are walked, their layout is checked on every
+  marker with numpy, and the fields are read as columns.  Any other message is walked marker
+  by marker (``marker_rows``): the same fields, the same errors.
+* Write: a ``nav_msgs/Path`` (``serialized_path``), one template pose tiled with numpy.
+
+Plain CDR (XCDR1), either byte order on input, little endian on output; alignment is counted
+from the end of the 4-byte encapsulation header, as the ROS 2 middlewares do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import struct
+from typing import List, Sequence, Tuple
+
+import numpy as np
+
+
+class MessageError(ValueError):
+    """A message that is rejected; the text says why."""
+
+
+class UnsupportedEncoding(Exception):
+    """A CDR encapsulation this module does not read (the caller deserializes instead)."""
+
+
+#: The fields of a marker that the obstacles use, as read from a message or its CDR.
+FIELDS = ('frame_id', 'ns', 'id', 'type', 'action', 'x', 'y', 'scale_x', 'scale_y')
+#: At least this many markers before the columns are read at once (fewer: walked).
+COLUMNS_FROM = 8
+#: A marker takes at least this many bytes of CDR (a bound on the count a message can hold).
+MIN_MARKER_BYTES = 100
+
+
+def marker_count(serialized: bytes) -> int:
+    """
+    Return the number of markers of a serialized MarkerArray without reading them.
+
+    CDR: a 4-byte encapsulation header (byte 1: 0 big-endian, 1 little-endian), then the
+    sequence length of ``markers`` as a uint32.
+    """
+    if len(serialized) < 8:
+        raise MessageError('obstacles: truncated message')
+    order = '<' if serialized[1] & 1 else '>'
+    return struct.unpack_from(f'{order}I', serialized, 4)[0]
+
+
+@dataclass(frozen=True)
+class MarkerColumns:
+    """
+    The FIELDS of every marker of an array, one array per field (index: the marker's).
+
+    Strings are coded: ``frame_codes[k]`` indexes ``frame_names`` (the same for ``ns``), so
+    that comparing and grouping them is integer work.
+    """
+
+    frame_codes: np.ndarray
+    frame_names: List[str]
+    ns_codes: np.ndarray
+    ns_names: List[str]
+    ids: np.ndarray
+    types: np.ndarray
+    actions: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    scale_x: np.ndarray
+    scale_y: np.ndarray
+
+    def __len__(self) -> int:
+        """Return the number of markers."""
+        return int(self.ids.size)
+
+    @staticmethod
+    def from_rows(rows: Sequence[tuple]) -> 'MarkerColumns':
+        """Return the columns of one tuple of FIELDS per marker."""
+        if not rows:
+            empty_i, empty_f = np.zeros(0, np.int64), np.zeros(0)
+            return MarkerColumns(empty_i, [], empty_i, [], empty_i, empty_i, empty_i,
+                                 empty_f, empty_f, empty_f, empty_f)
+        frames, ns, ids, types, actions, x, y, sx, sy = zip(*rows)
+        frame_names, frame_codes = np.unique(np.array(frames, dtype=object),
+                                             return_inverse=True)
+        ns_names, ns_codes = np.unique(np.array(ns, dtype=object), return_inverse=True)
+        return MarkerColumns(frame_codes, list(frame_names), ns_codes, list(ns_names),
+                             np.array(ids, np.int64), np.array(types, np.int64),
+                             np.array(actions, np.int64), np.array(x, float),
+                             np.array(y, float), np.array(sx, float), np.array(sy, float))
+
+    def rows(self) -> List[tuple]:
+        """Return one tuple of FIELDS per marker (for tests and the per-marker reader)."""
+        return [(self.frame_names[f], self.ns_names[n], int(i), int(t), int(a), float(px),
+                 float(py), float(ax), float(ay))
+                for f, n, i, t, a, px, py, ax, ay in zip(
+                    self.frame_codes, self.ns_codes, self.ids, self.types, self.actions,
+                    self.x, self.y, self.scale_x, self.scale_y)]
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Where one walked marker keeps its fields, relative to its start (bytes)."""
+
+    frame: Tuple[int, int]   # start and length of the frame_id characters (no NUL)
+    ns: Tuple[int, int]
+    ints: int                # id, type, action (3 int32)
+    doubles: int             # pose (7 doubles) and scale (3 doubles)
+    lengths: Tuple[Tuple[int, int], ...]  # (offset, value) of every string/sequence length
+    stride: int              # from its start to the next marker's start (4-aligned end)
+
+
+class _Walker:
+    """Read markers one at a time from plain CDR of one byte order."""
+
+    def __init__(self, data: bytes) -> None:
+        """Check the encapsulation of ``data``; raise UnsupportedEncoding for another."""
+        if len(data) < 8:
+            raise MessageError('obstacles: truncated message')
+        if data[0] != 0 or data[1] not in (0, 1):
+            raise UnsupportedEncoding(f'encapsulation {data[0]:#04x}{data[1]:02x}')
+        self.order = '<' if data[1] else '>'
+        self.data = data
+        self.u32 = struct.Struct(f'{self.order}I').unpack_from
+        self.ints3 = struct.Struct(f'{self.order}iii').unpack_from
+        self.doubles = struct.Struct(f'{self.order}10d').unpack_from
+        self._strings: dict = {}
+
+    def marker(self, start: int) -> Tuple[tuple, _Layout]:
+        """Return (FIELDS, layout) of the marker at ``start`` (raise IndexError past the end)."""
+        data, u32 = self.data, self.u32
+        lengths = []
+
+        def length(pos: int) -> Tuple[int, int]:
+            pos = (pos + 3) & ~3
+            value, = u32(data, pos)
+            lengths.append((pos - start, value))
+            return value, pos + 4
+
+        def string(pos: int) -> Tuple[str, Tuple[int, int], int]:
+            size, pos = length(pos)
+            raw = data[pos:pos + size]
+            chars = size - 1 if size and raw[-1:] == b'\0' else size
+            text = self._strings.get(raw[:chars])
+            if text is None:
+                text = self._strings[raw[:chars]] = raw[:chars].decode('utf-8', 'replace')
+            return text, (pos - start, chars), pos + size
+
+        def skip_string(pos: int) -> int:
+            size, pos = length(pos)
+            return pos + size
+
+        def skip_sequence(pos: int, size: int, align8: bool = False) -> int:
+            count, pos = length(pos)
+            if count and align8:
+                pos = ((pos + 3) & ~7) + 4
+            return pos + count * size
+
+        pos = ((start + 3) & ~3) + 8                         # header.stamp
+        frame_id, frame, pos = string(pos)                   # header.frame_id
+        ns, ns_at, pos = string(pos)
+        pos = (pos + 3) & ~3
+        ints = pos
+        marker_id, marker_type, action = self.ints3(data, pos)
+        pos = ((pos + 12 + 3) & ~7) + 4                      # pose: doubles, 8-aligned
+        doubles = pos
+        x, y, _, _, _, _, _, sx, sy, _ = self.doubles(data, pos)  # pose, scale
+        pos += 80 + 16 + 8 + 1                               # color, lifetime, frame_locked
+        pos = skip_sequence(pos, 24, True)                   # points
+        pos = skip_sequence(pos, 16)                         # colors
+        pos = skip_string(pos)                               # texture_resource
+        pos = ((pos + 3) & ~3) + 8                           # texture.header.stamp
+        pos = skip_string(skip_string(pos))                  # texture frame_id, format
+        pos = skip_sequence(pos, 1)                          # texture.data
+        pos = skip_sequence(pos, 8)                          # uv_coordinates
+        pos = skip_string(skip_string(pos))                  # text, mesh_resource
+        pos = skip_sequence(skip_string(pos), 1)             # mesh_file filename, data
+        pos += 1                                             # mesh_use_embedded_materials
+        if pos > len(data):
+            raise IndexError
+        fields = (frame_id, ns, marker_id, marker_type, action, x, y, sx, sy)
+        return fields, _Layout(frame, ns_at, ints - start, doubles - start, tuple(lengths),
+                               ((pos + 3) & ~3) - start)
+
+
+def _announced(data: bytes, u32) -> int:
+    count, = u32(data, 4)
+    if count > (len(data) - 8) // MIN_MARKER_BYTES:
+        raise MessageError(f'obstacles: truncated message ({count} markers announced in '
+                           f'{len(data)} bytes)')
+    return count
+
+
+def marker_rows(serialized: bytes) -> List[tuple]:
+    """
+    Return one tuple of FIELDS per marker of a serialized MarkerArray, walking its CDR.
+
+    Raise MessageError for a truncated or malformed message and UnsupportedEncoding for
+    another encapsulation.
+    """
+    walker = _Walker(bytes(serialized))
+    try:
+        rows, pos = [], 8
+        for _ in range(_announced(walker.data, walker.u32)):
+            fields, layout = walker.marker(pos)
+            rows.append(fields)
+            pos += layout.stride
+    except (struct.error, IndexError) as error:
+        raise MessageError('obstacles: truncated or malformed message') from error
+    return rows
+
+
+def marker_columns(serialized: bytes) -> MarkerColumns:
+    """
+    Return the MarkerColumns of a serialized MarkerArray (the fields of marker_rows).
+
+    Markers that share the layout of the first (or, when a marker's length is not a
+    multiple of 8, of the first two alternately) are read at once: the layout is checked on
+    every marker (each of its string and sequence lengths; equal lengths put every later
+    field at the same place), then every field is one numpy gather.  A message that does
+    not follow the layout is walked marker by marker.  Errors as marker_rows.
+    """
+    walker = _Walker(bytes(serialized))
+    data = walker.data
+    try:
+        count = _announced(data, walker.u32)
+        if count < COLUMNS_FROM:
+            return MarkerColumns.from_rows(marker_rows(data))
+        _, first = walker.marker(8)
+        layouts = [first]
+        if first.stride % 8:
+            layouts.append(walker.marker(8 + first.stride)[1])
+        columns = _read_columns(data, walker.order, count, layouts)
+    except (struct.error, IndexError) as error:
+        raise MessageError('obstacles: truncated or malformed message') from error
+    return columns if columns is not None else MarkerColumns.from_rows(marker_rows(data))
+
+
+def _read_columns(data: bytes, order: str, count: int, layouts: list):
+    """Return the MarkerColumns if every marker follows ``layouts`` (cyclically), else None."""
+    period = sum(layout.stride for layout in layouts)
+    if period % 8:
+        return None
+    buffer = np.frombuffer(data, dtype=np.uint8)
+    index = np.arange(count)
+    group = index % len(layouts)
+    offsets = np.cumsum([0] + [layout.stride for layout in layouts])
+    starts = 8 + (index // len(layouts)) * period + offsets[group]
+    if starts[-1] + layouts[group[-1]].stride - 3 > len(data):
+        return None
+
+    def gather(at: np.ndarray, size: int) -> np.ndarray:
+        return buffer[at[:, None] + np.arange(size)]
+
+    u32, i32, f64 = (np.dtype(order + kind) for kind in ('u4', 'i4', 'f8'))
+    fields = {name: np.empty(count, dtype) for name, dtype in (
+        ('ids', np.int64), ('types', np.int64), ('actions', np.int64), ('x', float),
+        ('y', float), ('scale_x', float), ('scale_y', float))}
+    frames, namespaces = [None] * len(layouts), [None] * len(layouts)
+    for g, layout in enumerate(layouts):
+        at = starts[group == g]
+        for offset, value in layout.lengths:
+            if np.any(gather(at + offset, 4).view(u32)[:, 0] != value):
+                return None
+        ints = gather(at + layout.ints, 12).view(i32)
+        doubles = gather(at + layout.doubles, 80).view(f64)
+        for name, column in (('ids', ints[:, 0]), ('types', ints[:, 1]),
+                             ('actions', ints[:, 2]), ('x', doubles[:, 0]),
+                             ('y', doubles[:, 1]), ('scale_x', doubles[:, 7]),
+                             ('scale_y', doubles[:, 8])):
+            fields[name][group == g] = column
+        frames[g] = gather(at + layout.frame[0], layout.frame[1])
+        namespaces[g] = gather(at + layout.ns[0], layout.ns[1])
+    frame_codes, frame_names = _codes(frames, group)
+    ns_codes, ns_names = _codes(namespaces, group)
+    return MarkerColumns(frame_codes, frame_names, ns_codes, ns_names, **fields)
+
+
+def _codes(rows: list, group: np.ndarray) -> Tuple[np.ndarray, List[str]]:
+    """Code the strings of every marker (rows of bytes, one array per layout group)."""
+    texts: dict = {}
+    codes = np.empty(group.size, np.int64)
+    for g, block in enumerate(rows):
+        width = block.shape[1]
+        unique, inverse = np.unique(block.view(f'V{width}').reshape(-1) if width else
+                                    np.zeros(block.shape[0], 'V1'), return_inverse=True)
+        names = [bytes(u)[:width].decode('utf-8', 'replace') for u in unique]
+        lookup = np.array([texts.setdefault(name, len(texts)) for name in names], np.int64)
+        codes[group == g] = lookup[inverse.reshape(-1)]
+    return codes, list(texts)
+
+
+# ----------------------------------------------------------------- nav_msgs/Path, written
+#: The CDR encapsulation header that serialized_path writes: plain CDR, little endian.
+CDR_LITTLE_ENDIAN = b'\x00\x01\x00\x00'
+#: Bytes of a geometry_msgs/Pose in CDR: position x, y, z and orientation x, y, z, w.
+_POSE_BYTES = 7 * 8
+
+
+def path_yaws(points: np.ndarray) -> np.ndarray:
+    """Return the heading of each pose of a path: towards the next point (the last: as before)."""
+    n = len(points)
+    if n < 2:
+        return np.zeros(n)
+    step = np.diff(points, axis=0)
+    yaws = np.arctan2(step[:, 1], step[:, 0])
+    return np.append(yaws, yaws[-1])
+
+
+def serialized_path(points, sec: int, nanosec: int, frame_id: str) -> bytes:
+    """
+    Return the CDR of a nav_msgs/Path through ``points`` (each pose headed along the path).
+
+    Every pose has the path's header (stamp ``sec``/``nanosec``, ``frame_id``), z = 0 and the
+    orientation of path_yaws.  Written with numpy: for a 1000-pose path a fraction of a
+    millisecond, where building 1000 PoseStamped objects and converting them costs about
+    10 ms of the control loop.  Layout: the header, uint32 pose count, then per pose its
+    header (4-aligned) and 7 doubles (8-aligned).  A pose ends 8-aligned, so every pose after
+    the first starts 8-aligned and all of them share one layout: one template row, tiled.
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    n = len(points)
+    frame = frame_id.encode('utf-8') + b'\0'
+    header = struct.pack('<iII', sec, nanosec, len(frame)) + frame
+    out = bytearray(CDR_LITTLE_ENDIAN)
+
+    def pad(size: int) -> None:
+        out.extend(bytes(-(len(out) - len(CDR_LITTLE_ENDIAN)) % size))
+
+    out += header
+    pad(4)
+    out += struct.pack('<I', n)
+    if n == 0:
+        return bytes(out)
+    yaws = path_yaws(points)
+    poses = np.zeros((n, 7), dtype='<f8')
+    poses[:, 0:2] = points
+    poses[:, 5], poses[:, 6] = np.sin(0.5 * yaws), np.cos(0.5 * yaws)
+    out += header
+    pad(8)
+    out += poses[0].tobytes()
+    if n > 1:
+        start = len(out)
+        out += header
+        pad(8)
+        at = len(out) - start
+        rows = np.zeros((n - 1, at + _POSE_BYTES), dtype=np.uint8)
+        rows[:, :at] = np.frombuffer(bytes(out[start:]), dtype=np.uint8)
+        rows[:, at:] = poses[1:].view(np.uint8).reshape(n - 1, _POSE_BYTES)
+        del out[start:]
+        out += rows.tobytes()
+    return bytes(out)

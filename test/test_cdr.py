@@ -1,0 +1,123 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""The hand-written CDR (cdr.py): it reads and writes what rclpy's own serializer does."""
+
+import math
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, PoseStamped
+from hypothesis import given, settings, strategies as st
+from nav_msgs.msg import Path
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
+
+from apf_planner import cdr
+
+
+def marker(x=0.0, y=0.0, sx=1.0, sy=1.0, ns='obstacles', marker_id=0, frame='map',
+           marker_type=Marker.CYLINDER, action=Marker.ADD) -> Marker:
+    m = Marker(ns=ns, id=marker_id, type=marker_type, action=action)
+    m.header.frame_id = frame
+    m.pose.position.x, m.pose.position.y = float(x), float(y)
+    m.pose.orientation.w = 1.0
+    m.scale.x, m.scale.y, m.scale.z = float(sx), float(sy), 1.0
+    return m
+
+
+def decoded_rows(serialized: bytes) -> list:
+    """The FIELDS of every marker as rclpy decodes them."""
+    return [(m.header.frame_id, m.ns, m.id, m.type, m.action, m.pose.position.x,
+             m.pose.position.y, m.scale.x, m.scale.y)
+            for m in deserialize_message(serialized, MarkerArray).markers]
+
+
+def test_markers_of_every_layout_are_read_as_rclpy_decodes_them():
+    markers = []
+    for i in range(40):
+        m = marker(0.1 * i, -0.2 * i, 0.3 + i, 0.1 * i, ns='n' * (i % 7), marker_id=i - 20,
+                   frame='f' * (i % 5), marker_type=i % 12, action=i % 4)
+        m.points = [Point(x=float(k)) for k in range(i % 3)]
+        m.colors = [ColorRGBA(r=1.0)] * (i % 2)
+        m.texture_resource, m.texture.format = 't' * (i % 3), 'png'[:i % 4]
+        m.texture.header.frame_id = 'h' * (i % 6)
+        m.texture.data = bytes(i % 5)
+        m.uv_coordinates = [UVCoordinate(u=0.5)] * (i % 3)
+        m.text, m.mesh_resource = 'é' * (i % 4), 'm' * (i % 2)
+        m.mesh_file.filename, m.mesh_file.data = 'x' * (i % 3), bytes(i % 7)
+        m.frame_locked = m.mesh_use_embedded_materials = bool(i % 2)
+        markers.append(m)
+    serialized = serialize_message(MarkerArray(markers=markers))
+    assert cdr.marker_rows(serialized) == decoded_rows(serialized)
+    assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
+
+
+# Namespace lengths that make a marker's CDR a multiple of 8 bytes long and one that does not
+# (then two layouts alternate): both read as columns.
+@pytest.mark.parametrize('ns', ['obstacles', 'obstacle', 'ob', 'o'])
+def test_markers_built_alike_are_read_at_once_as_columns(ns, monkeypatch):
+    markers = [marker(0.5 * i, -0.25 * i, 0.2 + 0.01 * i, 0.0, ns=ns, marker_id=i)
+               for i in range(50)]
+    serialized = serialize_message(MarkerArray(markers=markers))
+
+    def walked(data):
+        raise AssertionError('markers built alike must not be walked one by one')
+
+    monkeypatch.setattr(cdr, 'marker_rows', walked)
+    assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
+
+
+TEMPLATES = st.sampled_from([
+    dict(ns='obstacles'), dict(ns='ob', frame='odom'), dict(ns='', marker_type=Marker.SPHERE),
+    dict(ns='abc', action=Marker.DELETE), dict(ns='abcd', action=Marker.DELETEALL)])
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(TEMPLATES, st.floats(-1e3, 1e3), st.integers(-5, 5),
+                          st.booleans()), max_size=30))
+def test_any_mix_of_markers_is_read_as_rclpy_decodes_it(parts):
+    markers = []
+    for template, value, marker_id, with_text in parts:
+        m = marker(value, -value, abs(value) + 0.1, 0.0, marker_id=marker_id, **template)
+        m.text = 'label' if with_text else ''
+        markers.append(m)
+    serialized = serialize_message(MarkerArray(markers=markers))
+    assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
+
+
+def test_a_truncated_uniform_array_is_a_message_error():
+    serialized = serialize_message(MarkerArray(markers=[marker(marker_id=i)
+                                                        for i in range(20)]))
+    for end in (len(serialized) - 1, len(serialized) // 2, 9):
+        with pytest.raises(cdr.MessageError, match='^obstacles: truncated'):
+            cdr.marker_columns(serialized[:end])
+
+
+# ----------------------------------------------------------------- nav_msgs/Path, written
+def path_message(points, sec, nanosec, frame_id) -> Path:
+    """The Path that serialized_path stands for, built from message objects."""
+    header = Header(frame_id=frame_id, stamp=Time(sec=sec, nanosec=nanosec))
+    poses = []
+    for (x, y), yaw in zip(points, cdr.path_yaws(np.asarray(points).reshape(-1, 2))):
+        pose = PoseStamped(header=header)
+        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+        pose.pose.orientation.z, pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        poses.append(pose)
+    return Path(header=header, poses=poses)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3)), max_size=12),
+       st.integers(-2 ** 31, 2 ** 31 - 1), st.integers(0, 2 ** 32 - 1),
+       st.text(st.characters(blacklist_characters='\0'), max_size=9))
+def test_the_path_written_as_cdr_decodes_to_the_path_of_message_objects(
+        points, sec, nanosec, frame_id):
+    data = cdr.serialized_path(points, sec, nanosec, frame_id)
+    assert deserialize_message(data, Path) == path_message(points, sec, nanosec, frame_id)
+
+
+def test_the_poses_of_a_path_head_towards_the_next_point():
+    yaws = cdr.path_yaws(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
+    np.testing.assert_allclose(yaws, [0.0, math.pi / 2, math.pi / 2])
