@@ -256,28 +256,33 @@ def _read_columns(data: bytes, order: str, count: int, layouts: list):
     if starts[-1] + layouts[group[-1]].stride - 3 > len(data):
         return None
 
-    def gather(at: np.ndarray, size: int) -> np.ndarray:
-        return buffer[at[:, None] + np.arange(size)]
-
     u32, i32, f64 = (np.dtype(order + kind) for kind in ('u4', 'i4', 'f8'))
     fields = {name: np.empty(count, dtype) for name, dtype in (
         ('ids', np.int64), ('types', np.int64), ('actions', np.int64), ('x', float),
         ('y', float), ('scale_x', float), ('scale_y', float))}
     frames, namespaces = [None] * len(layouts), [None] * len(layouts)
     for g, layout in enumerate(layouts):
-        at = starts[group == g]
-        for offset, value in layout.lengths:
-            if np.any(gather(at + offset, 4).view(u32)[:, 0] != value):
-                return None
-        ints = gather(at + layout.ints, 12).view(i32)
-        doubles = gather(at + layout.doubles, 80).view(f64)
+        members = group == g
+        # One gather per group: every length field, the ints, the doubles, the two strings.
+        lengths = np.array([offset for offset, _ in layout.lengths], dtype=np.intp)
+        spans = [(lengths[:, None] + np.arange(4)).reshape(-1),
+                 layout.ints + np.arange(12), layout.doubles + np.arange(80),
+                 layout.frame[0] + np.arange(layout.frame[1]),
+                 layout.ns[0] + np.arange(layout.ns[1])]
+        cut = np.cumsum([span.size for span in spans])
+        block = buffer[starts[members][:, None] + np.concatenate(spans)[None, :]]
+        found = block[:, :cut[0]].copy().view(u32)
+        if np.any(found != np.array([value for _, value in layout.lengths], dtype=u32)):
+            return None
+        ints = block[:, cut[0]:cut[1]].copy().view(i32)
+        doubles = block[:, cut[1]:cut[2]].copy().view(f64)
         for name, column in (('ids', ints[:, 0]), ('types', ints[:, 1]),
                              ('actions', ints[:, 2]), ('x', doubles[:, 0]),
                              ('y', doubles[:, 1]), ('scale_x', doubles[:, 7]),
                              ('scale_y', doubles[:, 8])):
-            fields[name][group == g] = column
-        frames[g] = gather(at + layout.frame[0], layout.frame[1])
-        namespaces[g] = gather(at + layout.ns[0], layout.ns[1])
+            fields[name][members] = column
+        frames[g] = np.ascontiguousarray(block[:, cut[2]:cut[3]])
+        namespaces[g] = np.ascontiguousarray(block[:, cut[3]:cut[4]])
     frame_codes, frame_names = _codes(frames, group)
     ns_codes, ns_names = _codes(namespaces, group)
     return MarkerColumns(frame_codes, frame_names, ns_codes, ns_names, **fields)
@@ -289,8 +294,12 @@ def _codes(rows: list, group: np.ndarray) -> Tuple[np.ndarray, List[str]]:
     codes = np.empty(group.size, np.int64)
     for g, block in enumerate(rows):
         width = block.shape[1]
-        unique, inverse = np.unique(block.view(f'V{width}').reshape(-1) if width else
-                                    np.zeros(block.shape[0], 'V1'), return_inverse=True)
+        if not width or np.array_equal(block, np.broadcast_to(block[0], block.shape)):
+            # the usual case: one namespace, one frame
+            text = bytes(block[0]).decode('utf-8', 'replace')
+            codes[group == g] = texts.setdefault(text, len(texts))
+            continue
+        unique, inverse = np.unique(block.view(f'V{width}').reshape(-1), return_inverse=True)
         names = [bytes(u)[:width].decode('utf-8', 'replace') for u in unique]
         lookup = np.array([texts.setdefault(name, len(texts)) for name in names], np.int64)
         codes[group == g] = lookup[inverse.reshape(-1)]

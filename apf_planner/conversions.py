@@ -125,32 +125,33 @@ def obstacles_from_columns(columns: MarkerColumns, frame_id: str) -> MarkerObsta
     """
     actions, types = columns.actions, columns.types
     x, y, sx, sy = columns.x, columns.y, columns.scale_x, columns.scale_y
-    in_frame = np.isin(columns.frame_codes, [code for code, name in
-                                             enumerate(columns.frame_names) if name == frame_id])
+    frame = columns.frame_names.index(frame_id) if frame_id in columns.frame_names else -1
     with np.errstate(invalid='ignore'):
-        good = ((actions == Marker.ADD) & np.isin(types, list(OBSTACLE_TYPES)) & in_frame
-                & np.isfinite(x) & np.isfinite(y) & np.isfinite(sx) & (sx > 0.0)
-                & np.isfinite(sy) & (sy >= 0.0))
+        good = ((actions == Marker.ADD) & ((types == Marker.CYLINDER) | (types == Marker.SPHERE))
+                & (columns.frame_codes == frame) & np.isfinite(x) & np.isfinite(y)
+                & np.isfinite(sx) & (sx > 0.0) & np.isfinite(sy) & (sy >= 0.0))
     delete_all = actions == Marker.DELETEALL
-    dropped = np.flatnonzero(~good & ~delete_all & (actions != Marker.DELETE))
     problems = []
-    for index in dropped:  # only the bad markers
-        try:
-            _circle(columns.frame_names[columns.frame_codes[index]], int(types[index]),
-                    int(actions[index]), float(x[index]), float(y[index]), float(sx[index]),
-                    float(sy[index]), frame_id, f"marker {index} (ns "
-                    f"'{columns.ns_names[columns.ns_codes[index]]}', id {columns.ids[index]})")
-        except MessageError as error:
-            problems.append(str(error))
-    segment = np.cumsum(delete_all)
+    if not good.all():
+        for index in np.flatnonzero(~good & ~delete_all & (actions != Marker.DELETE)):
+            try:  # only the bad markers cost Python work
+                _circle(columns.frame_names[columns.frame_codes[index]], int(types[index]),
+                        int(actions[index]), float(x[index]), float(y[index]),
+                        float(sx[index]), float(sy[index]), frame_id,
+                        f"marker {index} (ns '{columns.ns_names[columns.ns_codes[index]]}', "
+                        f'id {columns.ids[index]})')
+            except MessageError as error:
+                problems.append(str(error))
     obstacles = np.flatnonzero(good)
-    keys = np.stack([segment[obstacles], columns.ns_codes[obstacles],
-                     columns.ids[obstacles]], axis=1)
-    _, last_reversed = np.unique(keys[::-1], axis=0, return_index=True)
-    last = np.sort(obstacles.size - 1 - last_reversed) if obstacles.size else obstacles
+    segment = np.cumsum(delete_all)[obstacles]
+    ns, ids = columns.ns_codes[obstacles], columns.ids[obstacles]
+    # Sort by (segment, ns, id, position); the last of each run of equal keys is kept.
+    order = np.lexsort((obstacles, ids, ns, segment))
+    key_changes = ((segment[order][1:] != segment[order][:-1]) | (ns[order][1:] != ns[order][:-1])
+                   | (ids[order][1:] != ids[order][:-1]))
+    last = order[np.append(key_changes, True)] if order.size else order
     duplicates = obstacles.size - last.size
-    kept = obstacles[last]
-    kept = kept[segment[kept] == segment[-1]] if kept.size else kept
+    kept = np.sort(obstacles[last[segment[last] == delete_all.sum()]])
     return MarkerObstacles(np.stack([x[kept], y[kept]], axis=1).astype(float).reshape(-1, 2),
                            0.5 * np.maximum(sx[kept], sy[kept]).astype(float), problems,
                            int(duplicates))

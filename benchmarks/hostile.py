@@ -12,15 +12,17 @@ going back and forth between two goals, and measures each phase for --seconds:
 * ``goal flood``: 2000 goals per second, alternating between the two goals;
 * ``obstacles 500 Hz``: the 100-obstacle set re-sent 500 times per second, every message
   moved by 1 cm (each one a new world);
-* ``huge messages``: one message of 10^4 markers (within max_obstacles, used), then after
-  half the phase one of 10^5 (over it: refused, robot stopped), then the 100 again;
+* ``huge messages`` (twice, to show that the memory they take is taken once): one message of
+  10^4 markers (within max_obstacles, used), then after half the phase one of 10^5 (over it:
+  refused, robot stopped), then the 100 again;
 * ``publisher restarts``: the set published at 10 Hz by a node that is destroyed and made
   again every 0.5 s (its latched sample arrives with every new writer);
 * ``calm again``: the memory after all of it.
 
-The tick rate is counted from ``odom`` (one per tick, stamped by the node's clock), compared
-with the calm phase of the same run.  DDS stays on this machine
-(ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), in ROS_DOMAIN_ID if set, else a domain of its own.
+After WARMUP s of calm, unmeasured.  The tick rate is counted from ``odom`` (one per tick,
+stamped by the node's clock), compared with the calm phase of the same run.  DDS stays on
+this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), in ROS_DOMAIN_ID if set, else a
+domain of its own.
 """
 
 from __future__ import annotations
@@ -43,8 +45,10 @@ import numpy as np
 from benchmarks.node_bench import _executable, _rss_kib
 from benchmarks.soak import ERROR, obstacle_markers, RESULTS, source, WARNING, write_params
 
-PHASES = ('calm', 'goal flood', 'obstacles 500 Hz', 'huge messages', 'publisher restarts',
-          'calm again')
+PHASES = ('calm', 'goal flood', 'obstacles 500 Hz', 'huge messages', 'huge messages again',
+          'publisher restarts', 'calm again')
+#: Unmeasured seconds at the start (the node's first ticks, the first goals).
+WARMUP = 3.0
 
 
 def _grid(count: int, x0: float, y0: float, size: float, radius: float) -> list:
@@ -155,7 +159,7 @@ def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
             sent['publisher restarts'] += 1
 
     flood_start, burst_start, huge_stage = [0], [0], [0]
-    actions = dict(zip(PHASES, (calm, goal_flood, obstacles_500, huge, restarts, calm)))
+    actions = dict(zip(PHASES, (calm, goal_flood, obstacles_500, huge, huge, restarts, calm)))
     phases = []
     try:
         deadline = time.monotonic() + 30.0
@@ -167,8 +171,13 @@ def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
             raise RuntimeError(f'the node did not start:\n{log_path.read_text()}')
         obstacles_pub.publish(fixed)
         next_goal()
+        warm = time.monotonic() + WARMUP
+        while time.monotonic() < warm:
+            calm(0.0, 0.0)
+            executor.spin_once(timeout_sec=0.0005)
         for name in PHASES:
             flood_start[0], burst_start[0] = sent['goals'], sent['obstacle messages']
+            huge_stage[0] = 0
             begin = time.monotonic()
             first_stamp, count_before, cpu_before = time.time(), len(stamps), _cpu(process.pid)
             while (t := time.monotonic() - begin) < seconds and process.poll() is None:

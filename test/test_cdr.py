@@ -69,6 +69,14 @@ def test_markers_built_alike_are_read_at_once_as_columns(ns, monkeypatch):
     assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
 
 
+def test_markers_alike_keep_their_namespaces_and_frames_apart(monkeypatch):
+    markers = [marker(i, -i, ns=('left', 'rite', 'back')[i % 3], marker_id=i % 4,
+                      frame=('map', 'odo')[i % 2]) for i in range(30)]
+    serialized = serialize_message(MarkerArray(markers=markers))
+    monkeypatch.setattr(cdr, 'marker_rows', lambda data: pytest.fail('walked'))
+    assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
+
+
 TEMPLATES = st.sampled_from([
     dict(ns='obstacles'), dict(ns='ob', frame='odom'), dict(ns='', marker_type=Marker.SPHERE),
     dict(ns='abc', action=Marker.DELETE), dict(ns='abcd', action=Marker.DELETEALL)])
