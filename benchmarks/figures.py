@@ -15,7 +15,8 @@ import sys
 import numpy as np
 
 from apf_planner import navigation_function, potential_field
-from apf_planner.parameters import load_params_file, PlannerConfig
+from apf_planner.parameters import PlannerConfig
+from apf_planner.params_file import load_params_file
 from apf_planner.planning import plan
 from apf_planner.plotting import _pyplot, draw_path, draw_world, METHOD_COLOURS
 

@@ -139,7 +139,7 @@ PEERS = {'pgflow': pgflow_plan, 'python_motion_planning': motion_planning_plan}
 def benchmark(worlds_per_size: int = 10, sizes=(5, 20)) -> dict:
     """Return the peers and the hybrid on the paper worlds and on random worlds."""
     from benchmarks.run import ROOT
-    from apf_planner.parameters import load_params_file
+    from apf_planner.params_file import load_params_file
     peers = {}
     for name, function in PEERS.items():
         try:

@@ -24,7 +24,8 @@ import numpy as np
 
 from apf_planner import navigation_function, potential_field
 from apf_planner.hybrid import HybridPlanner, Mode
-from apf_planner.parameters import load_params_file, PlannerConfig
+from apf_planner.parameters import PlannerConfig
+from apf_planner.params_file import load_params_file
 from apf_planner.planning import plan
 from apf_planner.random_worlds import random_scenario
 from benchmarks.shortest_path import visibility_shortest_path

@@ -4,7 +4,8 @@
 
 from pathlib import Path
 
-from apf_planner.parameters import load_params_file, PlannerConfig
+from apf_planner.parameters import PlannerConfig
+from apf_planner.params_file import load_params_file
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / 'config'
 GOAL_FAR = CONFIG_DIR / 'paper_goal_far.yaml'

@@ -24,7 +24,8 @@ from apf_planner.free_space import FreeSpace
 from apf_planner.hybrid import Mode
 from apf_planner.navigator import Navigator
 from apf_planner.node_parameters import check_node_parameters
-from apf_planner.parameters import load_params_file, ParameterError
+from apf_planner.parameters import ParameterError
+from apf_planner.params_file import load_params_file
 from apf_planner.plant import Pose2D, SimulatedPlant
 from apf_planner.world import InvalidWorldError
 from scenarios import GOAL_FAR, LOCAL_MINIMUM

@@ -8,8 +8,9 @@ import math
 import pytest
 
 from apf_planner.parameters import (check_parameters, check_value, default_values,
-                                    load_params_file, override, ParameterError, PlannerConfig,
-                                    ROS_OWN_PARAMETERS, SPEC_BY_NAME, SPECS)
+                                    ParameterError, PlannerConfig, ROS_OWN_PARAMETERS,
+                                    SPEC_BY_NAME, SPECS)
+from apf_planner.params_file import load_params_file, override
 from scenarios import CONFIG_DIR, DEFAULTS
 
 
