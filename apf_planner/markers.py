@@ -12,7 +12,6 @@ went away are deleted (DELETE with their ns and id).  At most MAX_DRAWN obstacle
 
 from __future__ import annotations
 
-import math
 from typing import Optional
 
 from geometry_msgs.msg import Point
@@ -21,7 +20,7 @@ import numpy as np
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .cdr import serialized_path
+from .cdr import MarkerArrayWriter, serialized_path
 from .conversions import quaternion_from_yaw
 
 #: Points of the workspace boundary ring.
@@ -36,10 +35,10 @@ def _colour(r: float, g: float, b: float, a: float = 1.0) -> ColorRGBA:
     return ColorRGBA(r=r, g=g, b=b, a=a)
 
 
-def _ring(x: float, y: float, radius: float) -> list:
+def _ring(x: float, y: float, radius: float) -> np.ndarray:
+    """Return the (RING_POINTS + 1, 2) points of a closed circle."""
     angles = np.linspace(0.0, 2.0 * np.pi, RING_POINTS + 1)
-    return [Point(x=float(x + radius * math.cos(a)), y=float(y + radius * math.sin(a)))
-            for a in angles]
+    return np.column_stack([x + radius * np.cos(angles), y + radius * np.sin(angles)])
 
 
 def _marker(header: Header, ns: str, marker_id: int, marker_type: int) -> Marker:
@@ -48,67 +47,46 @@ def _marker(header: Header, ns: str, marker_id: int, marker_type: int) -> Marker
     return marker
 
 
-class Discs:
+#: The world's discs: namespace, height (m), colour (r, g, b, a).
+OBSTACLE_DISC = ('obstacles', 0.5, (0.45, 0.45, 0.45, 1.0))
+INFLUENCE_DISC = ('influence', 0.01, (0.9, 0.6, 0.1, 0.15))
+SCAN_DISC = ('scan_obstacles', 0.02, (0.8, 0.1, 0.8, 0.5))
+
+
+def world_array(world, influence_distance: float, frame_id: str, workspace=None,
+                scan_circles=None, previous: Optional[dict] = None) -> tuple:
     """
-    Flat CYLINDER markers kept from one world publish to the next: only their numbers change.
+    Return (the serialized MarkerArray of the world, its marker count per namespace).
 
-    Building a Marker object costs tens of microseconds; a world that moves at every message
-    is redrawn at the visualization rate, so its markers are made once per (ns, id) and then
-    only moved and resized.  At most MAX_DRAWN per namespace are kept.
+    The planner's obstacles are grey cylinders, their influence zones (radius r +
+    robot_radius + d0) flat translucent orange discs, the scan's circles flat purple discs
+    (ids 0, 1, ... in each namespace; at most MAX_DRAWN each), and the workspace boundary a
+    line strip: written as CDR by numpy (cdr.MarkerArrayWriter), so that a world that changes
+    at every message costs the control loop a fraction of a millisecond at the visualization
+    rate.  ``previous`` (the counts of the last call) gives a DELETE for every id that went
+    away.  ``workspace`` (centre, radius) is the real workspace when the planner's has grown
+    over a straddling obstacle; ``scan_circles`` (centres, radii) are the scan's own circles.
     """
-
-    def __init__(self) -> None:
-        """Start with no markers."""
-        self._markers: dict = {}
-
-    def get(self, header: Header, ns: str, marker_id: int, x: float, y: float,
-            radius: float, height: float, colour: ColorRGBA) -> Marker:
-        """Return the CYLINDER (ns, marker_id) of ``radius`` at (x, y), standing on z = 0."""
-        cylinder = self._markers.get((ns, marker_id))
-        if cylinder is None:
-            cylinder = self._markers[(ns, marker_id)] = _marker(header, ns, marker_id,
-                                                                Marker.CYLINDER)
-        cylinder.header = header
-        cylinder.pose.position.x, cylinder.pose.position.y = float(x), float(y)
-        cylinder.pose.position.z = 0.5 * height
-        cylinder.scale.x = cylinder.scale.y = float(2.0 * radius)
-        cylinder.scale.z = height
-        cylinder.color = colour
-        return cylinder
-
-
-def world_markers(world, influence_distance: float, header: Header, workspace=None,
-                  scan_circles=None, discs: Optional[Discs] = None) -> list:
-    """
-    Markers of the world: the planner's obstacles, influence discs, workspace, scan circles.
-
-    Obstacles are grey cylinders, their influence zones (radius r + robot_radius + d0) flat
-    translucent orange discs, the scan's circles flat purple discs: cylinders, not line
-    strips, so that a world of hundreds of obstacles costs the control loop little; ``discs``
-    keeps them from one call to the next.
-
-    ``workspace`` (centre, radius) is the real workspace when the planner's has grown over a
-    straddling obstacle; ``scan_circles`` (centres, radii) are the scan's own circles.
-    """
-    discs = discs if discs is not None else Discs()
-    grey, orange, purple = (_colour(0.45, 0.45, 0.45), _colour(0.9, 0.6, 0.1, 0.15),
-                            _colour(0.8, 0.1, 0.8, 0.5))
-    markers = []
-    drawn = zip(world.obstacle_centers[:MAX_DRAWN], world.obstacle_radii[:MAX_DRAWN])
-    for i, ((x, y), r) in enumerate(drawn):
-        markers.append(discs.get(header, 'obstacles', i, x, y, r, 0.5, grey))
-        markers.append(discs.get(header, 'influence', i, x, y,
-                                 r + world.robot_radius + influence_distance, 0.01, orange))
+    centers, radii = world.obstacle_centers[:MAX_DRAWN], world.obstacle_radii[:MAX_DRAWN]
+    discs = [(OBSTACLE_DISC, centers, radii),
+             (INFLUENCE_DISC, centers, radii + world.robot_radius + influence_distance)]
     if scan_circles is not None:
-        for i, ((x, y), r) in enumerate(zip(scan_circles[0][:MAX_DRAWN],
-                                            scan_circles[1][:MAX_DRAWN])):
-            markers.append(discs.get(header, 'scan_obstacles', i, x, y, r, 0.02, purple))
+        discs.append((SCAN_DISC, scan_circles[0][:MAX_DRAWN], scan_circles[1][:MAX_DRAWN]))
+    counts = {ns: len(r) for (ns, _, _), _, r in discs}
+    counts['workspace'] = 1
+    writer = MarkerArrayWriter()
+    for ns, count in sorted((previous or {}).items()):
+        for marker_id in range(counts.get(ns, 0), count):
+            writer.marker(frame_id, ns, marker_id, Marker.ARROW, Marker.DELETE)
+    for (ns, height, rgba), c, r in discs:
+        c = np.asarray(c, float).reshape(-1, 2)
+        writer.discs(frame_id, ns, np.arange(len(r)), c[:, 0], c[:, 1], r, height, rgba)
     center, radius = workspace if workspace is not None else (world.center, world.radius)
-    boundary = _marker(header, 'workspace', 0, Marker.LINE_STRIP)
-    boundary.points = _ring(center[0], center[1], radius)
-    boundary.scale.x = 0.05
-    boundary.color = _colour(0.1, 0.1, 0.1)
-    return markers + [boundary]
+    ring = _ring(center[0], center[1], radius)
+    writer.marker(frame_id, 'workspace', 0, Marker.LINE_STRIP, Marker.ADD,
+                  scale=(0.05, 0.0, 0.0), rgba=(0.1, 0.1, 0.1, 1.0),
+                  points=np.column_stack([ring, np.zeros(len(ring))]))
+    return writer.data(), counts
 
 
 def _arrow(header: Header, marker_id: int, origin, force, colour: ColorRGBA) -> Marker:
@@ -174,7 +152,7 @@ class MarkerPublisher:
         """Create both publishers with ``create_publisher(type, topic, qos)``."""
         self.world_publisher = create_publisher(MarkerArray, 'markers', qos)
         self.moving_publisher = create_publisher(MarkerArray, 'markers', qos)
-        self._world_keys: set = set()
+        self._world_counts: dict = {}
         self._moving_keys: set = set()
 
     @property
@@ -182,10 +160,12 @@ class MarkerPublisher:
         """Return the world and the moving-parts publisher, for the node to destroy."""
         return self.world_publisher, self.moving_publisher
 
-    def publish_world(self, markers: list, header: Header) -> None:
-        """Publish the world's markers (and DELETE those that went away)."""
-        message, self._world_keys = marker_array(markers, self._world_keys, header)
-        self.world_publisher.publish(message)
+    def publish_world(self, world, influence_distance: float, frame_id: str, workspace=None,
+                      scan_circles=None) -> None:
+        """Publish the world's markers, world_array (and DELETE those that went away)."""
+        data, self._world_counts = world_array(world, influence_distance, frame_id,
+                                               workspace, scan_circles, self._world_counts)
+        self.world_publisher.publish(data)
 
     def publish_moving(self, markers: list, header: Header) -> None:
         """Publish the moving parts' markers (and DELETE those that went away)."""
@@ -206,7 +186,6 @@ class Visualization:
         self.path_publisher = create_publisher(Path, 'path', qos)
         self.markers = MarkerPublisher(create_publisher, qos)
         self._world_version = -1
-        self._discs = Discs()
 
     @property
     def publishers(self) -> tuple:
@@ -222,10 +201,10 @@ class Visualization:
         if navigator.world_version != self._world_version:
             self._world_version = navigator.world_version
             scan = navigator.scan
-            self.markers.publish_world(world_markers(
-                navigator.world, config.influence_distance, Header(frame_id=config.frame_id),
+            self.markers.publish_world(
+                navigator.world, config.influence_distance, config.frame_id,
                 (config.workspace_center, config.workspace_radius),
-                (scan.centers, scan.radii) if scan is not None else None, self._discs), header)
+                (scan.centers, scan.radii) if scan is not None else None)
         pose = navigator.pose
         if pose is None:
             return

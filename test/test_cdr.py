@@ -129,3 +129,46 @@ def test_the_path_written_as_cdr_decodes_to_the_path_of_message_objects(
 def test_the_poses_of_a_path_head_towards_the_next_point():
     yaws = cdr.path_yaws(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
     np.testing.assert_allclose(yaws, [0.0, math.pi / 2, math.pi / 2])
+
+
+# ----------------------------------------------------------------- MarkerArray, written
+def normalized(markers) -> MarkerArray:
+    """A MarkerArray as it comes back from the wire (colours rounded to float32)."""
+    return deserialize_message(serialize_message(MarkerArray(markers=markers)), MarkerArray)
+
+
+def disc_marker(frame, ns, marker_id, x, y, radius, height, rgba) -> Marker:
+    m = marker(x, y, 2.0 * radius, 2.0 * radius, ns=ns, marker_id=marker_id, frame=frame)
+    m.pose.position.z, m.scale.z = 0.5 * height, height
+    m.color = ColorRGBA(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
+    return m
+
+
+def strip_marker(frame, k) -> Marker:
+    m = Marker(ns='p' * k, id=k, type=Marker.LINE_STRIP, action=Marker.ADD)
+    m.header.frame_id = frame
+    m.pose.orientation.w = 1.0
+    m.scale.x = 0.05
+    m.color = ColorRGBA(r=0.1, g=0.1, b=0.1, a=1.0)
+    m.points = [Point(x=float(k), y=float(k), z=float(k))] * k
+    return m
+
+
+# Frames, namespaces and markers before the discs that put them at every alignment, and
+# group sizes that show a constant, an alternating and a first-then-constant layout.
+@pytest.mark.parametrize('frame', ['', 'map', 'odom', 'world12'])
+@pytest.mark.parametrize('ns', ['obstacles', 'influence', 'o', 'scan_obstacles'])
+@pytest.mark.parametrize('before', [0, 1, 2, 3])
+def test_discs_written_as_cdr_decode_to_the_markers_they_stand_for(frame, ns, before):
+    rng = np.random.default_rng(before)
+    writer, expected = cdr.MarkerArrayWriter(), []
+    for k in range(before):
+        writer.marker(frame, 'p' * k, k, Marker.LINE_STRIP, Marker.ADD, scale=(0.05, 0, 0),
+                      rgba=(0.1, 0.1, 0.1, 1.0), points=np.full((k, 3), float(k)))
+        expected.append(strip_marker(frame, k))
+    for n in (1, 2, 3, 7):
+        x, y, r = rng.uniform(-5, 5, n), rng.uniform(-5, 5, n), rng.uniform(0.1, 1.0, n)
+        writer.discs(frame, ns, np.arange(n) + 3, x, y, r, 0.5, (0.45, 0.45, 0.45, 1.0))
+        expected += [disc_marker(frame, ns, i + 3, *xyr, 0.5, (0.45, 0.45, 0.45, 1.0))
+                     for i, xyr in enumerate(zip(x, y, r))]
+    assert deserialize_message(writer.data(), MarkerArray) == normalized(expected)
