@@ -390,7 +390,7 @@ class MarkerArrayWriter:
                scale: Sequence[float] = (0.0, 0.0, 0.0),
                rgba: Sequence[float] = (0.0, 0.0, 0.0, 0.0), points: np.ndarray = None,
                stamp: Tuple[int, int] = (0, 0)) -> None:
-        """Append one marker (``pose``: x, y, z, qx, qy, qz, qw; ``points``: (K, 3))."""
+        """Append one marker; ``pose`` is x, y, z, qx, qy, qz, qw and ``points`` (K, 3)."""
         self._out += _marker_cdr(len(self._out), frame_id, ns, marker_id, marker_type, action,
                                  pose, scale, rgba, points, stamp)[0]
         self._count += 1
