@@ -166,6 +166,11 @@ class Navigator:
         if not same:  # a re-sent, unchanged set costs nothing but its time stamp
             self._rebuild()
 
+    def refuse_goal(self, reason: str) -> None:
+        """A goal message was refused: with no goal to keep, the state is invalid (``reason``)."""
+        if self.goal is None:
+            self.rollout, self._goal_refused = None, reason
+
     def refuse_obstacles(self, reason: str, now: float) -> None:
         """Stop until a usable obstacle message arrives (the newest was unusable)."""
         self._refused = reason

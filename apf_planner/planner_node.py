@@ -272,9 +272,7 @@ class PlannerNode(LifecycleNode):
         kept = '; no valid goal' if goal is None else \
             f'; current goal ({goal[0]:.3f}, {goal[1]:.3f}) kept'
         self.get_logger().warning(f'goal rejected: {text}{kept}', throttle_duration_sec=THROTTLE)
-        if goal is None:
-            self._navigator.clear_goal()
-            self._navigator._goal_refused = f'goal rejected: {text}'
+        self._navigator.refuse_goal(f'goal rejected: {text}')
 
     def _on_obstacles(self, serialized: bytes) -> None:
         """Keep the newest obstacle message (and when it came) for the next tick."""
