@@ -21,6 +21,16 @@ The rules (the "moving step" is s = max_speed / control_rate, 0.05 m by default)
    goal distance for a long time, or a vanishing APF force; for the hybrid also a detour
    (less than local_minimum.detour_ratio of the window travel gained towards the goal).
 4. APF -> navigation function (hybrid only) on a trap; the trap point is remembered.
+4b. In a pocket (sphere_world.py rule 2d: the robot inside a group of obstacles that would be
+   one obstacle but for it, such as a U, the goal outside), the navigation function leads to
+   the pocket's exit first, a point outside the group's enclosing circle in straight sight of
+   the robot: inside the pocket the group's circles are shrunk apart, and their gaps, which
+   the real shapes close, would lead the descent to the goal into the pocket's walls.  The
+   newest exit wins; once no pocket is reported the last exit is kept until the robot is
+   within a moving step of it (or it is no longer free), so the robot leaves the pocket by
+   more than COVER_DEPTH and the group is one obstacle again, which the navigation function
+   goes around to the goal.  While it heads for an exit the trap detector measures progress
+   towards the exit and there is no release (rule 5).
 5. Navigation function -> APF ("release") only when the robot is at least
    navigation.release_distance closer to the goal than the last trap point AND the APF
    descent direction agrees with the navigation function's (cosine above
@@ -51,6 +61,7 @@ from .enums import Method, State
 from .field_kernels import FieldKernel
 from .local_minimum import ProgressMonitor
 from .parameters import PlannerConfig
+from .sphere_world import Pocket
 from .world import World
 
 #: A navigation-function stall is a window in which the robot stayed within this many moving
@@ -96,8 +107,9 @@ class StepResult:
 class HybridPlanner:
     """Plan one goal in one world with the traditional, improved or hybrid method."""
 
-    def __init__(self, config: PlannerConfig, world: World, goal) -> None:
-        """Prepare to plan towards ``goal`` (must be in free space of ``world``)."""
+    def __init__(self, config: PlannerConfig, world: World, goal,
+                 pocket: Optional[Pocket] = None) -> None:
+        """Prepare to plan towards ``goal`` (free in ``world``); ``pocket``: rule 4b."""
         self.config = config
         self.world = world
         self.goal = np.asarray(goal, dtype=float).reshape(2)
@@ -118,6 +130,10 @@ class HybridPlanner:
         self._kick_steps = 0
         self._previous_direction: Optional[tuple] = None
         self._kick_sign = -1.0
+        self._pocket = pocket
+        #: The pocket exit the navigation function heads for (rule 4b), and its field.
+        self.exit: Optional[np.ndarray] = None
+        self._exit_kernel: Optional[FieldKernel] = None
 
     def _build_monitors(self) -> None:
         """Create the trap detectors of the APF and of the navigation function (rule 3, 6)."""
@@ -136,19 +152,24 @@ class HybridPlanner:
         self._monitor = (self._navigation_monitor if self.mode is Mode.NAVIGATION_FUNCTION
                          else self._apf_monitor)
 
-    def reconfigure(self, config: PlannerConfig, world: World) -> None:
+    def reconfigure(self, config: PlannerConfig, world: World,
+                    pocket: Optional[Pocket] = None) -> None:
         """
         Go on towards the same goal in another world or with other parameters (same method).
 
         The mode, switches, trap points and step count are kept (the plan is not restarted);
         k never falls below the automatic k of the new world; the trap detectors start a new
-        window only when their parameters or the moving step changed.
+        window only when their parameters or the moving step changed.  ``pocket`` is the
+        robot's pocket in the new world (rule 4b), or None.
         """
         old = self.config
         self.config, self.world, self._gains = config, world, config.gains
         self.k = min(max(self.k, config.starting_k(world.num_obstacles)), config.navigation_k_max)
         self._kernel = FieldKernel(world, self.goal, self._gains,
                                    self.method == Method.TRADITIONAL)
+        self._pocket = pocket
+        if self.exit is not None:
+            self._exit_kernel = FieldKernel(world, self.exit, self._gains, False)
         detector = ('local_minimum_window_steps', 'local_minimum_min_displacement',
                     'local_minimum_patience_steps', 'local_minimum_detour_ratio', 'max_speed',
                     'control_rate')
@@ -158,6 +179,7 @@ class HybridPlanner:
     def restart(self) -> None:
         """Forget the progress history (after the robot was teleported)."""
         self._monitor.reset()
+        self.exit = self._exit_kernel = None  # the pocket, if any, is the next world's
         self._previous_direction = None  # no zig-zag across the jump (rule 1b)
         if self.status is not Status.REACHED:
             self.status = Status.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
@@ -181,8 +203,10 @@ class HybridPlanner:
             return self._finish(Status.STUCK, f'step budget max_steps={self.config.max_steps} '
                                               'used up')
         self.steps += 1
-        trap = self._monitor.update((x, y), distance)
         events = []
+        if self.mode is Mode.NAVIGATION_FUNCTION:
+            events.append(self._update_exit(x, y))
+        trap = self._monitor.update((x, y), self._target_distance(x, y, distance))
         if self.mode is Mode.APF:
             gx, gy, clearance = self._kernel.apf_gradient(x, y)
             norm = math.hypot(gx, gy)
@@ -194,6 +218,7 @@ class HybridPlanner:
                 return self._finish(Status.STUCK, f'trapped at ({x:.3f}, {y:.3f}): {trap}')
             else:
                 events.append(self._enter_navigation_function(x, y, distance, trap))
+                events.append(self._update_exit(x, y))
                 trap = None
         if self.mode is Mode.NAVIGATION_FUNCTION:
             if trap is not None:
@@ -205,13 +230,15 @@ class HybridPlanner:
                 self._kick_steps = SADDLE_KICK_STEPS
                 self._kick_sign = -self._kick_sign
                 events.append(f'navigation function stalled ({trap}): k raised to {self.k:g}')
-            ux, uy, clearance = self._kernel.navigation_descent(x, y, self.k)
+            kernel = self._kernel if self.exit is None else self._exit_kernel
+            ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
             norm = max(math.hypot(ux, uy), 1e-300)
             direction = (ux / norm, uy / norm)
             if self._kick_steps > 0:
                 self._kick_steps -= 1
                 direction = (-self._kick_sign * direction[1], self._kick_sign * direction[0])
-            release = self._release_direction(x, y, distance, direction)
+            release = None if self.exit is not None else \
+                self._release_direction(x, y, distance, direction)
             if release is not None:
                 direction = release
                 self.mode = Mode.APF
@@ -221,10 +248,45 @@ class HybridPlanner:
                 events.append(f'APF descends again at ({x:.3f}, {y:.3f}): back to the '
                               'improved APF')
         direction = self._damp_zigzag(direction)
-        velocity = self._safe_velocity(x, y, direction, min(self.config.step_length, distance),
+        ahead = distance if self.mode is Mode.APF else self._target_distance(x, y, distance)
+        velocity = self._safe_velocity(x, y, direction, min(self.config.step_length, ahead),
                                        clearance)
         self._previous_direction = direction
-        return StepResult(velocity, self.status, '; '.join(events) or None)
+        return StepResult(velocity, self.status, '; '.join(e for e in events if e) or None)
+
+    def _target_distance(self, x: float, y: float, distance: float) -> float:
+        """Return the distance to what the robot heads for: the pocket exit, else the goal."""
+        if self.exit is None:
+            return distance
+        return math.hypot(float(self.exit[0]) - x, float(self.exit[1]) - y)
+
+    def _update_exit(self, x: float, y: float) -> Optional[str]:
+        """
+        Head for the newest pocket exit, or keep the last one until it is reached (rule 4b).
+
+        Returns the event text when the robot starts or stops heading for an exit.
+        """
+        pocket = self._pocket
+        if pocket is not None:
+            if self.exit is not None and np.array_equal(pocket.exit, self.exit):
+                return None
+            started = self.exit is None
+            self.exit = np.array(pocket.exit, dtype=float)
+            self._exit_kernel = FieldKernel(self.world, self.exit, self._gains, False)
+            if not started:
+                return None
+            self._monitor.reset()
+            return (f'({x:.3f}, {y:.3f}) is in a pocket of {len(pocket.members)} obstacles: '
+                    f'leaving it by ({self.exit[0]:.3f}, {self.exit[1]:.3f})')
+        if self.exit is None:
+            return None
+        ex, ey = float(self.exit[0]), float(self.exit[1])
+        if (math.hypot(ex - x, ey - y) > self.config.step_length
+                and self._kernel.clearance(ex, ey) > 0.0):
+            return None
+        self.exit = self._exit_kernel = None
+        self._monitor.reset()
+        return f'out of the pocket at ({x:.3f}, {y:.3f}): on to the goal'
 
     def _damp_zigzag(self, direction: tuple) -> tuple:
         """

@@ -11,7 +11,10 @@ message arrives (then the latest of the two wins), plus those of the newest scan
 into a valid sphere world for the planner (sphere_world.py: overlapping circles merged into an
 enclosing one, the workspace grown over straddling ones, circles outside ignored), while every
 step is checked against the real shapes (free_space.py).  Each input replaces only what came
-from the same source: the newest data about each obstacle always wins.
+from the same source: the newest data about each obstacle always wins.  The planning world
+(never the safety check) also holds the closed groups remembered for the current goal (see
+``_remember``: a U seen whole stays one obstacle where the lidar sees it in parts), and the
+robot's pocket, if any, goes to the planner (sphere_world.py rule 2d, hybrid.py rule 4b).
 
 Each ``tick(now)`` stops the robot (a zero command, a state and its reason), in this order:
 no goal (idle, or invalid after a refused goal); odometry missing, older than odom_timeout or
@@ -40,7 +43,7 @@ from .plant import BodyTwist, Pose2D, SimulatedPlant, STOP, wrap_angle
 from .planning import start_pose
 from .rollout import Rollout
 from .scan_obstacles import scan_to_obstacles
-from .sphere_world import build_sphere_world
+from .sphere_world import build_sphere_world, COVER_DEPTH
 from .world import InvalidWorldError, World
 
 #: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
@@ -48,6 +51,8 @@ from .world import InvalidWorldError, World
 SCAN_MARGIN = 0.05
 #: Robot poses kept to place a scan where it was taken (at 1 kHz: the last 0.5 s).
 HISTORY = 500
+#: Closed groups remembered per goal (see Navigator._remember); the oldest is forgotten first.
+MAX_REMEMBERED = 16
 #: Parameters whose change restarts the plan from where the robot is (the method's own state).
 REPLAN_PARAMETERS = {'method'}
 #: Parameters that only the node's outputs use: they never touch the plan.
@@ -89,6 +94,8 @@ class Navigator:
         self.goal: Optional[np.ndarray] = None
         self._goal_refused: Optional[str] = None
         self.rollout: Optional[Rollout] = None
+        #: The closed groups remembered for this goal (see _remember), planning only.
+        self.memory_centers, self.memory_radii = np.zeros((0, 2)), np.zeros(0)
         self.state, self.reason = State.IDLE, 'no goal'
         self._end_reason = ''  # why the plan ended (kept through later stops)
         self.world_version = 0
@@ -121,14 +128,16 @@ class Navigator:
     def _rebuild(self) -> None:
         """Make the planning world and the real free space of the newest data."""
         config = self.config
-        centers, radii = self.circles()
+        centers, radii = self._with_memory(*self.circles())
         keep = [point for point in (self.pose.position if self.pose else None, self.goal)
                 if point is not None]
+        route = (self.pose.position, self.goal) if len(keep) == 2 else None
         built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
                                    radii, config.robot_radius, keep_free=keep,
-                                   clear_keep_free=True)
+                                   clear_keep_free=True, route=route)
         self.sphere_world = built
         self.world = built.world
+        self._remember(built)
         # The real shapes: the circles as received, and what the lidar saw (its polylines;
         # its circles are the planner's conservative belief, not observed geometry).
         marker_centers, marker_radii = self._marker_circles()
@@ -137,7 +146,61 @@ class Navigator:
                                     self._scan.segments if self._scan is not None else None)
         self.world_version += 1
         if self.rollout is not None:
-            self.rollout.reconfigure(config, self.world, self.free_space)
+            self.rollout.reconfigure(config, self.world, self.free_space, built.pocket)
+
+    # ----------------------------------------------------------------- memory
+    def _with_memory(self, centers: np.ndarray, radii: np.ndarray) -> tuple:
+        """
+        Add the remembered closed groups to the circles, unless they would swallow a point.
+
+        A remembered circle (see _remember) that holds the robot or the goal deeper than
+        COVER_DEPTH (grown by the robot radius) is left out: there the rules of the sphere
+        world (2b-2d) decide from what is seen now.
+        """
+        if self.memory_radii.size == 0 or self.pose is None or self.goal is None:
+            return centers, radii
+        c, r = self.memory_centers, self.memory_radii
+        reach = r + self.config.robot_radius - COVER_DEPTH
+        use = ((np.hypot(*(c - self.pose.position).T) > reach)
+               & (np.hypot(*(c - self.goal).T) > reach))
+        return np.vstack([centers, c[use]]), np.concatenate([radii, r[use]])
+
+    def _remember(self, built) -> None:
+        """
+        Remember the closed groups of the new planning world for the rest of the goal.
+
+        A closed group is a planning obstacle merged from several circles (sphere_world.py
+        rule 2), or the enclosing circle of a pocket (rule 2d).  The lidar sees a group in
+        parts from some places (a U's arm edge-on from beside its tip: the tip and the rest
+        are two objects with a gap the robot cannot pass); remembered, the group stays one
+        obstacle for the planner, so the navigation function does not lead into the gap.  A
+        new circle inside a remembered one is not kept, a remembered one inside a new one is
+        replaced; at most MAX_REMEMBERED, the oldest forgotten first.  Planning only: every
+        step is still checked against the real shapes.
+        """
+        if self.goal is None:
+            return
+        merged = built.source_index.sizes() > 1
+        c = [self.memory_centers, built.world.obstacle_centers[merged]]
+        r = [self.memory_radii, built.world.obstacle_radii[merged]]
+        if built.pocket is not None:
+            c.append(built.pocket.center.reshape(1, 2))
+            r.append(np.array([built.pocket.radius]))
+        c, r = np.vstack(c), np.concatenate(r)
+        if r.size == self.memory_radii.size:
+            return
+        # j inside i: |c_i - c_j| + r_j <= r_i; of two equal circles the newer is kept
+        inside = np.hypot(*(c[:, None] - c[None]).transpose(2, 0, 1)) + r[None] <= r[:, None]
+        np.fill_diagonal(inside, False)
+        order = np.arange(r.size)
+        inside &= (r[:, None] > r[None]) | (order[:, None] > order[None])
+        keep = ~inside.any(axis=0)
+        self.memory_centers = c[keep][-MAX_REMEMBERED:]
+        self.memory_radii = r[keep][-MAX_REMEMBERED:]
+
+    def _forget(self) -> None:
+        """Forget the remembered closed groups (a new goal, or none)."""
+        self.memory_centers, self.memory_radii = np.zeros((0, 2)), np.zeros(0)
 
     # ----------------------------------------------------------------- inputs
     def set_goal(self, goal, name: str = 'goal') -> None:
@@ -149,12 +212,14 @@ class Navigator:
                 self._goal_refused = str(error)
             raise
         self.goal, self._goal_refused, self.rollout = goal, None, None
+        self._forget()
         if self.world.clearance(goal) <= 0.0:
             self._rebuild()  # a merge of the obstacles may have swallowed the new goal
 
     def clear_goal(self) -> None:
         """Forget the goal: the robot stops, the state is idle."""
         self.goal, self._goal_refused, self.rollout = None, None, None
+        self._forget()
 
     def set_markers(self, centers, radii, now: float) -> None:
         """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""
@@ -299,7 +364,8 @@ class Navigator:
         new_plan = self.rollout is None
         if new_plan:
             self.rollout = Rollout(self.config, self.world, self.goal, pose, self.free_space,
-                                   self.values['path_max_poses'], start_name='robot position')
+                                   self.values['path_max_poses'], start_name='robot position',
+                                   pocket=self.sphere_world.pocket)
         rollout = self.rollout
         if rollout.done:
             return self._hold(rollout.state, self._end_reason)

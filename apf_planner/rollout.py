@@ -44,6 +44,7 @@ from .free_space import FreeSpace
 from .hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
 from .parameters import PlannerConfig
 from .plant import BodyTwist, Pose2D, predict, STOP
+from .sphere_world import Pocket
 from .world import World
 
 #: Differential drive: the plan's head keeps this many moving steps ready ahead of the robot,
@@ -84,13 +85,18 @@ class Rollout:
 
     def __init__(self, config: PlannerConfig, world: World, goal, pose: Pose2D,
                  free_space: Optional[FreeSpace] = None,
-                 max_path_points: Optional[int] = None, start_name: str = 'start') -> None:
-        """Check that the goal and the pose are free in ``world``; raise InvalidWorldError."""
+                 max_path_points: Optional[int] = None, start_name: str = 'start',
+                 pocket: Optional[Pocket] = None) -> None:
+        """
+        Check that the goal and the pose are free in ``world``; raise InvalidWorldError.
+
+        ``pocket``: the robot's pocket in ``world`` (sphere_world.py rule 2d), if any.
+        """
         goal = world.check_free('goal', goal)
         world.check_free(start_name, pose.position)
         self.config = config
         self.goal = goal
-        self.planner = HybridPlanner(config, world, goal)
+        self.planner = HybridPlanner(config, world, goal, pocket)
         self.drive = make_drive(config)
         self.free_space = free_space or FreeSpace.of_world(world)
         # The holonomic planner's own safe step already checks its world: without other real
@@ -117,10 +123,11 @@ class Rollout:
         return self.state.final
 
     def reconfigure(self, config: PlannerConfig, world: World,
-                    free_space: Optional[FreeSpace] = None) -> None:
+                    free_space: Optional[FreeSpace] = None,
+                    pocket: Optional[Pocket] = None) -> None:
         """Go on with the same goal in a new world or with new parameters (no restart)."""
         self.config = config
-        self.planner.reconfigure(config, world)
+        self.planner.reconfigure(config, world, pocket)
         self.drive = make_drive(config)  # stateless: the previous command is kept here
         self.free_space = free_space or FreeSpace.of_world(world)
         self._guarded = free_space is not None or isinstance(self.drive, DifferentialDrive)

@@ -34,6 +34,29 @@ c0, R the workspace disk and rho = robot_radius:
    planning disk that would hold a ``keep_free`` point, grown by rho, shrinks about its
    centre to leave it (the planner must start from free space); the real shapes still stop
    a robot that is really covered.
+2d. Pocket (with ``route = (robot, goal)``; the robot must be a ``keep_free`` point): the
+   robot q is *in a pocket* when rule 2b gave up a merge because its enclosing circle (C, R)
+   held q deeper than COVER_DEPTH (a U of obstacles with the robot inside), that circle does
+   not hold the goal (|goal - C| > R + rho: seen from outside, the group is one obstacle
+   between them), and the group surrounds q: of POCKET_DIRECTIONS directions
+   u_k = (cos 2 pi k / K, sin 2 pi k / K), more than half are *closed*, i.e. the ray
+   q + t u_k meets the grown disk (r_i + rho) of an input circle of the group before the
+   circle |p - C| = R + 2 rho (a wall beside the robot closes less than half).  The exit is
+   e = q + t u on that circle, u the middle direction of the widest fan of open directions
+   whose end point is free in the planning world and inside the real workspace; without
+   one there is no pocket.  Of several such merges (one per merge round) the smallest
+   circle is the pocket.  The planning world is still the one of rule 2b (the members
+   shrunk apart, with gaps that the real shapes close); the hybrid planner leaves the
+   pocket by its exit before it descends to the goal (hybrid.py, rule 4b).
+2e. Walls (with ``route``): a merge is given up as in rule 2b when its group is *flat* and
+   has the robot and the goal on the same side.  Flat: with m the mean of the members'
+   centres and a the principal axis of their spread, every member lies in the strip
+   |(c_i - m) x a| + r_i <= w, and w <= FLAT_RATIO l, 2 l the members' extent along a.  Same
+   side: (robot - m) x a and (goal - m) x a have the same sign and both exceed w.  The
+   enclosing circle of a wall of length 2 l reaches about l in front of it, over free space
+   the robot needs (the room it is in), and the robot never has to cross that wall; a wall
+   between the robot and the goal is still merged, so that the navigation function goes
+   around it instead of into the gaps between its circles.
 3. Grow the workspace: if some grown obstacle is not strictly inside the shrunk workspace,
    |C_k - c0| + R_k + rho >= R - rho, the *planning* workspace radius grows about the same
    centre to
@@ -42,9 +65,9 @@ c0, R the workspace disk and rho = robot_radius:
    obstacle.  The robot is still held inside the real workspace (radius R) by the planner's
    own safety check.
 4. Result: ``SphereWorld.world`` is a valid ``World`` (it validates itself): every input
-   that is not ignored, dropped or shrunk (2b, 2c) lies inside one planning disk, the planning
-   disks are pairwise disjoint once grown by rho, and all are strictly inside the planning
-   workspace.
+   that is not ignored, dropped or shrunk (2b, 2c, 2e) lies inside one planning disk, the
+   planning disks are pairwise disjoint once grown by rho, and all are strictly inside the
+   planning workspace.
 
 The smallest enclosing circle of a component is exact (to rounding): the farthest-violator
 iteration of LP-type problems, vectorised over all components.  Each component keeps a
@@ -93,6 +116,12 @@ COVER_DEPTH = 0.5
 #: Rule 2c: the gap (m) left between a keep_free point and a planning disk shrunk off it.
 CLEAR_MARGIN = 1e-6
 
+#: Rule 2d: directions (evenly spaced) along which the robot looks for the way out of a pocket.
+POCKET_DIRECTIONS = 72
+
+#: Rule 2e: a group is flat (a wall) when its half-width is at most this times its half-length.
+FLAT_RATIO = 0.4
+
 #: Touch tolerance of rule 2, relative to max(1, R).
 MERGE_EPS = 1e-9
 
@@ -107,6 +136,29 @@ _ENCLOSE_PAD = 1e-12
 _SINGLE = np.array([[3, 3, 3]])
 _PAIRS = np.array([[0, 3, 3], [1, 3, 3], [2, 3, 3]])
 _TRIPLES = np.array([[0, 1, 3], [0, 2, 3], [1, 2, 3]])
+
+
+@dataclass(frozen=True)
+class Pocket:
+    """
+    Rule 2d: the robot inside a group of circles that would be one obstacle but for it.
+
+    Attributes
+    ----------
+    center, radius:
+        The enclosing circle (m) of the group that rule 2b did not merge.
+    exit:
+        (2,) the way out: a point on the circle of radius ``radius + 2 robot_radius`` about
+        ``center``, in straight sight of the robot past the group's grown circles.
+    members:
+        The input indices of the group's circles.
+
+    """
+
+    center: np.ndarray
+    radius: float
+    exit: np.ndarray
+    members: np.ndarray
 
 
 class SourceIndex(collections.abc.Sequence):
@@ -173,6 +225,8 @@ class SphereWorld:
         The real workspace radius R.
     covered:
         For each ``keep_free`` point index that is not free, the planning obstacle covering it.
+    pocket:
+        The robot's pocket and its exit (rule 2d), or None.
 
     """
 
@@ -187,6 +241,7 @@ class SphereWorld:
     grown_workspace: bool
     workspace_radius: float
     covered: Dict[int, int] = field(default_factory=dict)
+    pocket: Optional[Pocket] = None
 
     def obstacle_at(self, point: Sequence[float]) -> Optional[int]:
         """Return the planning obstacle whose grown disk holds the point, or None."""
@@ -207,14 +262,17 @@ def build_sphere_world(center: Sequence[float], radius: float, centers: np.ndarr
                        keep_free: Sequence[Sequence[float]] = (),
                        grow_margin: float = GROW_MARGIN,
                        max_inflation: float = MAX_MERGE_INFLATION,
-                       clear_keep_free: bool = False) -> SphereWorld:
+                       clear_keep_free: bool = False,
+                       route: Optional[Tuple[Sequence[float], Sequence[float]]] = None
+                       ) -> SphereWorld:
     """
     Build a valid planning world from arbitrary circles by the module's rules 0-4.
 
     ``center``/``radius`` is the real workspace disk, ``centers`` (N, 2) and ``radii`` (N,)
     the circles, ``keep_free`` (K, 2) points such as the robot and the goal whose covering
-    planning obstacle, if any, is reported in ``covered``.  Raises InvalidWorldError for a
-    bad workspace or robot radius and ValueError for mismatched shapes.
+    planning obstacle, if any, is reported in ``covered``; ``route = (robot, goal)``
+    asks for the robot's pocket (rule 2d).  Raises InvalidWorldError for a bad workspace or
+    robot radius and ValueError for mismatched shapes.
     """
     real = World(center, radius, np.zeros((0, 2)), np.zeros(0), robot_radius)
     c0, big_r, rho = real.center, real.radius, real.robot_radius
@@ -230,9 +288,10 @@ def build_sphere_world(center: Sequence[float], radius: float, centers: np.ndarr
     kept = np.flatnonzero(valid & ~outside)
 
     keep_points = np.asarray(keep_free, dtype=float).reshape(-1, 2)
-    circle_c, circle_r, owner_kept, rounds, shrunk = _merge(
+    route_points = None if route is None else np.asarray(route, dtype=float).reshape(2, 2)
+    circle_c, circle_r, owner_kept, rounds, shrunk, given_up = _merge(
         centers[kept], radii[kept], 2.0 * rho + MERGE_EPS * max(1.0, big_r), keep_points,
-        max_inflation)
+        max_inflation, route_points)
 
     if clear_keep_free and keep_points.shape[0] and circle_r.size:
         # Rule 2c: no planning disk holds a keep_free point (the planner's own belief).
@@ -256,27 +315,34 @@ def build_sphere_world(center: Sequence[float], radius: float, centers: np.ndarr
 
     owner = np.full(n, -1, dtype=np.intp)
     owner[kept] = owner_kept
+    pocket = None
+    if route is not None and given_up:
+        pocket = _pocket(world, big_r, route_points[0], route_points[1], given_up,
+                         centers[kept], radii[kept], kept)
     return SphereWorld(
         world=world, source_index=SourceIndex(owner, world.num_obstacles), owner=owner,
         ignored=np.flatnonzero(outside), dropped=np.flatnonzero(~valid),
         merged=int(kept.size - world.num_obstacles - shrunk), rounds=rounds, shrunk=shrunk,
         grown_workspace=planning_r > big_r, workspace_radius=big_r,
-        covered=_covered(world, keep_free))
+        covered=_covered(world, keep_free), pocket=pocket)
 
 
 def _merge(centers: np.ndarray, radii: np.ndarray, margin: float,
-           keep_free: np.ndarray, max_inflation: float
-           ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int, int]:
+           keep_free: np.ndarray, max_inflation: float, route: Optional[np.ndarray] = None
+           ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int, int, list]:
     """
-    Rules 2 and 2b: merge touching circles into enclosing circles, or shrink them apart.
+    Rules 2, 2b and 2e: merge touching circles into enclosing circles, or shrink them apart.
 
     Returns the circles, the circle index of every input (-1: shrunk away), the number of
-    rounds and the number of inputs shrunk.  After the first round only pairs with a circle
-    made in the round before can touch: the others were apart then and have not changed.
+    rounds, the number of inputs shrunk and the merges given up with the robot (``route[0]``)
+    deeper than COVER_DEPTH inside (rule 2d: (centre, radius, input indices) each).  After
+    the first round only pairs with a circle made in the round before can touch: the others
+    were apart then and have not changed.
     """
     owner = np.arange(radii.size, dtype=np.intp)
     frozen = np.zeros(radii.size, dtype=bool)
     rounds = shrunk = 0
+    given_up: list = []
     # Circles made in the last round; the others are known to be pairwise apart.
     fresh: Optional[np.ndarray] = None
     while radii.size > 1:
@@ -292,12 +358,21 @@ def _merge(centers: np.ndarray, radii: np.ndarray, margin: float,
                              | (np.bincount(group, weights=frozen, minlength=roots.size) > 0)
                              | _covers(merged_c, merged_r + 0.5 * margin - COVER_DEPTH,
                                        keep_free))
+        if route is not None:
+            bad |= (sizes > 1) & _wall_beside(centers, radii, group, roots.size, route)
         if not bad.any():
             frozen = np.bincount(group, weights=frozen, minlength=roots.size) > 0
             centers, radii = merged_c, merged_r
             owner = np.where(owner >= 0, group[np.maximum(owner, 0)], -1)
             fresh = sizes > 1
             continue
+        if route is not None:
+            holds = bad & _covers(merged_c, merged_r + 0.5 * margin - COVER_DEPTH,
+                                  route[:1])
+            member_group = np.where(owner >= 0, group[np.maximum(owner, 0)], -1)
+            for g in np.flatnonzero(holds):   # at most one group holds the robot
+                given_up.append((merged_c[g], float(merged_r[g]),
+                                 np.flatnonzero(member_group == g)))
         # Rule 2b: the members of a bad group stay apart, each shrunk for every neighbour.
         members = bad[group]
         good = np.flatnonzero(~bad)
@@ -320,7 +395,86 @@ def _merge(centers: np.ndarray, radii: np.ndarray, margin: float,
             owner = np.where(owner >= 0, remap[np.maximum(owner, 0)], -1)
             centers, radii = centers[keep], radii[keep]
             frozen, fresh = frozen[keep], fresh[keep]
-    return centers, radii, owner, rounds, shrunk
+    return centers, radii, owner, rounds, shrunk, given_up
+
+
+def _pocket(world: World, real_r: float, robot: np.ndarray, goal: np.ndarray,
+            given_up: list, centers: np.ndarray, radii: np.ndarray,
+            index: np.ndarray) -> Optional[Pocket]:
+    """
+    Rule 2d: the smallest given-up merge that is a pocket of the robot, and its exit.
+
+    ``given_up`` lists (C, R, members) with members indexing ``centers``/``radii`` (the
+    circles as merged, rule 1 applied), ``index`` maps them to the caller's input indices;
+    the exit must be free in ``world`` and inside the real workspace (radius ``real_r``).
+    """
+    rho = world.robot_radius
+    angle = (2.0 * np.pi / POCKET_DIRECTIONS) * np.arange(POCKET_DIRECTIONS)
+    ux, uy = np.cos(angle), np.sin(angle)
+    for c, r, members in sorted(given_up, key=lambda entry: entry[1]):
+        if np.hypot(*(goal - c)) <= r + rho:
+            continue                       # the goal is in it too: no obstacle between them
+        # the way out: along u_k the circle |p - C| = R + 2 rho is reached at t_exit
+        fx, fy = robot[0] - c[0], robot[1] - c[1]
+        b = ux * fx + uy * fy
+        t_exit = -b + np.sqrt(np.maximum(b * b - (fx * fx + fy * fy - (r + 2.0 * rho) ** 2),
+                                         0.0))
+        # ... and the first grown member disk at t_hit (0 when the robot is in one and the
+        # direction goes in, inf when missed)
+        mx, my = robot[0] - centers[members, 0], robot[1] - centers[members, 1]
+        bm = ux[:, None] * mx + uy[:, None] * my
+        cm = mx * mx + my * my - (radii[members] + rho) ** 2
+        disc = bm * bm - cm
+        t_in = -bm - np.sqrt(np.maximum(disc, 0.0))
+        t_hit = np.where(cm < 0.0, np.where(bm < 0.0, 0.0, np.inf),
+                         np.where((disc >= 0.0) & (t_in >= 0.0), t_in, np.inf)).min(axis=1)
+        ex, ey = robot[0] + t_exit * ux, robot[1] + t_exit * uy
+        points = np.column_stack([ex, ey])
+        free = real_r - rho - np.hypot(ex - world.center[0], ey - world.center[1]) > 0.0
+        if world.num_obstacles:
+            free &= world.surface_distances(points).min(axis=1) > 0.0
+        closed = t_hit <= t_exit
+        if 2 * np.count_nonzero(closed) <= POCKET_DIRECTIONS:
+            continue                       # open on more than half: beside it, not inside
+        open_ = ~closed & free
+        if not open_.any():
+            continue
+        k = _widest_fan_middle(open_)
+        return Pocket(center=np.asarray(c, dtype=float).copy(), radius=r,
+                      exit=np.array([ex[k], ey[k]]), members=index[members])
+    return None
+
+
+def _widest_fan_middle(open_: np.ndarray) -> int:
+    """Return the middle index of the longest circular run of True (some entry False)."""
+    n = open_.size
+    shift = int(np.argmin(open_))          # start the scan on a closed direction
+    rolled = np.roll(open_, -shift).astype(np.int8)
+    edges = np.diff(np.concatenate([[0], rolled, [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    longest = int(np.argmax(ends - starts))
+    return int((shift + (starts[longest] + ends[longest] - 1) // 2) % n)
+
+
+def _wall_beside(centers: np.ndarray, radii: np.ndarray, group: np.ndarray, count: int,
+                 route: np.ndarray) -> np.ndarray:
+    """Rule 2e: per group, whether it is flat with both route points on one side of it."""
+    n = np.bincount(group, minlength=count).astype(float)
+    mx = np.bincount(group, centers[:, 0], count) / n
+    my = np.bincount(group, centers[:, 1], count) / n
+    dx, dy = centers[:, 0] - mx[group], centers[:, 1] - my[group]
+    theta = 0.5 * np.arctan2(2.0 * np.bincount(group, dx * dy, count),
+                             np.bincount(group, dx * dx - dy * dy, count))
+    ax, ay = np.cos(theta), np.sin(theta)
+    along = dx * ax[group] + dy * ay[group]
+    across = np.abs(dy * ax[group] - dx * ay[group]) + radii
+    low, high, width = np.full(count, np.inf), np.full(count, -np.inf), np.zeros(count)
+    np.minimum.at(low, group, along - radii)
+    np.maximum.at(high, group, along + radii)
+    np.maximum.at(width, group, across)
+    side = (route[:, 1, None] - my) * ax - (route[:, 0, None] - mx) * ay   # (2, count)
+    return ((width <= FLAT_RATIO * 0.5 * (high - low)) & (side[0] * side[1] > 0.0)
+            & (np.abs(side).min(axis=0) > width))
 
 
 def _covers(centers: np.ndarray, reach: np.ndarray, points: np.ndarray) -> np.ndarray:

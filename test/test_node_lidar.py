@@ -115,10 +115,6 @@ def test_the_node_on_a_lidar_alone_reaches_the_goal_without_touching(tmp_path, k
         probe.destroy()
 
 
-@pytest.mark.xfail(strict=True, reason='known gap: the U seen by the lidar is merged into one '
-                   'obstacle only while the robot is outside its enclosing circle; inside the '
-                   'pocket its walls are shrunk apart and the navigation function leads into '
-                   'the gaps, which the safety check blocks (README: Obstacles from a lidar)')
 def test_the_hybrid_escapes_a_u_trap_made_of_boxes_seen_by_the_lidar(tmp_path):
     node, probe = lidar_node(tmp_path, U_TRAP, (-3.0, 0.0))
     try:
