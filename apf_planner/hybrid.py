@@ -43,8 +43,10 @@ The rules (the "moving step" is s = max_speed / control_rate, 0.05 m by default)
 6. A stall while descending the navigation function (the robot stayed within two moving
    steps of a point over the window, or no goal progress for patience_steps) is one of its
    own spurious minima (k too small) or a saddle: k doubles (up to navigation.k_max), the
-   robot takes three steps across the descent direction (alternating sides) and the
-   descent goes on.  A stall at k_max is ``stuck``.
+   robot takes three steps across the descent direction, towards the robot's side of the
+   line from the nearest planning obstacle's centre to the goal (on that line: the side
+   of the last kick, so that the kicks off a saddle add up), and the descent goes on.  A
+   stall at k_max is ``stuck``.
 7. The step budget max_steps ends the plan as ``stuck``.
 """
 
@@ -70,9 +72,13 @@ from .world import World
 NAVIGATION_STALL_STEPS = 2.0
 
 #: After a navigation-function stall the robot steps this many times perpendicular to the
-#: descent direction (alternately left and right): a saddle of the navigation function (on a
-#: symmetry line through an obstacle, say) is unstable across that line, a raised k is not.
+#: descent direction (rule 6: to its side, kept on a symmetry line): a saddle of the
+#: navigation function (on a symmetry line through an obstacle, say) is unstable across that
+#: line, a raised k is not.
 SADDLE_KICK_STEPS = 3
+#: Rule 6: the robot is on the line from the nearest obstacle's centre to the goal when the
+#: sine of the angle at the centre between the robot and the goal is at most this.
+KICK_TIE = 1e-3
 
 #: Smallest |d_new + d_previous| for which a reversing step follows the bisector.
 ZIGZAG_MIN_BISECTOR = 0.2
@@ -129,7 +135,8 @@ class HybridPlanner:
         self._latched = False
         self._kick_steps = 0
         self._previous_direction: Optional[tuple] = None
-        self._kick_sign = -1.0
+        self._kick_sign = 1.0
+        self._kick_world = 1.0  # rule 6: the side of the centre-goal line last kicked to
         self._pocket = pocket
         #: The pocket exit the navigation function heads for (rule 4b), and its field.
         self.exit: Optional[np.ndarray] = None
@@ -228,7 +235,7 @@ class HybridPlanner:
                 self.k = min(2.0 * self.k, self.config.navigation_k_max)
                 self._monitor.reset()
                 self._kick_steps = SADDLE_KICK_STEPS
-                self._kick_sign = -self._kick_sign
+                self._kick_sign = self._kick_side(x, y)
                 events.append(f'navigation function stalled ({trap}): k raised to {self.k:g}')
             kernel = self._kernel if self.exit is None else self._exit_kernel
             ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
@@ -287,6 +294,34 @@ class HybridPlanner:
         self.exit = self._exit_kernel = None
         self._monitor.reset()
         return f'out of the pocket at ({x:.3f}, {y:.3f}): on to the goal'
+
+    def _kick_side(self, x: float, y: float) -> float:
+        """
+        Rule 6: the side of the stall kick (+1: left of the descent direction).
+
+        The kick goes to the robot's side of the line from the nearest planning obstacle's
+        centre to the goal, so that the robot goes on around that obstacle the way it is
+        already off that line; on the line (a saddle) the side of the last kick is kept, so
+        that successive kicks add up instead of cancelling out.
+        """
+        world = self.world
+        kernel = self._kernel if self.exit is None else self._exit_kernel
+        ux, uy, _ = kernel.navigation_descent(x, y, self.k)
+        if world.num_obstacles:
+            offset = world.obstacle_centers - (x, y)
+            nearest = int(np.argmin(np.hypot(offset[:, 0], offset[:, 1])
+                                    - world.effective_radii))
+            cx, cy = world.obstacle_centers[nearest]
+            target = self.goal if self.exit is None else self.exit
+            ax, ay = float(target[0]) - cx, float(target[1]) - cy
+            rx, ry = x - cx, y - cy
+            cross = ax * ry - ay * rx
+            if abs(cross) > KICK_TIE * math.hypot(ax, ay) * math.hypot(rx, ry):
+                self._kick_world = 1.0 if cross > 0.0 else -1.0
+            nx, ny = -self._kick_world * ay, self._kick_world * ax
+        else:
+            nx, ny = -uy, ux
+        return -1.0 if ux * ny - uy * nx < 0.0 else 1.0
 
     def _damp_zigzag(self, direction: tuple) -> tuple:
         """

@@ -12,8 +12,12 @@ into a valid sphere world for the planner (sphere_world.py: overlapping circles 
 enclosing one, the workspace grown over straddling ones, circles outside ignored), while every
 step is checked against the real shapes (free_space.py).  Each input replaces only what came
 from the same source: the newest data about each obstacle always wins.  The planning world
-(never the safety check) also holds the closed groups remembered for the current goal (see
-``_remember``: a U seen whole stays one obstacle where the lidar sees it in parts), and the
+(never the safety check) also holds the scan groups remembered for the current goal, so that
+a U seen whole stays one obstacle where the lidar sees it in parts: a planning obstacle
+merged from two or more circles of the newest scan and nothing else (never from markers,
+which are complete sets, nor from a remembered circle), or a pocket of scan circles
+(``_remember``); the newest scan keeps only those it is consistent with, those holding one of
+its points through which it sees no way as wide as the robot (``_forget_unseen``).  The
 robot's pocket, if any, goes to the planner (sphere_world.py rule 2d, hybrid.py rule 4b).
 
 Each ``tick(now)`` stops the robot (a zero command, a state and its reason), in this order:
@@ -125,6 +129,20 @@ class Navigator:
             radii = np.concatenate([radii, self._scan.radii + SCAN_MARGIN])
         return centers, radii
 
+    def _head(self) -> Optional[tuple]:
+        """Return the differential plan's head (rollout.py) if it is not the robot, or None."""
+        rollout = self.rollout
+        if rollout is None or rollout.target is None or self.pose is None:
+            return None
+        head = rollout.target
+        return head if math.hypot(head[0] - self.pose.x, head[1] - self.pose.y) > 0.0 else None
+
+    def _scan_span(self) -> tuple:
+        """Return (first input index, count) of the newest scan's circles in circles()."""
+        if self._scan is None:
+            return 0, 0
+        return self._marker_circles()[1].size, self._scan.radii.size
+
     def _rebuild(self) -> None:
         """Make the planning world and the real free space of the newest data."""
         config = self.config
@@ -132,12 +150,15 @@ class Navigator:
         keep = [point for point in (self.pose.position if self.pose else None, self.goal)
                 if point is not None]
         route = (self.pose.position, self.goal) if len(keep) == 2 else None
+        head = self._head()
+        if head is not None:
+            keep.append(head)  # the differential plan's head plans from there (rollout.py)
         built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
                                    radii, config.robot_radius, keep_free=keep,
                                    clear_keep_free=True, route=route)
         self.sphere_world = built
         self.world = built.world
-        self._remember(built)
+        self._remember(built, *self._scan_span())
         # The real shapes: the circles as received, and what the lidar saw (its polylines;
         # its circles are the planner's conservative belief, not observed geometry).
         marker_centers, marker_radii = self._marker_circles()
@@ -151,11 +172,11 @@ class Navigator:
     # ----------------------------------------------------------------- memory
     def _with_memory(self, centers: np.ndarray, radii: np.ndarray) -> tuple:
         """
-        Add the remembered closed groups to the circles, unless they would swallow a point.
+        Add the remembered scan groups to the circles, unless they would swallow a point.
 
-        A remembered circle (see _remember) that holds the robot or the goal deeper than
-        COVER_DEPTH (grown by the robot radius) is left out: there the rules of the sphere
-        world (2b-2d) decide from what is seen now.
+        A remembered circle (see _remember) that holds the robot, the goal or the differential
+        plan's head deeper than COVER_DEPTH (grown by the robot radius) is left out: there
+        the rules of the sphere world (2b-2d) decide from what is seen now.
         """
         if self.memory_radii.size == 0 or self.pose is None or self.goal is None:
             return centers, radii
@@ -163,29 +184,44 @@ class Navigator:
         reach = r + self.config.robot_radius - COVER_DEPTH
         use = ((np.hypot(*(c - self.pose.position).T) > reach)
                & (np.hypot(*(c - self.goal).T) > reach))
+        head = self._head()
+        if head is not None:
+            use &= np.hypot(*(c - np.asarray(head)).T) > reach
         return np.vstack([centers, c[use]]), np.concatenate([radii, r[use]])
 
-    def _remember(self, built) -> None:
+    def _remember(self, built, first_scan: int, scan_count: int) -> None:
         """
-        Remember the closed groups of the new planning world for the rest of the goal.
+        Remember the scan groups of the new planning world for the rest of the goal.
 
-        A closed group is a planning obstacle merged from several circles (sphere_world.py
-        rule 2), or the enclosing circle of a pocket (rule 2d).  The lidar sees a group in
-        parts from some places (a U's arm edge-on from beside its tip: the tip and the rest
-        are two objects with a gap the robot cannot pass); remembered, the group stays one
-        obstacle for the planner, so the navigation function does not lead into the gap.  A
-        new circle inside a remembered one is not kept, a remembered one inside a new one is
-        replaced; at most MAX_REMEMBERED, the oldest forgotten first.  Planning only: every
-        step is still checked against the real shapes.
+        A scan group is a planning obstacle merged (sphere_world.py rule 2) from two or more
+        circles of the newest scan and nothing else (input indices ``first_scan`` to
+        ``first_scan + scan_count``; no marker or obstacles.* circle, no remembered circle:
+        markers are complete sets, and memory never feeds itself), or the enclosing circle
+        of a pocket (rule 2d) of scan circles only.  The lidar sees a group in parts from
+        some places (a U's arm edge-on from beside its tip: the tip and the rest are two
+        objects with a gap the robot cannot pass); remembered, the group stays one obstacle
+        for the planner, so the navigation function does not lead into the gap.  A new
+        circle inside a remembered one is not kept, a remembered one inside a new one is
+        replaced; at most MAX_REMEMBERED, the oldest forgotten first.  Each scan keeps only
+        the circles it is consistent with (_forget_unseen).  Planning only: every step is
+        still checked against the real shapes.
         """
-        if self.goal is None:
+        if self.goal is None or scan_count == 0:
             return
-        merged = built.source_index.sizes() > 1
+        owner = built.owner
+        scan = np.zeros(owner.size, dtype=bool)
+        scan[first_scan:first_scan + scan_count] = True
+        count = built.world.num_obstacles
+        valid = owner >= 0
+        members = np.bincount(owner[valid], minlength=count)
+        foreign = np.bincount(owner[valid & ~scan], minlength=count)
+        merged = (members > 1) & (foreign == 0)
         c = [self.memory_centers, built.world.obstacle_centers[merged]]
         r = [self.memory_radii, built.world.obstacle_radii[merged]]
-        if built.pocket is not None:
-            c.append(built.pocket.center.reshape(1, 2))
-            r.append(np.array([built.pocket.radius]))
+        pocket = built.pocket
+        if pocket is not None and np.all(scan[pocket.members]):
+            c.append(pocket.center.reshape(1, 2))
+            r.append(np.array([pocket.radius]))
         c, r = np.vstack(c), np.concatenate(r)
         if r.size == self.memory_radii.size:
             return
@@ -197,6 +233,47 @@ class Navigator:
         keep = ~inside.any(axis=0)
         self.memory_centers = c[keep][-MAX_REMEMBERED:]
         self.memory_radii = r[keep][-MAX_REMEMBERED:]
+
+    def _forget_unseen(self, scan, beams: Optional[tuple]) -> None:
+        """
+        Keep only the remembered circles that the newest scan is consistent with.
+
+        The newest data wins: a remembered circle is forgotten at once unless (i) some point
+        of the newest scan lies inside it, and (ii) the newest scan sees no free way through
+        it as wide as the robot: no run of consecutive beams, spanning at least
+        2 robot_radius at the circle's centre distance, each of which enters the circle,
+        passes within half its radius of its centre and returns beyond it (or not at all).
+        Beams ending inside the circle (into a U's pocket, at its base) see no way through;
+        a gap narrower than the robot between a group's boxes is not one either.  ``beams``
+        is (sensor (2,), beam angles (B,), ranges (B,), inf for no return), or None (a scan
+        given as obstacles only: rule (i) alone).
+        """
+        if self.memory_radii.size == 0:
+            return
+        c, r = self.memory_centers, self.memory_radii
+        points = scan.points if scan is not None else np.zeros((0, 2))
+        if points.shape[0] == 0:
+            self._forget()
+            return
+        d2 = ((points[None, :, :] - c[:, None, :]) ** 2).sum(axis=-1)     # (M, N)
+        keep = (d2 <= (r * r)[:, None]).any(axis=1)
+        if beams is not None and keep.any():
+            sensor, angles, ranges = beams
+            fx, fy = sensor[0] - c[:, 0], sensor[1] - c[:, 1]             # (M,)
+            ux, uy = np.cos(angles), np.sin(angles)                       # (B,)
+            b = ux[None] * fx[:, None] + uy[None] * fy[:, None]           # (M, B)
+            miss2 = (fx * fx + fy * fy)[:, None] - b * b                  # squared offset
+            exit_ = -b + np.sqrt(np.maximum((r * r)[:, None] - miss2, 0.0))
+            through = ((miss2 <= (0.25 * r * r)[:, None]) & (-b > 0.0)
+                       & (ranges[None] > exit_))
+            # longest run of consecutive crossing beams, per circle
+            index = np.arange(angles.size)
+            last_gap = np.maximum.accumulate(np.where(through, -1, index[None]), axis=1)
+            run = (index[None] - last_gap).max(axis=1)
+            step = abs(float(angles[1] - angles[0])) if angles.size > 1 else 0.0
+            width = run * step * np.hypot(fx, fy)
+            keep &= width < 2.0 * self.config.robot_radius
+        self.memory_centers, self.memory_radii = c[keep], r[keep]
 
     def _forget(self) -> None:
         """Forget the remembered closed groups (a new goal, or none)."""
@@ -235,9 +312,15 @@ class Navigator:
         """Stop until a usable obstacle message arrives (the newest was unusable)."""
         self._refused = reason
 
-    def set_scan(self, scan, now: float) -> None:
-        """Replace the scan obstacles by the newest scan (scan_obstacles.ScanObstacles)."""
+    def set_scan(self, scan, now: float, beams: Optional[tuple] = None) -> None:
+        """
+        Replace the scan obstacles by the newest scan (scan_obstacles.ScanObstacles).
+
+        ``beams`` (sensor position, beam angles, ranges with inf for no return) lets the
+        scan forget the remembered groups it sees through (_forget_unseen).
+        """
         self._scan, self._scan_time = scan, now
+        self._forget_unseen(scan, beams)
         self._rebuild()
 
     def take_scan(self, ranges, angle_min: float, angle_increment: float, range_min: float,
@@ -255,10 +338,18 @@ class Navigator:
         sensor = (pose.x + cos_yaw * ox - sin_yaw * oy, pose.y + sin_yaw * ox + cos_yaw * oy,
                   pose.yaw + oyaw)
         config = self.config
+        beams = None
+        if self.memory_radii.size:
+            values = np.asarray(ranges, dtype=float)
+            angles = sensor[2] + angle_min + angle_increment * np.arange(values.size)
+            with np.errstate(invalid='ignore'):
+                hit = (values >= range_min) & (values < range_max)
+            beams = (np.array(sensor[:2]), angles, np.where(hit, values, np.inf))
         self.set_scan(scan_to_obstacles(
             ranges, angle_min, angle_increment, range_min, range_max, sensor,
             config.workspace_center, config.workspace_radius, config.robot_radius,
-            self.values['scan.cluster_tolerance'], robot_position=self.pose.position), now)
+            self.values['scan.cluster_tolerance'], robot_position=self.pose.position), now,
+            beams)
 
     def pose_at(self, stamp: float) -> Pose2D:
         """

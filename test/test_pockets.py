@@ -3,10 +3,11 @@
 """
 U traps seen by a lidar, without ROS: pockets, their exits, walls and the planner's memory.
 
-The rules (sphere_world.py 2d-2e, hybrid.py 4b, navigator.py's memory) one by one on circle
-sets, then closed loops: a Navigator on simulated scans (scan_simulation.py, 10 Hz, 360 beams)
-of U traps of several sizes and orientations inside square room walls, as the node sees them,
-must reach the goal behind the U without the robot's body touching a real shape.
+The rules (sphere_world.py 2d-2e, hybrid.py 4b and 6, navigator.py's memory and what the
+newest scan makes it forget) one by one, then closed loops, six cases of
+benchmarks/pockets.py: a Navigator on simulated scans (10 Hz, 360 beams) of U traps inside
+square room walls, as the node sees them, must reach the goal behind the U without the
+robot's body touching a real shape.
 """
 
 import math
@@ -20,6 +21,7 @@ from apf_planner.node_parameters import check_node_parameters
 from apf_planner.parameters import load_params_file
 from apf_planner.scan_simulation import box_edges, room_edges, simulate_scan
 from apf_planner.sphere_world import build_sphere_world, COVER_DEPTH, Pocket
+from benchmarks import pockets
 from scenarios import DEFAULTS, config_from
 
 ROBOT_RADIUS = 0.2
@@ -208,6 +210,18 @@ def drive(nav: Navigator, boxes, goal, seconds=60.0) -> tuple:
     return out, worst
 
 
+def beams_of(ranges, position):
+    angles = -math.pi + 2 * math.pi / BEAMS * np.arange(BEAMS)
+    return np.array(position, float), angles, np.where(np.isfinite(ranges), ranges, np.inf)
+
+
+def take(nav: Navigator, boxes, now: float) -> None:
+    pose = nav.pose
+    ranges = simulate_scan((pose.x, pose.y, pose.yaw), (), boxes, ROOM, BEAMS, RANGE_MIN,
+                           RANGE_MAX)
+    nav.take_scan(ranges, -math.pi, 2 * math.pi / BEAMS, RANGE_MIN, RANGE_MAX, now, now)
+
+
 def test_a_group_seen_whole_stays_one_obstacle_when_seen_in_parts():
     # Seen from in front of its mouth the U is one merged obstacle; then only its base is
     # seen (as from beside an arm seen edge-on): the remembered circle still closes it.
@@ -230,31 +244,104 @@ def test_a_new_goal_forgets_the_remembered_groups():
     assert nav.memory_radii.size == 0
 
 
-#: Known gaps (README, "Obstacles from a lidar"): the outcome of these depends on details as
-#: small as a centimetre of the start.  In front of a U whose centre is on the line from the
-#: robot to the goal the navigation function stalls on the saddle there, and the alternating
-#: kicks of its stall rule cancel out; and a robot pushing against a merged obstacle that the
-#: lidar sees a little larger at each scan is let in by rule 2c (the planning disk shrinks
-#: off the robot), until it is in the pocket again.
-GAP = pytest.mark.xfail(strict=False, reason='known gap: saddle in front of the U, rule 2c '
-                        'ratchet (README: Obstacles from a lidar)')
+# --- memory: the newest data wins ---------------------------------------------------------
+
+def test_marker_obstacles_that_touched_for_one_message_leave_no_merged_circle():
+    nav = lidar_navigator((-3.0, 0.0))
+    drive(nav, [], (3.0, 0.0), seconds=0.02)
+    nav.set_markers([[0.0, 1.0], [0.0, 1.5]], [0.3, 0.3], 0.1)       # touching: merged
+    assert nav.world.obstacle_radii.max() > 0.5
+    nav.set_markers([[0.0, 1.0], [0.0, 3.0]], [0.3, 0.3], 0.2)       # apart again
+    assert nav.memory_radii.size == 0
+    np.testing.assert_allclose(np.sort(nav.world.obstacle_radii)[-2:], 0.3)
 
 
-@pytest.mark.parametrize('opening, start, size', [
-    (math.pi, (-3.0, 0.0), {}),                                     # the node test's U
-    (math.radians(80), (0.52, 2.95), {'inner_width': 1.6, 'inner_depth': 2.6}),   # deep
-    pytest.param(-math.pi / 2, (0.0, -3.0), {}, marks=GAP),         # mouth down
-    pytest.param(math.pi, (-3.0, 0.0), {'inner_width': 3.4, 'inner_depth': 2.4},
-                 marks=GAP),                                        # wide
-    pytest.param(math.pi, (0.0, 0.0), {}, marks=GAP),               # starting inside it
+def test_a_remembered_u_is_forgotten_at_once_when_the_scan_sees_nothing_there():
+    nav = lidar_navigator((-3.0, 0.0))
+    drive(nav, u_trap(math.pi), (3.0, 0.0), seconds=0.02)
+    assert nav.memory_radii.size and nav.memory_radii.max() > 1.5
+    take(nav, [], 0.1)                                               # the U is gone
+    assert nav.memory_radii.size == 0
+    assert nav.world.clearance(np.array([0.0, 0.0])) > 0.0
+
+
+def test_a_remembered_u_is_forgotten_when_the_scan_sees_through_it():
+    # only the arm tips are left (points inside the circle), the robot sees through the
+    # middle of the U's circle to the room wall behind: free space wider than the robot
+    nav = lidar_navigator((-3.0, 0.0))
+    drive(nav, u_trap(math.pi), (3.0, 0.0), seconds=0.02)
+    tips = [rect(-0.9, 1.3, -0.6, 1.6), rect(-0.9, -1.6, -0.6, -1.3)]
+    take(nav, tips, 0.1)
+    assert not (nav.memory_radii > 1.5).any()
+
+
+def test_a_gap_narrower_than_the_robot_does_not_make_a_remembered_u_forgotten():
+    # seen through a 0.2 m gap in its base (too narrow for the robot) the U is kept
+    nav = lidar_navigator((-3.0, 0.0))
+    boxes = u_trap(math.pi)
+    drive(nav, boxes, (3.0, 0.0), seconds=0.02)
+    remembered = nav.memory_radii.copy()
+    base, arms = boxes[0], boxes[1:]
+    x0, x1 = base[:, 0].min(), base[:, 0].max()
+    gappy = [rect(x0, -1.9, x1, -0.1), rect(x0, 0.1, x1, 1.9), *arms]
+    ranges = simulate_scan((-3.0, 0.0, 0.0), (), gappy, ROOM, BEAMS, RANGE_MIN, RANGE_MAX)
+    assert np.isfinite(ranges).all() and ranges.max() > 7.0          # seen through the gap
+    nav._forget_unseen(nav.scan, beams_of(ranges, (-3.0, 0.0)))
+    np.testing.assert_array_equal(nav.memory_radii, remembered)
+
+
+def test_a_merged_group_with_a_remembered_circle_is_not_remembered_again():
+    # memory never feeds itself: a remembered circle merged with a box seen now makes one
+    # planning obstacle, which is not remembered (else it would grow scan after scan)
+    nav = lidar_navigator((-3.0, 0.0))
+    drive(nav, [], (3.0, 0.0), seconds=0.02)
+    nav.memory_centers, nav.memory_radii = np.array([[0.0, 0.0]]), np.array([1.2])
+    take(nav, [rect(1.1, -0.7, 1.4, 0.7)], 0.1)
+    merged = nav.world.obstacle_radii.max()
+    assert merged > 1.3                                               # merged with it
+    assert 1.2 in nav.memory_radii and nav.memory_radii.max() < merged
+
+
+# --- rule 6: the stall kick goes on around the nearest obstacle -------------------------------
+
+def test_the_stall_kick_goes_to_the_robots_side_of_the_line_from_the_obstacle_to_the_goal():
+    built = build_sphere_world([0.0, 0.0], 6.0, np.array([[0.0, 0.0]]), np.array([1.0]),
+                               ROBOT_RADIUS)
+    config = config_from(DEFAULTS, robot_radius=ROBOT_RADIUS, start=[-3.0, 0.1],
+                         goal=[3.0, 0.0])
+    planner = HybridPlanner(config, built.world, np.array([3.0, 0.0]))
+    planner.mode = Mode.NAVIGATION_FUNCTION
+
+    def kick(x, y):
+        """The kick's y direction: +1 up, -1 down."""
+        ux, uy, _ = planner._kernel.navigation_descent(x, y, planner.k)
+        side = planner._kick_side(x, y)
+        return np.sign(side * ux)
+
+    assert kick(-1.5, 0.2) == 1.0 and kick(-1.5, -0.2) == -1.0
+    # on the line through the centre and the goal (a saddle) the last side is kept,
+    # whichever way the descent direction points there
+    assert kick(-1.5, 0.0) == -1.0 and kick(-3.0, 0.0) == -1.0
+    kick(-1.5, 0.3)
+    assert kick(-1.5, 0.0) == 1.0
+
+
+# --- closed loops: the benchmark's cases (benchmarks/pockets.py) -----------------------------
+
+@pytest.mark.parametrize('name, k, kinematics', [
+    ('node_u', 0, 'holonomic'),          # the node test's U
+    ('turned_30', 0, 'holonomic'),       # on the U's axis: the saddle in front of it (rule 6)
+    ('gappy', 1, 'holonomic'),           # a U of seven boxes with narrow gaps
+    ('by_wall', 0, 'holonomic'),         # one way round: the pocket exit (rules 2d, 4b)
+    ('inside', 0, 'holonomic'),          # starting in the pocket (rules 2d, 4b)
+    ('node_u', 0, 'differential'),       # the plan's head kept free
 ])
-def test_the_hybrid_escapes_u_traps_seen_by_a_simulated_lidar(opening, start, size):
-    boxes = u_trap(opening, **size)
-    mouth = np.array([math.cos(opening), math.sin(opening)])
-    goal = tuple(-3.0 * mouth)                                      # behind the U's base
-    out, worst = drive(lidar_navigator(start), boxes, goal)
-    assert out.state.value == 'reached', out.reason
-    assert worst > 0.0
+def test_the_hybrid_escapes_u_traps_seen_by_a_simulated_lidar(name, k, kinematics):
+    case = next(c for c in pockets.CASES if c.name == name)
+    start, goal = pockets.starts(case)[k]
+    result = pockets.run(case, start, goal, kinematics, seconds=60.0)
+    assert result['state'] == 'reached', result['reason']
+    assert result['clearance'] > 0.0
 
 
 def test_the_pocket_type_is_what_the_planner_gets():
