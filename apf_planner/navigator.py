@@ -11,7 +11,14 @@ message arrives (then the latest of the two wins), plus those of the newest scan
 into a valid sphere world for the planner (sphere_world.py: overlapping circles merged into an
 enclosing one, the workspace grown over straddling ones, circles outside ignored), while every
 step is checked against the real shapes (free_space.py).  Each input replaces only what came
-from the same source: the newest data about each obstacle always wins.
+from the same source: the newest data about each obstacle always wins.  The planning world
+(never the safety check) also holds the scan groups remembered for the current goal, so that
+a U seen whole stays one obstacle where the lidar sees it in parts: a planning obstacle
+merged from two or more circles of the newest scan and nothing else (never from markers,
+which are complete sets, nor from a remembered circle), or a pocket of scan circles
+(``_remember``); the newest scan keeps only those it is consistent with, those holding one of
+its points through which it sees no way as wide as the robot (``_forget_unseen``).  The
+robot's pocket, if any, goes to the planner (sphere_world.py rule 2d, hybrid.py rule 4b).
 
 Each ``tick(now)`` stops the robot (a zero command, a state and its reason), in this order:
 no goal (idle, or invalid after a refused goal); odometry missing, older than odom_timeout or
@@ -40,7 +47,7 @@ from .plant import BodyTwist, Pose2D, SimulatedPlant, STOP, wrap_angle
 from .planning import start_pose
 from .rollout import Rollout
 from .scan_obstacles import scan_to_obstacles
-from .sphere_world import build_sphere_world
+from .sphere_world import build_sphere_world, COVER_DEPTH
 from .world import InvalidWorldError, World
 
 #: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
@@ -48,6 +55,8 @@ from .world import InvalidWorldError, World
 SCAN_MARGIN = 0.05
 #: Robot poses kept to place a scan where it was taken (at 1 kHz: the last 0.5 s).
 HISTORY = 500
+#: Closed groups remembered per goal (see Navigator._remember); the oldest is forgotten first.
+MAX_REMEMBERED = 16
 #: Parameters whose change restarts the plan from where the robot is (the method's own state).
 REPLAN_PARAMETERS = {'method'}
 #: Parameters that only the node's outputs use: they never touch the plan.
@@ -89,6 +98,8 @@ class Navigator:
         self.goal: Optional[np.ndarray] = None
         self._goal_refused: Optional[str] = None
         self.rollout: Optional[Rollout] = None
+        #: The closed groups remembered for this goal (see _remember), planning only.
+        self.memory_centers, self.memory_radii = np.zeros((0, 2)), np.zeros(0)
         self.state, self.reason = State.IDLE, 'no goal'
         self._end_reason = ''  # why the plan ended (kept through later stops)
         self.world_version = 0
@@ -118,17 +129,36 @@ class Navigator:
             radii = np.concatenate([radii, self._scan.radii + SCAN_MARGIN])
         return centers, radii
 
+    def _head(self) -> Optional[tuple]:
+        """Return the differential plan's head (rollout.py) if it is not the robot, or None."""
+        rollout = self.rollout
+        if rollout is None or rollout.target is None or self.pose is None:
+            return None
+        head = rollout.target
+        return head if math.hypot(head[0] - self.pose.x, head[1] - self.pose.y) > 0.0 else None
+
+    def _scan_span(self) -> tuple:
+        """Return (first input index, count) of the newest scan's circles in circles()."""
+        if self._scan is None:
+            return 0, 0
+        return self._marker_circles()[1].size, self._scan.radii.size
+
     def _rebuild(self) -> None:
         """Make the planning world and the real free space of the newest data."""
         config = self.config
-        centers, radii = self.circles()
+        centers, radii = self._with_memory(*self.circles())
         keep = [point for point in (self.pose.position if self.pose else None, self.goal)
                 if point is not None]
+        route = (self.pose.position, self.goal) if len(keep) == 2 else None
+        head = self._head()
+        if head is not None:
+            keep.append(head)  # the differential plan's head plans from there (rollout.py)
         built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
                                    radii, config.robot_radius, keep_free=keep,
-                                   clear_keep_free=True)
+                                   clear_keep_free=True, route=route)
         self.sphere_world = built
         self.world = built.world
+        self._remember(built, *self._scan_span())
         # The real shapes: the circles as received, and what the lidar saw (its polylines;
         # its circles are the planner's conservative belief, not observed geometry).
         marker_centers, marker_radii = self._marker_circles()
@@ -137,7 +167,117 @@ class Navigator:
                                     self._scan.segments if self._scan is not None else None)
         self.world_version += 1
         if self.rollout is not None:
-            self.rollout.reconfigure(config, self.world, self.free_space)
+            self.rollout.reconfigure(config, self.world, self.free_space, built.pocket)
+
+    # ----------------------------------------------------------------- memory
+    def _with_memory(self, centers: np.ndarray, radii: np.ndarray) -> tuple:
+        """
+        Add the remembered scan groups to the circles, unless they would swallow a point.
+
+        A remembered circle (see _remember) that holds the robot, the goal or the differential
+        plan's head deeper than COVER_DEPTH (grown by the robot radius) is left out: there
+        the rules of the sphere world (2b-2d) decide from what is seen now.
+        """
+        if self.memory_radii.size == 0 or self.pose is None or self.goal is None:
+            return centers, radii
+        c, r = self.memory_centers, self.memory_radii
+        reach = r + self.config.robot_radius - COVER_DEPTH
+        use = ((np.hypot(*(c - self.pose.position).T) > reach)
+               & (np.hypot(*(c - self.goal).T) > reach))
+        head = self._head()
+        if head is not None:
+            use &= np.hypot(*(c - np.asarray(head)).T) > reach
+        return np.vstack([centers, c[use]]), np.concatenate([radii, r[use]])
+
+    def _remember(self, built, first_scan: int, scan_count: int) -> None:
+        """
+        Remember the scan groups of the new planning world for the rest of the goal.
+
+        A scan group is a planning obstacle merged (sphere_world.py rule 2) from two or more
+        circles of the newest scan and nothing else (input indices ``first_scan`` to
+        ``first_scan + scan_count``; no marker or obstacles.* circle, no remembered circle:
+        markers are complete sets, and memory never feeds itself), or the enclosing circle
+        of a pocket (rule 2d) of scan circles only.  The lidar sees a group in parts from
+        some places (a U's arm edge-on from beside its tip: the tip and the rest are two
+        objects with a gap the robot cannot pass); remembered, the group stays one obstacle
+        for the planner, so the navigation function does not lead into the gap.  A new
+        circle inside a remembered one is not kept, a remembered one inside a new one is
+        replaced; at most MAX_REMEMBERED, the oldest forgotten first.  Each scan keeps only
+        the circles it is consistent with (_forget_unseen).  Planning only: every step is
+        still checked against the real shapes.
+        """
+        if self.goal is None or scan_count == 0:
+            return
+        owner = built.owner
+        scan = np.zeros(owner.size, dtype=bool)
+        scan[first_scan:first_scan + scan_count] = True
+        count = built.world.num_obstacles
+        valid = owner >= 0
+        members = np.bincount(owner[valid], minlength=count)
+        foreign = np.bincount(owner[valid & ~scan], minlength=count)
+        merged = (members > 1) & (foreign == 0)
+        c = [self.memory_centers, built.world.obstacle_centers[merged]]
+        r = [self.memory_radii, built.world.obstacle_radii[merged]]
+        pocket = built.pocket
+        if pocket is not None and np.all(scan[pocket.members]):
+            c.append(pocket.center.reshape(1, 2))
+            r.append(np.array([pocket.radius]))
+        c, r = np.vstack(c), np.concatenate(r)
+        if r.size == self.memory_radii.size:
+            return
+        # j inside i: |c_i - c_j| + r_j <= r_i; of two equal circles the newer is kept
+        inside = np.hypot(*(c[:, None] - c[None]).transpose(2, 0, 1)) + r[None] <= r[:, None]
+        np.fill_diagonal(inside, False)
+        order = np.arange(r.size)
+        inside &= (r[:, None] > r[None]) | (order[:, None] > order[None])
+        keep = ~inside.any(axis=0)
+        self.memory_centers = c[keep][-MAX_REMEMBERED:]
+        self.memory_radii = r[keep][-MAX_REMEMBERED:]
+
+    def _forget_unseen(self, scan, beams: Optional[tuple]) -> None:
+        """
+        Keep only the remembered circles that the newest scan is consistent with.
+
+        The newest data wins: a remembered circle is forgotten at once unless (i) some point
+        of the newest scan lies inside it, and (ii) the newest scan sees no free way through
+        it as wide as the robot: no run of consecutive beams, spanning at least
+        2 robot_radius at the circle's centre distance, each of which enters the circle,
+        passes within half its radius of its centre and returns beyond it (or not at all).
+        Beams ending inside the circle (into a U's pocket, at its base) see no way through;
+        a gap narrower than the robot between a group's boxes is not one either.  ``beams``
+        is (sensor (2,), beam angles (B,), ranges (B,), inf for no return), or None (a scan
+        given as obstacles only: rule (i) alone).
+        """
+        if self.memory_radii.size == 0:
+            return
+        c, r = self.memory_centers, self.memory_radii
+        points = scan.points if scan is not None else np.zeros((0, 2))
+        if points.shape[0] == 0:
+            self._forget()
+            return
+        d2 = ((points[None, :, :] - c[:, None, :]) ** 2).sum(axis=-1)     # (M, N)
+        keep = (d2 <= (r * r)[:, None]).any(axis=1)
+        if beams is not None and keep.any():
+            sensor, angles, ranges = beams
+            fx, fy = sensor[0] - c[:, 0], sensor[1] - c[:, 1]             # (M,)
+            ux, uy = np.cos(angles), np.sin(angles)                       # (B,)
+            b = ux[None] * fx[:, None] + uy[None] * fy[:, None]           # (M, B)
+            miss2 = (fx * fx + fy * fy)[:, None] - b * b                  # squared offset
+            exit_ = -b + np.sqrt(np.maximum((r * r)[:, None] - miss2, 0.0))
+            through = ((miss2 <= (0.25 * r * r)[:, None]) & (-b > 0.0)
+                       & (ranges[None] > exit_))
+            # longest run of consecutive crossing beams, per circle
+            index = np.arange(angles.size)
+            last_gap = np.maximum.accumulate(np.where(through, -1, index[None]), axis=1)
+            run = (index[None] - last_gap).max(axis=1)
+            step = abs(float(angles[1] - angles[0])) if angles.size > 1 else 0.0
+            width = run * step * np.hypot(fx, fy)
+            keep &= width < 2.0 * self.config.robot_radius
+        self.memory_centers, self.memory_radii = c[keep], r[keep]
+
+    def _forget(self) -> None:
+        """Forget the remembered closed groups (a new goal, or none)."""
+        self.memory_centers, self.memory_radii = np.zeros((0, 2)), np.zeros(0)
 
     # ----------------------------------------------------------------- inputs
     def set_goal(self, goal, name: str = 'goal') -> None:
@@ -149,12 +289,14 @@ class Navigator:
                 self._goal_refused = str(error)
             raise
         self.goal, self._goal_refused, self.rollout = goal, None, None
+        self._forget()
         if self.world.clearance(goal) <= 0.0:
             self._rebuild()  # a merge of the obstacles may have swallowed the new goal
 
     def clear_goal(self) -> None:
         """Forget the goal: the robot stops, the state is idle."""
         self.goal, self._goal_refused, self.rollout = None, None, None
+        self._forget()
 
     def set_markers(self, centers, radii, now: float) -> None:
         """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""
@@ -175,9 +317,15 @@ class Navigator:
         """Stop until a usable obstacle message arrives (the newest was unusable)."""
         self._refused = reason
 
-    def set_scan(self, scan, now: float) -> None:
-        """Replace the scan obstacles by the newest scan (scan_obstacles.ScanObstacles)."""
+    def set_scan(self, scan, now: float, beams: Optional[tuple] = None) -> None:
+        """
+        Replace the scan obstacles by the newest scan (scan_obstacles.ScanObstacles).
+
+        ``beams`` (sensor position, beam angles, ranges with inf for no return) lets the
+        scan forget the remembered groups it sees through (_forget_unseen).
+        """
         self._scan, self._scan_time = scan, now
+        self._forget_unseen(scan, beams)
         self._rebuild()
 
     def take_scan(self, ranges, angle_min: float, angle_increment: float, range_min: float,
@@ -195,10 +343,18 @@ class Navigator:
         sensor = (pose.x + cos_yaw * ox - sin_yaw * oy, pose.y + sin_yaw * ox + cos_yaw * oy,
                   pose.yaw + oyaw)
         config = self.config
+        beams = None
+        if self.memory_radii.size:
+            values = np.asarray(ranges, dtype=float)
+            angles = sensor[2] + angle_min + angle_increment * np.arange(values.size)
+            with np.errstate(invalid='ignore'):
+                hit = (values >= range_min) & (values < range_max)
+            beams = (np.array(sensor[:2]), angles, np.where(hit, values, np.inf))
         self.set_scan(scan_to_obstacles(
             ranges, angle_min, angle_increment, range_min, range_max, sensor,
             config.workspace_center, config.workspace_radius, config.robot_radius,
-            self.values['scan.cluster_tolerance'], robot_position=self.pose.position), now)
+            self.values['scan.cluster_tolerance'], robot_position=self.pose.position), now,
+            beams)
 
     def pose_at(self, stamp: float) -> Pose2D:
         """
@@ -304,7 +460,8 @@ class Navigator:
         new_plan = self.rollout is None
         if new_plan:
             self.rollout = Rollout(self.config, self.world, self.goal, pose, self.free_space,
-                                   self.values['path_max_poses'], start_name='robot position')
+                                   self.values['path_max_poses'], start_name='robot position',
+                                   pocket=self.sphere_world.pocket)
         rollout = self.rollout
         if rollout.done:
             return self._hold(rollout.state, self._end_reason)
