@@ -309,7 +309,7 @@ class Navigator:
             self._rebuild()
 
     def refuse_goal(self, reason: str) -> None:
-        """A goal message was refused: with no goal to keep, the state is invalid (``reason``)."""
+        """Note a refused goal message: with no goal to keep, the state is invalid (``reason``)."""
         if self.goal is None:
             self.rollout, self._goal_refused = None, reason
 

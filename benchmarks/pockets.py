@@ -47,7 +47,7 @@ import numpy as np
 
 from apf_planner.navigator import Navigator
 from apf_planner.node_parameters import check_node_parameters
-from apf_planner.parameters import load_params_file
+from apf_planner.params_file import load_params_file
 from apf_planner.scan_simulation import box_edges, room_edges, simulate_scan
 
 ROBOT_RADIUS = 0.2

@@ -18,7 +18,7 @@ import pytest
 from apf_planner.hybrid import HybridPlanner, Mode
 from apf_planner.navigator import Navigator
 from apf_planner.node_parameters import check_node_parameters
-from apf_planner.parameters import load_params_file
+from apf_planner.params_file import load_params_file
 from apf_planner.scan_simulation import box_edges, room_edges, simulate_scan
 from apf_planner.sphere_world import build_sphere_world, COVER_DEPTH, Pocket
 from benchmarks import pockets
