@@ -389,10 +389,10 @@ class MarkerArrayWriter:
                action: int, pose: Sequence[float] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
                scale: Sequence[float] = (0.0, 0.0, 0.0),
                rgba: Sequence[float] = (0.0, 0.0, 0.0, 0.0), points: np.ndarray = None,
-               stamp: Tuple[int, int] = (0, 0)) -> None:
+               stamp: Tuple[int, int] = (0, 0), text: str = '') -> None:
         """Append one marker; ``pose`` is x, y, z, qx, qy, qz, qw and ``points`` (K, 3)."""
         self._out += _marker_cdr(len(self._out), frame_id, ns, marker_id, marker_type, action,
-                                 pose, scale, rgba, points, stamp)[0]
+                                 pose, scale, rgba, points, stamp, text)[0]
         self._count += 1
 
     def discs(self, frame_id: str, ns: str, ids: np.ndarray, x: np.ndarray, y: np.ndarray,
@@ -452,7 +452,8 @@ _CYLINDER, _ADD = 3, 0  # visualization_msgs/Marker.CYLINDER, Marker.ADD
 
 
 def _marker_cdr(offset: int, frame_id: str, ns: str, marker_id: int, marker_type: int,
-                action: int, pose, scale, rgba, points, stamp) -> Tuple[bytes, tuple]:
+                action: int, pose, scale, rgba, points, stamp, text: str = ''
+                ) -> Tuple[bytes, tuple]:
     """
     Return (the CDR of one Marker starting at byte ``offset`` of the message, positions).
 
@@ -501,7 +502,7 @@ def _marker_cdr(offset: int, frame_id: str, ns: str, marker_id: int, marker_type
     string('')                                          # texture.format
     u32(0)                                              # texture.data
     u32(0)                                              # uv_coordinates
-    string('')                                          # text
+    string(text)
     string('')                                          # mesh_resource
     string('')                                          # mesh_file.filename
     u32(0)                                              # mesh_file.data

@@ -8,16 +8,17 @@ influence discs, the scan's circles, the workspace) is published when it changes
 the visualization rate; the moving parts (robot, goal, force arrows, mode text) at the
 visualization rate.  A late subscriber (depth 2 or more) gets the last of both.  Markers that
 went away are deleted (DELETE with their ns and id).  At most MAX_DRAWN obstacles are drawn.
+Both arrays are written as CDR by numpy (cdr.MarkerArrayWriter), not built from message
+objects: the control loop pays a fraction of a millisecond for them.
 """
 
 from __future__ import annotations
 
 from typing import Optional
 
-from geometry_msgs.msg import Point
 from nav_msgs.msg import Path
 import numpy as np
-from std_msgs.msg import ColorRGBA, Header
+from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from .cdr import MarkerArrayWriter, serialized_path
@@ -31,20 +32,10 @@ MAX_ARROW_LENGTH = 2.0
 MAX_DRAWN = 500
 
 
-def _colour(r: float, g: float, b: float, a: float = 1.0) -> ColorRGBA:
-    return ColorRGBA(r=r, g=g, b=b, a=a)
-
-
 def _ring(x: float, y: float, radius: float) -> np.ndarray:
     """Return the (RING_POINTS + 1, 2) points of a closed circle."""
     angles = np.linspace(0.0, 2.0 * np.pi, RING_POINTS + 1)
     return np.column_stack([x + radius * np.cos(angles), y + radius * np.sin(angles)])
-
-
-def _marker(header: Header, ns: str, marker_id: int, marker_type: int) -> Marker:
-    marker = Marker(header=header, ns=ns, id=marker_id, type=marker_type, action=Marker.ADD)
-    marker.pose.orientation.w = 1.0
-    return marker
 
 
 #: The world's discs: namespace, height (m), colour (r, g, b, a).
@@ -89,60 +80,48 @@ def world_array(world, influence_distance: float, frame_id: str, workspace=None,
     return writer.data(), counts
 
 
-def _arrow(header: Header, marker_id: int, origin, force, colour: ColorRGBA) -> Marker:
-    arrow = _marker(header, 'forces', marker_id, Marker.ARROW)
-    force = np.asarray(force, dtype=float)
-    norm = float(np.hypot(*force))
-    if norm > MAX_ARROW_LENGTH:
-        force = force * (MAX_ARROW_LENGTH / norm)
-    arrow.points = [Point(x=float(origin[0]), y=float(origin[1])),
-                    Point(x=float(origin[0] + force[0]), y=float(origin[1] + force[1]))]
-    arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.04, 0.1, 0.1
-    arrow.color = colour
-    return arrow
-
-
-def robot_markers(position, goal, forces, mode_text: str, header: Header,
-                  yaw: float = 0.0) -> list:
+def moving_array(position, goal, forces, mode_text: str, frame_id: str, stamp: tuple,
+                 yaw: float = 0.0, previous: frozenset = frozenset()) -> tuple:
     """
-    Markers of the moving parts: robot, goal, force arrows and the mode text.
+    Return (the serialized MarkerArray of the moving parts, their (ns, id) keys).
 
-    ``goal`` and ``forces`` may be None (no goal); those markers are then left out, as is
-    an arrow whose force is not finite.
+    The robot (a sphere headed ``yaw``), the goal, the force arrows (ids 0 attractive,
+    1 repulsive, 2 total; at most MAX_ARROW_LENGTH long) and the mode text, written as CDR
+    (cdr.MarkerArrayWriter), each stamped ``stamp`` (sec, nanosec).  ``goal`` and ``forces``
+    may be None (no goal): those markers are then left out, as is an arrow whose force is not
+    finite.  ``previous`` (the keys of the last call) gives a DELETE for each that went away.
     """
-    robot = _marker(header, 'robot', 0, Marker.SPHERE)
-    robot.pose.position.x, robot.pose.position.y = float(position[0]), float(position[1])
-    robot.pose.orientation = quaternion_from_yaw(yaw)
-    robot.scale.x = robot.scale.y = robot.scale.z = 0.3
-    robot.color = _colour(0.1, 0.4, 0.9)
-    text = _marker(header, 'mode', 0, Marker.TEXT_VIEW_FACING)
-    text.pose.position.x, text.pose.position.y = float(position[0]), float(position[1]) + 0.6
-    text.pose.position.z = 0.5
-    text.scale.z = 0.4
-    text.color = _colour(0.0, 0.0, 0.0)
-    text.text = mode_text
-    markers = [robot, text]
+    x, y = float(position[0]), float(position[1])
+    q = quaternion_from_yaw(yaw)
+    parts = [('robot', 0, Marker.SPHERE, (x, y, 0.0, q.x, q.y, q.z, q.w), (0.3, 0.3, 0.3),
+              (0.1, 0.4, 0.9, 1.0), None, ''),
+             ('mode', 0, Marker.TEXT_VIEW_FACING, (x, y + 0.6, 0.5, 0.0, 0.0, 0.0, 1.0),
+              (0.0, 0.0, 0.4), (0.0, 0.0, 0.0, 1.0), None, mode_text)]
     if goal is not None:
-        target = _marker(header, 'goal', 0, Marker.SPHERE)
-        target.pose.position.x, target.pose.position.y = float(goal[0]), float(goal[1])
-        target.scale.x = target.scale.y = target.scale.z = 0.25
-        target.color = _colour(1.0, 0.8, 0.0)
-        markers.append(target)
+        parts.append(('goal', 0, Marker.SPHERE,
+                      (float(goal[0]), float(goal[1]), 0.0, 0.0, 0.0, 0.0, 1.0),
+                      (0.25, 0.25, 0.25), (1.0, 0.8, 0.0, 1.0), None, ''))
     if forces is not None:
-        colours = {'attractive': _colour(0.1, 0.7, 0.1), 'repulsive': _colour(0.9, 0.1, 0.1),
-                   'total': _colour(0.1, 0.1, 0.9)}
-        for marker_id, (name, colour) in enumerate(colours.items()):
-            if np.all(np.isfinite(forces[name])):  # never a NaN arrow
-                markers.append(_arrow(header, marker_id, position, forces[name], colour))
-    return markers
-
-
-def marker_array(markers: list, previous_keys: set, header: Header):
-    """Return (MarkerArray with DELETE for each (ns, id) that went away, the new key set)."""
-    keys = {(m.ns, m.id) for m in markers}
-    deletes = [Marker(header=header, ns=ns, id=marker_id, action=Marker.DELETE)
-               for ns, marker_id in sorted(previous_keys - keys)]
-    return MarkerArray(markers=deletes + markers), keys
+        colours = {'attractive': (0.1, 0.7, 0.1, 1.0), 'repulsive': (0.9, 0.1, 0.1, 1.0),
+                   'total': (0.1, 0.1, 0.9, 1.0)}
+        for marker_id, (name, rgba) in enumerate(colours.items()):
+            force = np.asarray(forces[name], dtype=float)
+            if not np.all(np.isfinite(force)):
+                continue  # never a NaN arrow
+            norm = float(np.hypot(*force))
+            if norm > MAX_ARROW_LENGTH:
+                force = force * (MAX_ARROW_LENGTH / norm)
+            tip = (x + force[0], y + force[1], 0.0)
+            parts.append(('forces', marker_id, Marker.ARROW, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+                          (0.04, 0.1, 0.1), rgba, np.array([(x, y, 0.0), tip]), ''))
+    keys = frozenset((ns, marker_id) for ns, marker_id, *_ in parts)
+    writer = MarkerArrayWriter()
+    for ns, marker_id in sorted(previous - keys):
+        writer.marker(frame_id, ns, marker_id, Marker.ARROW, Marker.DELETE, stamp=stamp)
+    for ns, marker_id, kind, pose, scale, rgba, points, text in parts:
+        writer.marker(frame_id, ns, marker_id, kind, Marker.ADD, pose, scale, rgba, points,
+                      stamp, text)
+    return writer.data(), keys
 
 
 class MarkerPublisher:
@@ -153,7 +132,7 @@ class MarkerPublisher:
         self.world_publisher = create_publisher(MarkerArray, 'markers', qos)
         self.moving_publisher = create_publisher(MarkerArray, 'markers', qos)
         self._world_counts: dict = {}
-        self._moving_keys: set = set()
+        self._moving_keys: frozenset = frozenset()
 
     @property
     def publishers(self) -> tuple:
@@ -167,10 +146,13 @@ class MarkerPublisher:
                                                workspace, scan_circles, self._world_counts)
         self.world_publisher.publish(data)
 
-    def publish_moving(self, markers: list, header: Header) -> None:
-        """Publish the moving parts' markers (and DELETE those that went away)."""
-        message, self._moving_keys = marker_array(markers, self._moving_keys, header)
-        self.moving_publisher.publish(message)
+    def publish_moving(self, position, goal, forces, mode_text: str, header: Header,
+                       yaw: float = 0.0) -> None:
+        """Publish the moving parts' markers, moving_array (and DELETE those that went away)."""
+        data, self._moving_keys = moving_array(
+            position, goal, forces, mode_text, header.frame_id,
+            (header.stamp.sec, header.stamp.nanosec), yaw, self._moving_keys)
+        self.moving_publisher.publish(data)
 
 
 class Visualization:
@@ -215,5 +197,5 @@ class Visualization:
             navigator.world.clearance(np.asarray(pose.position)) > 0.0 else None
         state = navigator.state.value
         mode = state if planner is None else f'{state} ({planner.mode.value}, k = {planner.k:g})'
-        self.markers.publish_moving(robot_markers(
-            pose.position, navigator.goal, forces, mode, header, pose.yaw), header)
+        self.markers.publish_moving(pose.position, navigator.goal, forces, mode, header,
+                                    pose.yaw)

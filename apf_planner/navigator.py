@@ -16,8 +16,8 @@ from the same source: the newest data about each obstacle always wins.  The plan
 a U seen whole stays one obstacle where the lidar sees it in parts: a planning obstacle
 merged from two or more circles of the newest scan and nothing else (never from markers,
 which are complete sets, nor from a remembered circle), or a pocket of scan circles
-(``_remember``); the newest scan keeps only those it is consistent with, those holding one of
-its points through which it sees no way as wide as the robot (``_forget_unseen``).  The
+(scan_memory.py); the newest scan keeps only those it is consistent with, those holding one
+of its points through which it sees no way as wide as the robot.  The
 robot's pocket, if any, goes to the planner (sphere_world.py rule 2d, hybrid.py rule 4b).
 
 Each ``tick(now)`` stops the robot (a zero command, a state and its reason), in this order:
@@ -47,7 +47,8 @@ from .plant import BodyTwist, Pose2D, SimulatedPlant, STOP, wrap_angle
 from .planning import start_pose
 from .rollout import Rollout
 from .scan_obstacles import scan_to_obstacles
-from .sphere_world import build_sphere_world, COVER_DEPTH
+from .scan_memory import ScanMemory
+from .sphere_world import build_sphere_world
 from .world import InvalidWorldError, World
 
 #: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
@@ -55,8 +56,6 @@ from .world import InvalidWorldError, World
 SCAN_MARGIN = 0.05
 #: Robot poses kept to place a scan where it was taken (at 1 kHz: the last 0.5 s).
 HISTORY = 500
-#: Closed groups remembered per goal (see Navigator._remember); the oldest is forgotten first.
-MAX_REMEMBERED = 16
 #: Parameters whose change restarts the plan from where the robot is (the method's own state).
 REPLAN_PARAMETERS = {'method'}
 #: Parameters that only the node's outputs use: they never touch the plan.
@@ -98,8 +97,8 @@ class Navigator:
         self.goal: Optional[np.ndarray] = None
         self._goal_refused: Optional[str] = None
         self.rollout: Optional[Rollout] = None
-        #: The closed groups remembered for this goal (see _remember), planning only.
-        self.memory_centers, self.memory_radii = np.zeros((0, 2)), np.zeros(0)
+        #: The scan groups remembered for this goal (scan_memory.py), planning only.
+        self.memory = ScanMemory()
         self.state, self.reason = State.IDLE, 'no goal'
         self._end_reason = ''  # why the plan ended (kept through later stops)
         self.world_version = 0
@@ -146,7 +145,11 @@ class Navigator:
     def _rebuild(self) -> None:
         """Make the planning world and the real free space of the newest data."""
         config = self.config
-        centers, radii = self._with_memory(*self.circles())
+        centers, radii = self.circles()
+        if self.pose is not None and self.goal is not None:
+            head = self._head()
+            points = [self.pose.position, self.goal] + ([head] if head is not None else [])
+            centers, radii = self.memory.added_to(centers, radii, points, config.robot_radius)
         keep = [point for point in (self.pose.position if self.pose else None, self.goal)
                 if point is not None]
         route = (self.pose.position, self.goal) if len(keep) == 2 else None
@@ -158,7 +161,8 @@ class Navigator:
                                    clear_keep_free=True, route=route)
         self.sphere_world = built
         self.world = built.world
-        self._remember(built, *self._scan_span())
+        if self.goal is not None:
+            self.memory.remember(built, *self._scan_span())
         # The real shapes: the circles as received, and what the lidar saw (its polylines;
         # its circles are the planner's conservative belief, not observed geometry).
         marker_centers, marker_radii = self._marker_circles()
@@ -168,116 +172,6 @@ class Navigator:
         self.world_version += 1
         if self.rollout is not None:
             self.rollout.reconfigure(config, self.world, self.free_space, built.pocket)
-
-    # ----------------------------------------------------------------- memory
-    def _with_memory(self, centers: np.ndarray, radii: np.ndarray) -> tuple:
-        """
-        Add the remembered scan groups to the circles, unless they would swallow a point.
-
-        A remembered circle (see _remember) that holds the robot, the goal or the differential
-        plan's head deeper than COVER_DEPTH (grown by the robot radius) is left out: there
-        the rules of the sphere world (2b-2d) decide from what is seen now.
-        """
-        if self.memory_radii.size == 0 or self.pose is None or self.goal is None:
-            return centers, radii
-        c, r = self.memory_centers, self.memory_radii
-        reach = r + self.config.robot_radius - COVER_DEPTH
-        use = ((np.hypot(*(c - self.pose.position).T) > reach)
-               & (np.hypot(*(c - self.goal).T) > reach))
-        head = self._head()
-        if head is not None:
-            use &= np.hypot(*(c - np.asarray(head)).T) > reach
-        return np.vstack([centers, c[use]]), np.concatenate([radii, r[use]])
-
-    def _remember(self, built, first_scan: int, scan_count: int) -> None:
-        """
-        Remember the scan groups of the new planning world for the rest of the goal.
-
-        A scan group is a planning obstacle merged (sphere_world.py rule 2) from two or more
-        circles of the newest scan and nothing else (input indices ``first_scan`` to
-        ``first_scan + scan_count``; no marker or obstacles.* circle, no remembered circle:
-        markers are complete sets, and memory never feeds itself), or the enclosing circle
-        of a pocket (rule 2d) of scan circles only.  The lidar sees a group in parts from
-        some places (a U's arm edge-on from beside its tip: the tip and the rest are two
-        objects with a gap the robot cannot pass); remembered, the group stays one obstacle
-        for the planner, so the navigation function does not lead into the gap.  A new
-        circle inside a remembered one is not kept, a remembered one inside a new one is
-        replaced; at most MAX_REMEMBERED, the oldest forgotten first.  Each scan keeps only
-        the circles it is consistent with (_forget_unseen).  Planning only: every step is
-        still checked against the real shapes.
-        """
-        if self.goal is None or scan_count == 0:
-            return
-        owner = built.owner
-        scan = np.zeros(owner.size, dtype=bool)
-        scan[first_scan:first_scan + scan_count] = True
-        count = built.world.num_obstacles
-        valid = owner >= 0
-        members = np.bincount(owner[valid], minlength=count)
-        foreign = np.bincount(owner[valid & ~scan], minlength=count)
-        merged = (members > 1) & (foreign == 0)
-        c = [self.memory_centers, built.world.obstacle_centers[merged]]
-        r = [self.memory_radii, built.world.obstacle_radii[merged]]
-        pocket = built.pocket
-        if pocket is not None and np.all(scan[pocket.members]):
-            c.append(pocket.center.reshape(1, 2))
-            r.append(np.array([pocket.radius]))
-        c, r = np.vstack(c), np.concatenate(r)
-        if r.size == self.memory_radii.size:
-            return
-        # j inside i: |c_i - c_j| + r_j <= r_i; of two equal circles the newer is kept
-        inside = np.hypot(*(c[:, None] - c[None]).transpose(2, 0, 1)) + r[None] <= r[:, None]
-        np.fill_diagonal(inside, False)
-        order = np.arange(r.size)
-        inside &= (r[:, None] > r[None]) | (order[:, None] > order[None])
-        keep = ~inside.any(axis=0)
-        self.memory_centers = c[keep][-MAX_REMEMBERED:]
-        self.memory_radii = r[keep][-MAX_REMEMBERED:]
-
-    def _forget_unseen(self, scan, beams: Optional[tuple]) -> None:
-        """
-        Keep only the remembered circles that the newest scan is consistent with.
-
-        The newest data wins: a remembered circle is forgotten at once unless (i) some point
-        of the newest scan lies inside it, and (ii) the newest scan sees no free way through
-        it as wide as the robot: no run of consecutive beams, spanning at least
-        2 robot_radius at the circle's centre distance, each of which enters the circle,
-        passes within half its radius of its centre and returns beyond it (or not at all).
-        Beams ending inside the circle (into a U's pocket, at its base) see no way through;
-        a gap narrower than the robot between a group's boxes is not one either.  ``beams``
-        is (sensor (2,), beam angles (B,), ranges (B,), inf for no return), or None (a scan
-        given as obstacles only: rule (i) alone).
-        """
-        if self.memory_radii.size == 0:
-            return
-        c, r = self.memory_centers, self.memory_radii
-        points = scan.points if scan is not None else np.zeros((0, 2))
-        if points.shape[0] == 0:
-            self._forget()
-            return
-        d2 = ((points[None, :, :] - c[:, None, :]) ** 2).sum(axis=-1)     # (M, N)
-        keep = (d2 <= (r * r)[:, None]).any(axis=1)
-        if beams is not None and keep.any():
-            sensor, angles, ranges = beams
-            fx, fy = sensor[0] - c[:, 0], sensor[1] - c[:, 1]             # (M,)
-            ux, uy = np.cos(angles), np.sin(angles)                       # (B,)
-            b = ux[None] * fx[:, None] + uy[None] * fy[:, None]           # (M, B)
-            miss2 = (fx * fx + fy * fy)[:, None] - b * b                  # squared offset
-            exit_ = -b + np.sqrt(np.maximum((r * r)[:, None] - miss2, 0.0))
-            through = ((miss2 <= (0.25 * r * r)[:, None]) & (-b > 0.0)
-                       & (ranges[None] > exit_))
-            # longest run of consecutive crossing beams, per circle
-            index = np.arange(angles.size)
-            last_gap = np.maximum.accumulate(np.where(through, -1, index[None]), axis=1)
-            run = (index[None] - last_gap).max(axis=1)
-            step = abs(float(angles[1] - angles[0])) if angles.size > 1 else 0.0
-            width = run * step * np.hypot(fx, fy)
-            keep &= width < 2.0 * self.config.robot_radius
-        self.memory_centers, self.memory_radii = c[keep], r[keep]
-
-    def _forget(self) -> None:
-        """Forget the remembered closed groups (a new goal, or none)."""
-        self.memory_centers, self.memory_radii = np.zeros((0, 2)), np.zeros(0)
 
     # ----------------------------------------------------------------- inputs
     def set_goal(self, goal, name: str = 'goal') -> None:
@@ -289,14 +183,14 @@ class Navigator:
                 self._goal_refused = str(error)
             raise
         self.goal, self._goal_refused, self.rollout = goal, None, None
-        self._forget()
+        self.memory.clear()
         if self.world.clearance(goal) <= 0.0:
             self._rebuild()  # a merge of the obstacles may have swallowed the new goal
 
     def clear_goal(self) -> None:
         """Forget the goal: the robot stops, the state is idle."""
         self.goal, self._goal_refused, self.rollout = None, None, None
-        self._forget()
+        self.memory.clear()
 
     def set_markers(self, centers, radii, now: float) -> None:
         """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""
@@ -322,10 +216,12 @@ class Navigator:
         Replace the scan obstacles by the newest scan (scan_obstacles.ScanObstacles).
 
         ``beams`` (sensor position, beam angles, ranges with inf for no return) lets the
-        scan forget the remembered groups it sees through (_forget_unseen).
+        scan forget the remembered groups it sees through (ScanMemory.forget_unseen).
         """
         self._scan, self._scan_time = scan, now
-        self._forget_unseen(scan, beams)
+        if len(self.memory):
+            self.memory.forget_unseen(scan.points if scan is not None else None, beams,
+                                      self.config.robot_radius)
         self._rebuild()
 
     def take_scan(self, ranges, angle_min: float, angle_increment: float, range_min: float,
@@ -344,7 +240,7 @@ class Navigator:
                   pose.yaw + oyaw)
         config = self.config
         beams = None
-        if self.memory_radii.size:
+        if len(self.memory):
             values = np.asarray(ranges, dtype=float)
             angles = sensor[2] + angle_min + angle_increment * np.arange(values.size)
             with np.errstate(invalid='ignore'):

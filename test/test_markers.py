@@ -2,11 +2,14 @@
 # SPDX-License-Identifier: Apache-2.0
 """The world's markers (markers.py): what RViz is sent, read back from the wire."""
 
+import math
+
 import numpy as np
+import pytest
 from rclpy.serialization import deserialize_message
 from visualization_msgs.msg import Marker, MarkerArray
 
-from apf_planner.markers import MAX_DRAWN, world_array
+from apf_planner.markers import MAX_DRAWN, moving_array, world_array
 from apf_planner.world import World
 
 
@@ -44,3 +47,27 @@ def test_the_ids_that_went_away_are_deleted():
 def test_at_most_max_drawn_obstacles_are_drawn():
     markers = decoded(world_array(world(MAX_DRAWN + 20, 1e4), 2.0, 'map')[0])
     assert sum(m.ns == 'obstacles' for m in markers) == MAX_DRAWN
+
+
+def test_the_moving_parts_are_the_robot_its_mode_the_goal_and_finite_force_arrows():
+    forces = {'attractive': (3.0, 4.0), 'repulsive': (float('nan'), 0.0), 'total': (0.5, 0.0)}
+    data, keys = moving_array((1.0, 2.0), (5.0, 6.0), forces, 'moving (apf, k = 3)', 'map',
+                              (7, 8), yaw=0.5)
+    markers = {(m.ns, m.id): m for m in decoded(data)}
+    assert set(markers) == set(keys) == {('robot', 0), ('mode', 0), ('goal', 0), ('forces', 0),
+                                         ('forces', 2)}
+    assert markers[('mode', 0)].text == 'moving (apf, k = 3)'
+    assert markers[('robot', 0)].header.stamp.sec == 7
+    assert markers[('robot', 0)].pose.orientation.z == pytest.approx(math.sin(0.25))
+    arrow = markers[('forces', 0)].points
+    assert (arrow[1].x - arrow[0].x, arrow[1].y - arrow[0].y) == pytest.approx((1.2, 1.6))
+
+
+def test_the_moving_parts_that_went_away_are_deleted():
+    _, keys = moving_array((0.0, 0.0), (1.0, 1.0), {'attractive': (1.0, 0.0),
+                                                    'repulsive': (0.0, 1.0),
+                                                    'total': (1.0, 1.0)}, 'moving', 'map', (0, 0))
+    markers = decoded(moving_array((0.0, 0.0), None, None, 'idle', 'map', (0, 0),
+                                   previous=keys)[0])
+    assert sorted((m.ns, m.id) for m in markers if m.action == Marker.DELETE) == [
+        ('forces', 0), ('forces', 1), ('forces', 2), ('goal', 0)]

@@ -3,7 +3,7 @@
 """
 U traps seen by a lidar, without ROS: pockets, their exits, walls and the planner's memory.
 
-The rules (sphere_world.py 2d-2e, hybrid.py 4b and 6, navigator.py's memory and what the
+The rules (sphere_world.py 2d-2e, hybrid.py 4b and 6, scan_memory.py and what the
 newest scan makes it forget) one by one, then closed loops, six cases of
 benchmarks/pockets.py: a Navigator on simulated scans (10 Hz, 360 beams) of U traps inside
 square room walls, as the node sees them, must reach the goal behind the U without the
@@ -228,7 +228,7 @@ def test_a_group_seen_whole_stays_one_obstacle_when_seen_in_parts():
     boxes = u_trap(math.pi)
     nav = lidar_navigator((-3.0, 0.0))
     drive(nav, boxes, (3.0, 0.0), seconds=0.02)
-    assert nav.memory_radii.size and nav.memory_radii.max() > 1.5
+    assert len(nav.memory) and nav.memory.radii.max() > 1.5
     base = boxes[:1]
     ranges = simulate_scan((-3.0, 0.0, 0.0), (), base, ROOM, BEAMS, RANGE_MIN, RANGE_MAX)
     nav.take_scan(ranges, -math.pi, 2 * math.pi / BEAMS, RANGE_MIN, RANGE_MAX, 0.1, 0.1)
@@ -239,9 +239,9 @@ def test_a_group_seen_whole_stays_one_obstacle_when_seen_in_parts():
 def test_a_new_goal_forgets_the_remembered_groups():
     nav = lidar_navigator((-3.0, 0.0))
     drive(nav, u_trap(math.pi), (3.0, 0.0), seconds=0.02)
-    assert nav.memory_radii.size
+    assert len(nav.memory)
     nav.set_goal((-3.0, 2.0))
-    assert nav.memory_radii.size == 0
+    assert len(nav.memory) == 0
 
 
 # --- memory: the newest data wins ---------------------------------------------------------
@@ -252,16 +252,16 @@ def test_marker_obstacles_that_touched_for_one_message_leave_no_merged_circle():
     nav.set_markers([[0.0, 1.0], [0.0, 1.5]], [0.3, 0.3], 0.1)       # touching: merged
     assert nav.world.obstacle_radii.max() > 0.5
     nav.set_markers([[0.0, 1.0], [0.0, 3.0]], [0.3, 0.3], 0.2)       # apart again
-    assert nav.memory_radii.size == 0
+    assert len(nav.memory) == 0
     np.testing.assert_allclose(np.sort(nav.world.obstacle_radii)[-2:], 0.3)
 
 
 def test_a_remembered_u_is_forgotten_at_once_when_the_scan_sees_nothing_there():
     nav = lidar_navigator((-3.0, 0.0))
     drive(nav, u_trap(math.pi), (3.0, 0.0), seconds=0.02)
-    assert nav.memory_radii.size and nav.memory_radii.max() > 1.5
+    assert len(nav.memory) and nav.memory.radii.max() > 1.5
     take(nav, [], 0.1)                                               # the U is gone
-    assert nav.memory_radii.size == 0
+    assert len(nav.memory) == 0
     assert nav.world.clearance(np.array([0.0, 0.0])) > 0.0
 
 
@@ -272,7 +272,7 @@ def test_a_remembered_u_is_forgotten_when_the_scan_sees_through_it():
     drive(nav, u_trap(math.pi), (3.0, 0.0), seconds=0.02)
     tips = [rect(-0.9, 1.3, -0.6, 1.6), rect(-0.9, -1.6, -0.6, -1.3)]
     take(nav, tips, 0.1)
-    assert not (nav.memory_radii > 1.5).any()
+    assert not (nav.memory.radii > 1.5).any()
 
 
 def test_a_gap_narrower_than_the_robot_does_not_make_a_remembered_u_forgotten():
@@ -280,14 +280,14 @@ def test_a_gap_narrower_than_the_robot_does_not_make_a_remembered_u_forgotten():
     nav = lidar_navigator((-3.0, 0.0))
     boxes = u_trap(math.pi)
     drive(nav, boxes, (3.0, 0.0), seconds=0.02)
-    remembered = nav.memory_radii.copy()
+    remembered = nav.memory.radii.copy()
     base, arms = boxes[0], boxes[1:]
     x0, x1 = base[:, 0].min(), base[:, 0].max()
     gappy = [rect(x0, -1.9, x1, -0.1), rect(x0, 0.1, x1, 1.9), *arms]
     ranges = simulate_scan((-3.0, 0.0, 0.0), (), gappy, ROOM, BEAMS, RANGE_MIN, RANGE_MAX)
     assert np.isfinite(ranges).all() and ranges.max() > 7.0          # seen through the gap
-    nav._forget_unseen(nav.scan, beams_of(ranges, (-3.0, 0.0)))
-    np.testing.assert_array_equal(nav.memory_radii, remembered)
+    nav.memory.forget_unseen(nav.scan.points, beams_of(ranges, (-3.0, 0.0)), ROBOT_RADIUS)
+    np.testing.assert_array_equal(nav.memory.radii, remembered)
 
 
 def test_a_merged_group_with_a_remembered_circle_is_not_remembered_again():
@@ -295,11 +295,11 @@ def test_a_merged_group_with_a_remembered_circle_is_not_remembered_again():
     # planning obstacle, which is not remembered (else it would grow scan after scan)
     nav = lidar_navigator((-3.0, 0.0))
     drive(nav, [], (3.0, 0.0), seconds=0.02)
-    nav.memory_centers, nav.memory_radii = np.array([[0.0, 0.0]]), np.array([1.2])
+    nav.memory.centers, nav.memory.radii = np.array([[0.0, 0.0]]), np.array([1.2])
     take(nav, [rect(1.1, -0.7, 1.4, 0.7)], 0.1)
     merged = nav.world.obstacle_radii.max()
     assert merged > 1.3                                               # merged with it
-    assert 1.2 in nav.memory_radii and nav.memory_radii.max() < merged
+    assert 1.2 in nav.memory.radii and nav.memory.radii.max() < merged
 
 
 # --- rule 6: the stall kick goes on around the nearest obstacle -------------------------------
