@@ -40,6 +40,9 @@ FIELDS = ('frame_id', 'ns', 'id', 'type', 'action', 'x', 'y', 'scale_x', 'scale_
 COLUMNS_FROM = 8
 #: A marker takes at least this many bytes of CDR (a bound on the count a message can hold).
 MIN_MARKER_BYTES = 100
+#: Markers with a longer frame_id or ns are walked one by one (the columns' gather would take
+#: memory many times the message's).
+MAX_COLUMN_STRING = 256
 
 
 def marker_count(serialized: bytes) -> int:
@@ -109,11 +112,12 @@ class MarkerColumns:
 class _Layout:
     """Where one walked marker keeps its fields, relative to its start (bytes)."""
 
-    frame: Tuple[int, int]   # start and length of the frame_id characters (no NUL)
-    ns: Tuple[int, int]
+    frame: Tuple[int, int, int]  # start, characters (no NUL) and bytes of the frame_id
+    ns: Tuple[int, int, int]
     ints: int                # id, type, action (3 int32)
     doubles: int             # pose (7 doubles) and scale (3 doubles)
     lengths: Tuple[Tuple[int, int], ...]  # (offset, value) of every string/sequence length
+    used: int                # from its start to its last byte
     stride: int              # from its start to the next marker's start (4-aligned end)
 
 
@@ -144,14 +148,14 @@ class _Walker:
             lengths.append((pos - start, value))
             return value, pos + 4
 
-        def string(pos: int) -> Tuple[str, Tuple[int, int], int]:
+        def string(pos: int) -> Tuple[str, Tuple[int, int, int], int]:
             size, pos = length(pos)
             raw = data[pos:pos + size]
             chars = size - 1 if size and raw[-1:] == b'\0' else size
             text = self._strings.get(raw[:chars])
             if text is None:
                 text = self._strings[raw[:chars]] = raw[:chars].decode('utf-8', 'replace')
-            return text, (pos - start, chars), pos + size
+            return text, (pos - start, chars, size), pos + size
 
         def skip_string(pos: int) -> int:
             size, pos = length(pos)
@@ -187,7 +191,7 @@ class _Walker:
             raise IndexError
         fields = (frame_id, ns, marker_id, marker_type, action, x, y, sx, sy)
         return fields, _Layout(frame, ns_at, ints - start, doubles - start, tuple(lengths),
-                               ((pos + 3) & ~3) - start)
+                               pos - start, ((pos + 3) & ~3) - start)
 
 
 def _announced(data: bytes, u32) -> int:
@@ -246,15 +250,16 @@ def marker_columns(serialized: bytes) -> MarkerColumns:
 def _read_columns(data: bytes, order: str, count: int, layouts: list):
     """Return the MarkerColumns if every marker follows ``layouts`` (cyclically), else None."""
     period = sum(layout.stride for layout in layouts)
-    if period % 8:
+    if period % 8 or any(max(layout.frame[2], layout.ns[2]) > MAX_COLUMN_STRING
+                         for layout in layouts):
         return None
     buffer = np.frombuffer(data, dtype=np.uint8)
     index = np.arange(count)
     group = index % len(layouts)
     offsets = np.cumsum([0] + [layout.stride for layout in layouts])
     starts = 8 + (index // len(layouts)) * period + offsets[group]
-    if starts[-1] + layouts[group[-1]].stride - 3 > len(data):
-        return None
+    if starts[-1] + layouts[group[-1]].used > len(data):
+        return None  # truncated: the walk says where
 
     u32, i32, f64 = (np.dtype(order + kind) for kind in ('u4', 'i4', 'f8'))
     fields = {name: np.empty(count, dtype) for name, dtype in (
@@ -265,14 +270,21 @@ def _read_columns(data: bytes, order: str, count: int, layouts: list):
         members = group == g
         # One gather per group: every length field, the ints, the doubles, the two strings.
         lengths = np.array([offset for offset, _ in layout.lengths], dtype=np.intp)
+        # The last byte of each string: a NUL where the first marker has one, and only there
+        # (a string of the same length without its NUL would read one character short).
+        strings = [string for string in (layout.frame, layout.ns) if string[2]]
         spans = [(lengths[:, None] + np.arange(4)).reshape(-1),
                  layout.ints + np.arange(12), layout.doubles + np.arange(80),
                  layout.frame[0] + np.arange(layout.frame[1]),
-                 layout.ns[0] + np.arange(layout.ns[1])]
+                 layout.ns[0] + np.arange(layout.ns[1]),
+                 np.array([at + size - 1 for at, _, size in strings], dtype=np.intp)]
         cut = np.cumsum([span.size for span in spans])
         block = buffer[starts[members][:, None] + np.concatenate(spans)[None, :]]
         found = block[:, :cut[0]].copy().view(u32)
         if np.any(found != np.array([value for _, value in layout.lengths], dtype=u32)):
+            return None
+        nul = np.array([chars < size for _, chars, size in strings], dtype=bool)
+        if np.any((block[:, cut[4]:cut[5]] == 0) != nul):
             return None
         ints = block[:, cut[0]:cut[1]].copy().view(i32)
         doubles = block[:, cut[1]:cut[2]].copy().view(f64)

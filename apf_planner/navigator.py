@@ -142,26 +142,29 @@ class Navigator:
             return 0, 0
         return self._marker_circles()[1].size, self._scan.radii.size
 
-    def _rebuild(self) -> None:
-        """Make the planning world and the real free space of the newest data."""
+    def _rebuild(self, remember: bool = True) -> None:
+        """
+        Make the planning world and the real free space of the newest data.
+
+        ``remember``: the new world's scan groups go to the memory (not when a new goal has
+        just cleared it: the memory of a goal starts with its first scan).
+        """
         config = self.config
         centers, radii = self.circles()
-        if self.pose is not None and self.goal is not None:
-            head = self._head()
-            points = [self.pose.position, self.goal] + ([head] if head is not None else [])
-            centers, radii = self.memory.added_to(centers, radii, points, config.robot_radius)
         keep = [point for point in (self.pose.position if self.pose else None, self.goal)
                 if point is not None]
         route = (self.pose.position, self.goal) if len(keep) == 2 else None
         head = self._head()
         if head is not None:
             keep.append(head)  # the differential plan's head plans from there (rollout.py)
+        if route is not None:
+            centers, radii = self.memory.added_to(centers, radii, keep, config.robot_radius)
         built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
                                    radii, config.robot_radius, keep_free=keep,
                                    clear_keep_free=True, route=route)
         self.sphere_world = built
         self.world = built.world
-        if self.goal is not None:
+        if remember and self.goal is not None:
             self.memory.remember(built, *self._scan_span())
         # The real shapes: the circles as received, and what the lidar saw (its polylines;
         # its circles are the planner's conservative belief, not observed geometry).
@@ -183,14 +186,18 @@ class Navigator:
                 self._goal_refused = str(error)
             raise
         self.goal, self._goal_refused, self.rollout = goal, None, None
+        remembered = len(self.memory)
         self.memory.clear()
-        if self.world.clearance(goal) <= 0.0:
-            self._rebuild()  # a merge of the obstacles may have swallowed the new goal
+        if remembered or self.world.clearance(goal) <= 0.0:
+            # the last goal's memory goes, or a merge of the obstacles swallowed the new goal
+            self._rebuild(remember=False)
 
     def clear_goal(self) -> None:
         """Forget the goal: the robot stops, the state is idle."""
         self.goal, self._goal_refused, self.rollout = None, None, None
-        self.memory.clear()
+        if len(self.memory):
+            self.memory.clear()
+            self._rebuild()
 
     def set_markers(self, centers, radii, now: float) -> None:
         """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""

@@ -287,8 +287,10 @@ class PlannerNode(LifecycleNode):
         Hand the Navigator the newest obstacle message and scan that came since the last tick.
 
         A message superseded within one control period is never decoded: at 500 obstacle
-        messages per second the world is rebuilt at most once per tick, so the newest data
-        always wins and the control rate holds.
+        messages per second the world is rebuilt at most once per tick and source, so the
+        newest data always wins and the control rate holds.  (Goals, initial poses and
+        parameter changes that come in between are checked against the world of the last
+        tick.)
         """
         if self._pending_obstacles is not None:
             (serialized, received), self._pending_obstacles = self._pending_obstacles, None

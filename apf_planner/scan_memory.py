@@ -18,8 +18,9 @@ Rules (numpy over the remembered circles, no rclpy):
 2. **The newest scan wins** (``forget_unseen``): a remembered circle is forgotten at once
    unless (i) some point of the newest scan lies inside it, and (ii) the newest scan sees no
    free way through it as wide as the robot: no run of consecutive beams, spanning at least
-   2 robot_radius at the circle's centre distance, each of which enters the circle, passes
-   within half its radius of its centre and returns beyond it (or not at all).  Beams ending
+   2 robot_radius at the circle's centre distance (one beam for a point robot), each of which
+   enters the circle, passes within half its radius of its centre and returns beyond it (or
+   not at all); in a full scan a run may cross its seam.  Beams ending
    inside the circle (into a U's pocket, at its base) see no way through; a gap narrower than
    the robot between a group's boxes is not one either.
 3. **Where it is used** (``added_to``): a remembered circle that holds the robot, the goal or
@@ -128,11 +129,16 @@ class ScanMemory:
             exit_ = -b + np.sqrt(np.maximum((r * r)[:, None] - miss2, 0.0))
             through = ((miss2 <= (0.25 * r * r)[:, None]) & (-b > 0.0)
                        & (ranges[None] > exit_))
-            # longest run of consecutive crossing beams, per circle
-            index = np.arange(angles.size)
-            last_gap = np.maximum.accumulate(np.where(through, -1, index[None]), axis=1)
-            run = (index[None] - last_gap).max(axis=1)
+            # longest run of consecutive crossing beams, per circle (around the seam of a
+            # full scan too: the beams are laid out twice, the run capped at all of them)
             step = abs(float(angles[1] - angles[0])) if angles.size > 1 else 0.0
+            if angles.size > 1 and step * angles.size >= 2.0 * np.pi - 0.5 * step:
+                through = np.concatenate([through, through], axis=1)
+            index = np.arange(through.shape[1])
+            last_gap = np.maximum.accumulate(np.where(through, -1, index[None]), axis=1)
+            run = np.minimum((index[None] - last_gap).max(axis=1), angles.size)
             width = run * step * np.hypot(fx, fy)
-            keep &= width < 2.0 * robot_radius
+            # a point robot passes through any crossing beam; a robot of radius rho needs a
+            # run as wide as 2 rho
+            keep &= (run == 0) | (width < 2.0 * robot_radius)
         self.centers, self.radii = c[keep], r[keep]

@@ -77,6 +77,48 @@ def test_markers_alike_keep_their_namespaces_and_frames_apart(monkeypatch):
     assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
 
 
+def unterminate(serialized: bytes, text: bytes, index: int) -> bytes:
+    """Overwrite the NUL after the ``index``-th occurrence of ``text`` + NUL with an X."""
+    data, at = bytearray(serialized), -1
+    for _ in range(index + 1):
+        at = data.index(text + b'\0', at + 1)
+    data[at + len(text)] = ord('X')
+    return bytes(data)
+
+
+@pytest.mark.parametrize('field, text', [('frame', b'map'), ('ns', b'ab')])
+@pytest.mark.parametrize('index', [0, 3])
+def test_a_string_without_its_nul_among_markers_alike_is_read_as_rclpy_reads_it(
+        field, text, index):
+    markers = [marker(i, -i, ns='ab', marker_id=i) for i in range(10)]
+    occurrence = 2 * index + (0 if field == 'frame' else 1)  # frame, ns, frame, ns, ...
+    serialized = unterminate(serialize_message(MarkerArray(markers=markers)),
+                             text, occurrence if field == 'frame' else index)
+    assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
+
+
+def test_an_array_cut_inside_its_last_marker_is_truncated_for_both_readers():
+    markers = [marker(marker_id=i) for i in range(10)]
+    for m in markers:
+        m.mesh_file.data = [1, 2, 3]
+    serialized = serialize_message(MarkerArray(markers=markers))
+    for cut in (1, 2, 3):
+        for read in (cdr.marker_rows, cdr.marker_columns):
+            with pytest.raises(cdr.MessageError, match='^obstacles: truncated'):
+                read(serialized[:-cut])
+
+
+def test_markers_alike_with_long_strings_are_walked_not_gathered(monkeypatch):
+    markers = [marker(i, i, ns='n' * (cdr.MAX_COLUMN_STRING + 1), marker_id=i)
+               for i in range(10)]
+    serialized = serialize_message(MarkerArray(markers=markers))
+    gathered, read_columns = [], cdr._read_columns
+    monkeypatch.setattr(cdr, '_read_columns',
+                        lambda *args: gathered.append(read_columns(*args)) or gathered[-1])
+    assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
+    assert gathered == [None]
+
+
 TEMPLATES = st.sampled_from([
     dict(ns='obstacles'), dict(ns='ob', frame='odom'), dict(ns='', marker_type=Marker.SPHERE),
     dict(ns='abc', action=Marker.DELETE), dict(ns='abcd', action=Marker.DELETEALL)])

@@ -20,6 +20,7 @@ from apf_planner.navigator import Navigator
 from apf_planner.node_parameters import check_node_parameters
 from apf_planner.params_file import load_params_file
 from apf_planner.scan_simulation import box_edges, room_edges, simulate_scan
+from apf_planner.scan_memory import ScanMemory
 from apf_planner.sphere_world import build_sphere_world, COVER_DEPTH, Pocket
 from benchmarks import pockets
 from scenarios import DEFAULTS, config_from
@@ -348,3 +349,37 @@ def test_the_pocket_type_is_what_the_planner_gets():
     centers, radii = u_of_circles()
     pocket = build(centers, radii, np.array([0.3, 0.0]), np.array([3.0, 0.0])).pocket
     assert isinstance(pocket, Pocket) and pocket.members.size == len(radii)
+
+
+# --- the newest scan wins, beam by beam (ScanMemory.forget_unseen) -------------------------
+FULL_SCAN = np.linspace(-math.pi, math.pi, 360, endpoint=False)
+
+
+def remembered(center, radius) -> ScanMemory:
+    memory = ScanMemory()
+    memory.centers, memory.radii = np.array([center], dtype=float), np.array([radius])
+    return memory
+
+
+def test_a_point_robot_keeps_a_remembered_circle_that_no_beam_crosses():
+    memory = remembered((2.0, 0.0), 1.0)
+    ranges = np.where(np.abs(FULL_SCAN) < 0.5, 1.5, np.inf)  # the beams at it end inside it
+    memory.forget_unseen(np.array([[1.5, 0.0]]), (np.zeros(2), FULL_SCAN, ranges), 0.0)
+    assert len(memory) == 1
+
+
+def test_a_point_robot_forgets_a_remembered_circle_that_one_beam_crosses():
+    memory = remembered((2.0, 0.0), 1.0)
+    ranges = np.where(np.abs(FULL_SCAN) < 0.5, 1.5, np.inf)
+    ranges[180] = np.inf  # straight through the centre
+    memory.forget_unseen(np.array([[1.5, 0.1]]), (np.zeros(2), FULL_SCAN, ranges), 0.0)
+    assert len(memory) == 0
+
+
+def test_a_way_through_across_the_seam_of_a_full_scan_is_as_wide_as_both_halves():
+    # behind the sensor (angle +-pi): 15 crossing beams at the start of the scan and 14 at
+    # its end, 0.52 and 0.49 m wide at 2 m, together 1.01 m: wider than the robot's 0.8 m
+    memory = remembered((-2.0, 0.0), 1.0)
+    memory.forget_unseen(np.array([[-2.5, 0.5]]),
+                         (np.zeros(2), FULL_SCAN, np.full(360, np.inf)), 0.4)
+    assert len(memory) == 0
