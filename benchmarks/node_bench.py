@@ -20,6 +20,7 @@ import os
 from pathlib import Path
 import re
 import shutil
+import struct
 import subprocess
 import sys
 import tempfile
@@ -85,8 +86,13 @@ def run_rate(rate: float, seconds: float, rss_ticks: int = 0) -> dict:
     stamps, first_cmd, states = [], [], []
     goal_sent = [0.0]
 
-    def on_odom(message):
-        stamps.append(message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec)
+    cdr_stamp = struct.Struct('<iI')  # after the 4-byte CDR header: header.stamp
+
+    def on_odom(data):
+        # raw: the stamp without a Python message per tick (at 1 kHz, decoding every odom in
+        # the probe takes the CPU the node needs on this 2-core machine)
+        sec, nanosec = cdr_stamp.unpack_from(data, 4)
+        stamps.append(sec + 1e-9 * nanosec)
 
     def on_cmd(message):
         if not first_cmd and goal_sent[0] and (message.linear.x or message.linear.y):
@@ -94,7 +100,7 @@ def run_rate(rate: float, seconds: float, rss_ticks: int = 0) -> dict:
 
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    node.create_subscription(Odometry, 'odom', on_odom, 100)
+    node.create_subscription(Odometry, 'odom', on_odom, 100, raw=True)
     cmd_sub = node.create_subscription(Twist, 'cmd_vel', on_cmd, 100)
     node.create_subscription(String, 'apf_planner/state', lambda m: states.append(m.data),
                              latched)
