@@ -30,9 +30,7 @@ from __future__ import annotations
 import argparse
 from array import array
 import contextlib
-import json
 import math
-import os
 from pathlib import Path
 import struct
 import subprocess
@@ -42,8 +40,9 @@ import time
 
 import numpy as np
 
-from benchmarks.node_bench import _executable, _rss_kib
-from benchmarks.soak import ERROR, obstacle_markers, RESULTS, source, WARNING, write_params
+from benchmarks.node_bench import _executable, _rss_kib, stop_node
+from benchmarks.soak import (ERROR, obstacle_markers, RESULTS, ros_session, source, WARNING,
+                             write_params, write_results)
 
 PHASES = ('calm', 'goal flood', 'obstacles 500 Hz', 'huge messages', 'huge messages again',
           'publisher restarts', 'calm again')
@@ -202,12 +201,7 @@ def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
                 raise RuntimeError(f'the node exited ({process.returncode}) in {name}')
     finally:
         node.destroy_node()
-        process.send_signal(2)
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            process.wait(timeout=10)
-        if process.poll() is None:
-            process.kill()
-            process.wait()
+        stop_node(process)
         log.close()
     output = log_path.read_text()
     calm_rate = phases[0]['ticks_per_s']
@@ -257,21 +251,9 @@ def main(argv=None) -> int:
     parser.add_argument('--json', type=Path, default=RESULTS / 'hostile.json',
                         help='output JSON (the markdown goes next to it, .md)')
     args = parser.parse_args(argv)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    import rclpy
-    with contextlib.ExitStack() as stack:
-        if 'ROS_DOMAIN_ID' not in os.environ:
-            import domain_coordinator
-            os.environ['ROS_DOMAIN_ID'] = str(stack.enter_context(
-                domain_coordinator.domain_id()))
-        rclpy.init()
-        stack.callback(rclpy.try_shutdown)
+    with ros_session():
         result = hostile(args.rate, args.seconds)
-    summary = markdown(result)
-    print(summary)
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(result, indent=2) + '\n')
-    args.json.with_suffix('.md').write_text(summary)
+    write_results(result, markdown(result), args.json)
     return 0
 
 

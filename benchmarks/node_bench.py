@@ -20,6 +20,7 @@ import os
 from pathlib import Path
 import re
 import shutil
+import signal
 import struct
 import subprocess
 import sys
@@ -57,6 +58,16 @@ def _params(directory: Path, rate: float) -> tuple:
     path = directory / f'node_bench_{int(rate)}.yaml'
     path.write_text(text + '\n')
     return path, goals
+
+
+def stop_node(process: subprocess.Popen) -> None:
+    """Stop a planner_node process: SIGINT (a zero cmd_vel, exit 0), killed after 10 s."""
+    process.send_signal(signal.SIGINT)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        process.wait(timeout=10)
+    if process.poll() is None:
+        process.kill()
+        process.wait()
 
 
 def _rss_kib(pid: int) -> int:
@@ -162,11 +173,7 @@ def run_rate(rate: float, seconds: float, rss_ticks: int = 0) -> dict:
         return result
     finally:
         node.destroy_node()
-        process.send_signal(2)
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            process.wait(timeout=10)
-        if process.poll() is None:
-            process.kill()
+        stop_node(process)
         log.close()
         shutil.rmtree(directory, ignore_errors=True)
 

@@ -34,7 +34,7 @@ import time
 import numpy as np
 
 from apf_planner.random_worlds import random_scenario
-from benchmarks.node_bench import _executable, _rss_kib
+from benchmarks.node_bench import _executable, _rss_kib, stop_node
 
 RESULTS = Path(__file__).resolve().parent / 'results'
 #: Node log lines at these severities count as warnings / errors.
@@ -199,12 +199,7 @@ def soak(ticks: int = 100000, rate: float = 1000.0, obstacles: int = 100,
             raise RuntimeError(f'the node exited ({process.returncode}) after {counted} ticks')
     finally:
         node.destroy_node()
-        process.send_signal(2)
-        with contextlib.suppress(subprocess.TimeoutExpired):
-            process.wait(timeout=10)
-        if process.poll() is None:
-            process.kill()
-            process.wait()
+        stop_node(process)
         log.close()
     output = log_path.read_text()
     warnings = [line for line in output.splitlines() if WARNING.match(line)]
@@ -243,6 +238,29 @@ def soak(ticks: int = 100000, rate: float = 1000.0, obstacles: int = 100,
         directory.joinpath('soak.yaml').unlink()
         directory.rmdir()
     return result
+
+
+@contextlib.contextmanager
+def ros_session():
+    """Initialise rclpy with DDS on this machine, in ROS_DOMAIN_ID or a domain of its own."""
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    import rclpy
+    with contextlib.ExitStack() as stack:
+        if 'ROS_DOMAIN_ID' not in os.environ:
+            import domain_coordinator
+            os.environ['ROS_DOMAIN_ID'] = str(stack.enter_context(
+                domain_coordinator.domain_id()))
+        rclpy.init()
+        stack.callback(rclpy.try_shutdown)
+        yield
+
+
+def write_results(result: dict, summary: str, path: Path) -> None:
+    """Print the summary; write the JSON at ``path`` and the markdown next to it (.md)."""
+    print(summary)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(result, indent=2) + '\n')
+    path.with_suffix('.md').write_text(summary)
 
 
 def markdown(result: dict) -> str:
@@ -287,24 +305,12 @@ def main(argv=None) -> int:
     parser.add_argument('--json', type=Path, default=RESULTS / 'soak.json',
                         help='output JSON (the markdown goes next to it, .md)')
     args = parser.parse_args(argv)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    import rclpy
-    with contextlib.ExitStack() as stack:
-        if 'ROS_DOMAIN_ID' not in os.environ:
-            import domain_coordinator
-            os.environ['ROS_DOMAIN_ID'] = str(stack.enter_context(
-                domain_coordinator.domain_id()))
-        rclpy.init()
-        stack.callback(rclpy.try_shutdown)
+    with ros_session():
         result = soak(args.ticks, args.rate, args.obstacles, args.obstacle_rate, args.warmup,
                       args.goal_period, args.jitter)
     if args.note:
         result['note'] = args.note
-    summary = markdown(result)
-    print(summary)
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(result, indent=2) + '\n')
-    args.json.with_suffix('.md').write_text(summary)
+    write_results(result, markdown(result), args.json)
     return 0
 
 
