@@ -383,3 +383,17 @@ def test_a_way_through_across_the_seam_of_a_full_scan_is_as_wide_as_both_halves(
     memory.forget_unseen(np.array([[-2.5, 0.5]]),
                          (np.zeros(2), FULL_SCAN, np.full(360, np.inf)), 0.4)
     assert len(memory) == 0
+
+
+def test_the_held_out_worlds_are_reachable_and_a_closed_box_is_not():
+    """benchmarks.pockets --random keeps only worlds a disc of the robot's radius can cross."""
+    for case in pockets.random_cases(3, 7):
+        assert case.radius in (0.2, 0.3)
+        edges = np.concatenate([box_edges(case.boxes), room_edges(ROOM)])
+        ends = np.array([case.start, case.goal])
+        assert (pockets.distances(ends, edges, case.circles) > case.radius).all()
+        assert pockets.connected(case)
+    closed = pockets.Case('closed', tuple(pockets.u_parts(2.0, 2.0, 0.3))
+                          + (pockets.rect(-1.3, -1.3, -1.0, 1.3),), (0.0, 0.0), (3.0, 0.0))
+    assert not pockets.connected(closed)
+    assert pockets.connected(closed.__class__('open', closed.boxes[:3], (0.0, 0.0), (3.0, 0.0)))
