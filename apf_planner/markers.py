@@ -8,7 +8,7 @@ influence discs, the scan's circles, the workspace) is published when it changes
 the visualization rate; the moving parts (robot, goal, force arrows, mode text) at the
 visualization rate.  A late subscriber (depth 2 or more) gets the last of both.  Markers that
 went away are deleted (DELETE with their ns and id).  At most MAX_DRAWN obstacles are drawn.
-Both arrays are written as CDR by numpy (cdr.MarkerArrayWriter), not built from message
+Both arrays are written as CDR by numpy (cdr_writer.MarkerArrayWriter), not built from message
 objects: the control loop pays a fraction of a millisecond for them.
 """
 
@@ -21,7 +21,7 @@ import numpy as np
 from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .cdr import MarkerArrayWriter, serialized_path
+from .cdr_writer import MarkerArrayWriter, serialized_path
 from .conversions import quaternion_from_yaw
 
 #: Points of the workspace boundary ring.
@@ -52,11 +52,12 @@ def world_array(world, influence_distance: float, frame_id: str, workspace=None,
     The planner's obstacles are grey cylinders, their influence zones (radius r +
     robot_radius + d0) flat translucent orange discs, the scan's circles flat purple discs
     (ids 0, 1, ... in each namespace; at most MAX_DRAWN each), and the workspace boundary a
-    line strip: written as CDR by numpy (cdr.MarkerArrayWriter), so that a world that changes
-    at every message costs the control loop a fraction of a millisecond at the visualization
-    rate.  ``previous`` (the counts of the last call) gives a DELETE for every id that went
-    away.  ``workspace`` (centre, radius) is the real workspace when the planner's has grown
-    over a straddling obstacle; ``scan_circles`` (centres, radii) are the scan's own circles.
+    line strip: written as CDR by numpy (cdr_writer.MarkerArrayWriter), so that a world that
+    changes at every message costs the control loop a fraction of a millisecond at the
+    visualization rate.  ``previous`` (the counts of the last call) gives a DELETE for every
+    id that went away.  ``workspace`` (centre, radius) is the real workspace when the
+    planner's has grown over a straddling obstacle; ``scan_circles`` (centres, radii) are the
+    scan's own circles.
     """
     centers, radii = world.obstacle_centers[:MAX_DRAWN], world.obstacle_radii[:MAX_DRAWN]
     discs = [(OBSTACLE_DISC, centers, radii),
@@ -87,7 +88,7 @@ def moving_array(position, goal, forces, mode_text: str, frame_id: str, stamp: t
 
     The robot (a sphere headed ``yaw``), the goal, the force arrows (ids 0 attractive,
     1 repulsive, 2 total; at most MAX_ARROW_LENGTH long) and the mode text, written as CDR
-    (cdr.MarkerArrayWriter), each stamped ``stamp`` (sec, nanosec).  ``goal`` and ``forces``
+    (cdr_writer.MarkerArrayWriter), each stamped ``stamp`` (sec, nanosec).  ``goal`` and ``forces``
     may be None (no goal): those markers are then left out, as is an arrow whose force is not
     finite.  ``previous`` (the keys of the last call) gives a DELETE for each that went away.
     """

@@ -33,14 +33,13 @@ import contextlib
 import math
 from pathlib import Path
 import struct
-import subprocess
 import sys
 import tempfile
 import time
 
 import numpy as np
 
-from benchmarks.node_bench import _executable, _rss_kib, stop_node
+from benchmarks.node_bench import _rss_kib, start_node, stop_node
 from benchmarks.soak import (ERROR, obstacle_markers, RESULTS, ros_session, source, WARNING,
                              write_params, write_results)
 
@@ -72,8 +71,7 @@ def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
     params.write_text(params.read_text().replace('max_obstacles: 1000', 'max_obstacles: 20000'))
     log_path = directory / 'node.log'
     log = open(log_path, 'w')
-    process = subprocess.Popen(_executable() + ['--ros-args', '--params-file', str(params)],
-                               stdout=log, stderr=subprocess.STDOUT)
+    process = start_node(params, log)
     node = rclpy.create_node('hostile_probe')
     executor = SingleThreadedExecutor()
     executor.add_node(node)

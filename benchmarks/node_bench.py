@@ -60,6 +60,12 @@ def _params(directory: Path, rate: float) -> tuple:
     return path, goals
 
 
+def start_node(params: Path, log) -> subprocess.Popen:
+    """Start the installed planner_node on a params file, its output to the file ``log``."""
+    return subprocess.Popen(_executable() + ['--ros-args', '--params-file', str(params)],
+                            stdout=log, stderr=subprocess.STDOUT)
+
+
 def stop_node(process: subprocess.Popen) -> None:
     """Stop a planner_node process: SIGINT (a zero cmd_vel, exit 0), killed after 10 s."""
     process.send_signal(signal.SIGINT)
@@ -89,8 +95,7 @@ def run_rate(rate: float, seconds: float, rss_ticks: int = 0) -> dict:
     directory = Path(tempfile.mkdtemp(prefix='node_bench_'))
     params, goals = _params(directory, rate)
     log = open(directory / 'node.log', 'w')
-    process = subprocess.Popen(_executable() + ['--ros-args', '--params-file', str(params)],
-                               stdout=log, stderr=subprocess.STDOUT)
+    process = start_node(params, log)
     node = rclpy.create_node(f'node_bench_{int(rate)}')
     executor = SingleThreadedExecutor()
     executor.add_node(node)

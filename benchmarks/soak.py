@@ -34,7 +34,7 @@ import time
 import numpy as np
 
 from apf_planner.random_worlds import random_scenario
-from benchmarks.node_bench import _executable, _rss_kib, stop_node
+from benchmarks.node_bench import _rss_kib, start_node, stop_node
 
 RESULTS = Path(__file__).resolve().parent / 'results'
 #: Node log lines at these severities count as warnings / errors.
@@ -120,8 +120,7 @@ def soak(ticks: int = 100000, rate: float = 1000.0, obstacles: int = 100,
     params, goals, world = write_params(directory, rate, obstacles)
     log_path = directory / 'node.log'
     log = open(log_path, 'w')
-    process = subprocess.Popen(_executable() + ['--ros-args', '--params-file', str(params)],
-                               stdout=log, stderr=subprocess.STDOUT)
+    process = start_node(params, log)
     node = rclpy.create_node('soak_probe')
     executor = SingleThreadedExecutor()
     executor.add_node(node)

@@ -34,6 +34,13 @@ def ros_context():
 
 
 @pytest.fixture
+def fast_params(tmp_path):
+    """Return a params file that makes the simulated node fast (ros_harness.FAST)."""
+    from ros_harness import FAST, write_params
+    return write_params(tmp_path, 'fast.yaml', **FAST)
+
+
+@pytest.fixture
 def start_node(request):
     """
     Start planner_node processes (each with a probe); at the end stop them all.

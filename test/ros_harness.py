@@ -38,6 +38,8 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 LATCHED_QUEUE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 DEADLINE = 15.0
+#: A fast simulated node for the topic-level tests (parameter values as params-file text).
+FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.0'}
 #: An idempotent service request is sent again after this long without a response (s).
 RESEND = 2.0
 
@@ -368,6 +370,11 @@ class ObstaclePlayer:
 
 
 # ----------------------------------------------------------------- helpers of test_node_edges.py
+
+def norm(twist) -> float:
+    """Return the planar speed of a Twist (m/s)."""
+    return math.hypot(twist.linear.x, twist.linear.y)
+
 
 def log_lines(text: str, severity: str = 'INFO') -> list:
     """Return the lines of a node's output logged at ``severity`` (INFO, WARN, FATAL...)."""

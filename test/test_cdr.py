@@ -1,6 +1,6 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""The hand-written CDR (cdr.py): it reads and writes what rclpy's own serializer does."""
+"""The hand-written CDR (cdr.py, cdr_writer.py): it reads and writes as rclpy does."""
 
 import math
 
@@ -14,7 +14,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
-from apf_planner import cdr
+from apf_planner import cdr, cdr_writer
 
 
 def marker(x=0.0, y=0.0, sx=1.0, sy=1.0, ns='obstacles', marker_id=0, frame='map',
@@ -150,7 +150,7 @@ def path_message(points, sec, nanosec, frame_id) -> Path:
     """The Path that serialized_path stands for, built from message objects."""
     header = Header(frame_id=frame_id, stamp=Time(sec=sec, nanosec=nanosec))
     poses = []
-    for (x, y), yaw in zip(points, cdr.path_yaws(np.asarray(points).reshape(-1, 2))):
+    for (x, y), yaw in zip(points, cdr_writer.path_yaws(np.asarray(points).reshape(-1, 2))):
         pose = PoseStamped(header=header)
         pose.pose.position.x, pose.pose.position.y = float(x), float(y)
         pose.pose.orientation.z, pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
@@ -164,12 +164,12 @@ def path_message(points, sec, nanosec, frame_id) -> Path:
        st.text(st.characters(blacklist_characters='\0'), max_size=9))
 def test_the_path_written_as_cdr_decodes_to_the_path_of_message_objects(
         points, sec, nanosec, frame_id):
-    data = cdr.serialized_path(points, sec, nanosec, frame_id)
+    data = cdr_writer.serialized_path(points, sec, nanosec, frame_id)
     assert deserialize_message(data, Path) == path_message(points, sec, nanosec, frame_id)
 
 
 def test_the_poses_of_a_path_head_towards_the_next_point():
-    yaws = cdr.path_yaws(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
+    yaws = cdr_writer.path_yaws(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))
     np.testing.assert_allclose(yaws, [0.0, math.pi / 2, math.pi / 2])
 
 
@@ -203,7 +203,7 @@ def strip_marker(frame, k) -> Marker:
 @pytest.mark.parametrize('before', [0, 1, 2, 3])
 def test_discs_written_as_cdr_decode_to_the_markers_they_stand_for(frame, ns, before):
     rng = np.random.default_rng(before)
-    writer, expected = cdr.MarkerArrayWriter(), []
+    writer, expected = cdr_writer.MarkerArrayWriter(), []
     for k in range(before):
         writer.marker(frame, 'p' * k, k, Marker.LINE_STRIP, Marker.ADD, scale=(0.05, 0, 0),
                       rgba=(0.1, 0.1, 0.1, 1.0), points=np.full((k, 3), float(k)))

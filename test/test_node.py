@@ -17,23 +17,13 @@ import pytest
 from visualization_msgs.msg import Marker
 
 from apf_planner.plan_path import main as plan_path
-from ros_harness import Probe, write_params
+from ros_harness import FAST, norm, Probe, write_params
 from scenarios import GOAL_FAR, GOAL_NEAR_OBSTACLE, LOCAL_MINIMUM
 
-FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.0'}
 PAPER_OBSTACLES = [(4.28, 4.96, 0.8), (5.3, 6.35, 0.8), (2.66, 4.37, 0.8), (7.38, 3.76, 0.8)]
 
 
 pytestmark = pytest.mark.usefixtures('ros_context')
-
-
-@pytest.fixture
-def fast_params(tmp_path):
-    return write_params(tmp_path, 'fast.yaml', **FAST)
-
-
-def norm(twist):
-    return math.hypot(twist.linear.x, twist.linear.y)
 
 
 def latest_obstacle_ids(probe):

@@ -22,12 +22,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 from apf_planner.conversions import obstacles_from_markers
 from apf_planner.markers import MAX_DRAWN
 from apf_planner.plan_path import main as plan_path
-from ros_harness import (FrozenSubscriber, log_lines, marker_array_bytes,
+from ros_harness import (FAST, FrozenSubscriber, log_lines, marker_array_bytes, norm,
                          parameter_message, ParameterClient, Probe, StampRecorder,
                          write_params)
 from scenarios import LOCAL_MINIMUM
 
-FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.0'}
 SLOW = ['-p', 'control_rate:=20.0', '-p', 'max_speed:=1.0']
 ACTIVATE, DEACTIVATE = Transition.TRANSITION_ACTIVATE, Transition.TRANSITION_DEACTIVATE
 CONFIGURE, CLEANUP = Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_CLEANUP
@@ -35,15 +34,6 @@ SUMMARY = r'goal \(([-\d.]+), ([-\d.]+)\) (reached|stuck): (\d+) steps, .* (\d+)
 
 
 pytestmark = pytest.mark.usefixtures('ros_context')
-
-
-@pytest.fixture
-def fast_params(tmp_path):
-    return write_params(tmp_path, 'fast.yaml', **FAST)
-
-
-def norm(twist):
-    return math.hypot(twist.linear.x, twist.linear.y)
 
 
 def odom_point(message):

@@ -8,12 +8,13 @@ import math
 import pytest
 
 from apf_planner.plan_path import main as plan_path
-from ros_harness import RobotPlayer, write_params
+from ros_harness import FAST, RobotPlayer, write_params
 from scenarios import LOCAL_MINIMUM
 
-FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.0',
-        'max_angular_speed': '40.0', 'max_linear_acceleration': '400.0',
-        'max_angular_acceleration': '800.0'}
+#: ros_harness.FAST with a differential base that keeps up with it.
+FAST_DIFFERENTIAL = {**FAST, 'robot__kinematics': 'differential',
+                     'max_angular_speed': '40.0', 'max_linear_acceleration': '400.0',
+                     'max_angular_acceleration': '800.0'}
 
 
 pytestmark = pytest.mark.usefixtures('ros_context')
@@ -21,7 +22,7 @@ pytestmark = pytest.mark.usefixtures('ros_context')
 
 def test_differential_drive_in_simulation_sends_no_linear_y_and_bounded_turns(start_node,
                                                                               tmp_path):
-    params = write_params(tmp_path, 'fast.yaml', robot__kinematics='differential', **FAST)
+    params = write_params(tmp_path, 'fast.yaml', **FAST_DIFFERENTIAL)
     node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', params)
     probe.wait_state('reached', timeout=30)
     assert probe.cmd_vel and all(t.linear.y == 0.0 for t in probe.cmd_vel)
@@ -30,7 +31,7 @@ def test_differential_drive_in_simulation_sends_no_linear_y_and_bounded_turns(st
 
 
 def test_differential_node_path_equals_plan_path_point_for_point(start_node, tmp_path, capsys):
-    params = write_params(tmp_path, 'fast.yaml', robot__kinematics='differential', **FAST)
+    params = write_params(tmp_path, 'fast.yaml', **FAST_DIFFERENTIAL)
     node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', params)
     probe.wait_state('reached', timeout=30)
     assert plan_path(['--params-file', str(LOCAL_MINIMUM), '--params-file', str(params),
