@@ -397,3 +397,14 @@ def test_the_held_out_worlds_are_reachable_and_a_closed_box_is_not():
                           + (pockets.rect(-1.3, -1.3, -1.0, 1.3),), (0.0, 0.0), (3.0, 0.0))
     assert not pockets.connected(closed)
     assert pockets.connected(closed.__class__('open', closed.boxes[:3], (0.0, 0.0), (3.0, 0.0)))
+
+
+def test_a_new_goal_plans_at_once_without_the_last_goals_remembered_groups():
+    nav = lidar_navigator((-3.0, 0.0))
+    drive(nav, u_trap(math.pi), (3.0, 0.0), seconds=0.02)
+    # a remembered circle in free space, in the planning world since the last rebuild
+    nav.memory.centers, nav.memory.radii = np.array([[-2.0, 3.5]]), np.array([0.437])
+    nav._rebuild()
+    assert 0.437 in nav.world.obstacle_radii
+    nav.set_goal((-3.0, 2.0))
+    assert 0.437 not in nav.world.obstacle_radii
