@@ -4,14 +4,14 @@
 
 from glob import glob
 
-from setuptools import setup
+from setuptools import find_packages, setup
 
 PACKAGE = 'apf_planner'
 
 setup(
     name=PACKAGE,
     version='0.1.0',
-    packages=[PACKAGE],  # benchmarks/ and test/ are not installed
+    packages=find_packages(include=[PACKAGE, f'{PACKAGE}.*']),  # not benchmarks/, test/
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),
@@ -27,8 +27,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'planner_node = apf_planner.planner_node:main',
-            'plan_path = apf_planner.plan_path:main',
+            'planner_node = apf_planner.ros.planner_node:main',
+            'plan_path = apf_planner.offline.plan_path:main',
         ],
     },
 )

@@ -14,11 +14,12 @@ import sys
 
 import numpy as np
 
-from apf_planner import navigation_function, potential_field
-from apf_planner.parameters import PlannerConfig
-from apf_planner.params_file import load_params_file
-from apf_planner.planning import plan
-from apf_planner.plotting import _pyplot, draw_path, draw_world, METHOD_COLOURS
+from apf_planner.fields import navigation_function
+from apf_planner.fields import potential_field
+from apf_planner.config.parameters import PlannerConfig
+from apf_planner.config.params_file import load_params_file
+from apf_planner.offline.planning import plan
+from apf_planner.offline.plotting import _pyplot, draw_path, draw_world, METHOD_COLOURS
 
 ROOT = Path(__file__).resolve().parent.parent
 WORLDS = {'paper_goal_far': 'Fig. 3: goal far from obstacles',
@@ -112,9 +113,9 @@ def lidar_picture(out: Path) -> None:
     """Draw a lidar run: the scan points, the scan's circles, the planner's world, the path."""
     import math
 
-    from apf_planner.navigator import Navigator
-    from apf_planner.parameters import check_parameters
-    from apf_planner.scan_simulation import simulate_scan
+    from apf_planner.navigation.navigator import Navigator
+    from apf_planner.config.parameters import check_parameters
+    from apf_planner.sim.scan_simulation import simulate_scan
     from matplotlib.patches import Circle, Rectangle
     plt = _pyplot()
     values = load_params_file(str(ROOT / 'config' / 'lidar.yaml'))

@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from apf_planner.random_worlds import random_scenario
+from apf_planner.sim.random_worlds import random_scenario
 
 RATES = (20.0, 200.0, 1000.0)
 
@@ -38,7 +38,7 @@ def _executable() -> list:
     prefix = Path(sys.executable).parent.parent
     found = shutil.which('planner_node', path=os.pathsep.join(
         [str(prefix / 'lib' / 'apf_planner'), str(prefix / 'bin')]))
-    return [found] if found else [sys.executable, '-m', 'apf_planner.planner_node']
+    return [found] if found else [sys.executable, '-m', 'apf_planner.ros.planner_node']
 
 
 def _params(directory: Path, rate: float) -> tuple:

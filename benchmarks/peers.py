@@ -30,9 +30,9 @@ import warnings
 
 import numpy as np
 
-from apf_planner.parameters import PlannerConfig
-from apf_planner.planning import plan
-from apf_planner.random_worlds import random_scenario
+from apf_planner.config.parameters import PlannerConfig
+from apf_planner.offline.planning import plan
+from apf_planner.sim.random_worlds import random_scenario
 
 STEP_CAP = 2000
 
@@ -139,7 +139,7 @@ PEERS = {'pgflow': pgflow_plan, 'python_motion_planning': motion_planning_plan}
 def benchmark(worlds_per_size: int = 10, sizes=(5, 20)) -> dict:
     """Return the peers and the hybrid on the paper worlds and on random worlds."""
     from benchmarks.run import ROOT
-    from apf_planner.params_file import load_params_file
+    from apf_planner.config.params_file import load_params_file
     peers = {}
     for name, function in PEERS.items():
         try:
@@ -184,6 +184,6 @@ def _rate(outcomes: list) -> float:
 
 def _tiny_world():
     """Return a one-obstacle world, start and goal: a smoke test that a peer imports."""
-    from apf_planner.world import World
+    from apf_planner.world.world import World
     return World.from_lists([0.0, 0.0], 10.0, [0.0], [5.0], [1.0]), np.array([-1.0, 0.0]), \
         np.array([-0.5, 0.0])

@@ -59,10 +59,10 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from apf_planner.navigator import Navigator
-from apf_planner.node_parameters import check_node_parameters
-from apf_planner.params_file import load_params_file
-from apf_planner.scan_simulation import box_edges, room_edges, simulate_scan
+from apf_planner.navigation.navigator import Navigator
+from apf_planner.ros.node_parameters import check_node_parameters
+from apf_planner.config.params_file import load_params_file
+from apf_planner.sim.scan_simulation import box_edges, room_edges, simulate_scan
 
 ROBOT_RADIUS = 0.2
 ROOM = 5.0

@@ -22,13 +22,14 @@ import timeit
 
 import numpy as np
 
-from apf_planner import navigation_function, potential_field
-from apf_planner.hybrid import HybridPlanner, Mode
-from apf_planner.parameters import PlannerConfig
-from apf_planner.params_file import load_params_file
-from apf_planner.planning import plan
-from apf_planner.random_worlds import random_scenario
-from benchmarks.shortest_path import visibility_shortest_path
+from apf_planner.fields import navigation_function
+from apf_planner.fields import potential_field
+from apf_planner.planner.hybrid import HybridPlanner, Mode
+from apf_planner.config.parameters import PlannerConfig
+from apf_planner.config.params_file import load_params_file
+from apf_planner.offline.planning import plan
+from apf_planner.sim.random_worlds import random_scenario
+from apf_planner.sim.shortest_path import visibility_shortest_path
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZES = (5, 20, 50)
@@ -145,7 +146,7 @@ def _fresh_step(planner: HybridPlanner, q: np.ndarray):
 
 def _grid_world(m: int):
     """Return a world of m small disjoint disks on a grid, a free start and a goal."""
-    from apf_planner.world import World
+    from apf_planner.world.world import World
     side = int(np.ceil(np.sqrt(m)))
     spacing = 14.0 / side
     xs, ys = np.meshgrid(np.arange(side) * spacing - 7.0 + spacing / 2,
@@ -160,8 +161,8 @@ def _grid_world(m: int):
 
 def world_building_benchmark(sizes=(100, 1000, 10000)) -> dict:
     """Cost of making n random (overlapping) circles a valid sphere world, as the node does."""
-    from apf_planner.sphere_world import build_sphere_world
-    from apf_planner.world import World
+    from apf_planner.world.builder import build_sphere_world
+    from apf_planner.world.world import World
     results = {}
     rng = np.random.default_rng(3)
     for n in sizes:

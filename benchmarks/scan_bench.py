@@ -1,7 +1,7 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The cost of turning a lidar scan into obstacles (apf_planner.scan_obstacles).
+The cost of turning a lidar scan into obstacles (apf_planner.perception.scan_obstacles).
 
     python -m benchmarks.scan_bench [--scans 20] [--repeats 10]
 
@@ -21,8 +21,8 @@ import time
 
 import numpy as np
 
-from apf_planner.scan_obstacles import scan_to_obstacles
-from apf_planner.scan_simulation import simulate_scan
+from apf_planner.perception.scan_obstacles import scan_to_obstacles
+from apf_planner.sim.scan_simulation import simulate_scan
 
 HALF_SIZE = 5.0
 PILLARS = [(2.0, 1.5, 0.3), (-1.5, 2.5, 0.2), (1.0, -2.5, 0.4), (-3.0, -1.0, 0.15),

@@ -33,7 +33,7 @@ import time
 
 import numpy as np
 
-from apf_planner.random_worlds import random_scenario
+from apf_planner.sim.random_worlds import random_scenario
 from benchmarks.node_bench import _rss_kib, start_node, stop_node
 
 RESULTS = Path(__file__).resolve().parent / 'results'

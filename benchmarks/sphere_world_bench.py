@@ -27,8 +27,8 @@ from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
-from apf_planner.spatial import overlapping_pairs
-from apf_planner.sphere_world import build_sphere_world
+from apf_planner.world.disks import overlapping_pairs
+from apf_planner.world.builder import build_sphere_world
 
 
 def _best_ms(run: Callable[[], object], repeat: int) -> Tuple[float, object]:

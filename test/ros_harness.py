@@ -48,7 +48,7 @@ _PREFIX = Path(sys.executable).parent.parent
 _EXECUTABLE = shutil.which('planner_node', path=os.pathsep.join(
     [str(_PREFIX / 'lib' / 'apf_planner'), str(_PREFIX / 'bin')]))
 NODE_COMMAND = [_EXECUTABLE] if _EXECUTABLE else [sys.executable, '-m',
-                                                  'apf_planner.planner_node']
+                                                  'apf_planner.ros.planner_node']
 
 
 def write_params(directory: Path, name: str = 'params.yaml', node_key: str = 'apf_planner',
@@ -286,7 +286,7 @@ class RobotPlayer:
     def __init__(self, probe: 'Probe', x: float, y: float, yaw: float = 0.0,
                  frame_id: str = 'map', rate: float = 50.0):
         """Start at (x, y, yaw), publishing odom in ``frame_id``."""
-        from apf_planner.plant import Pose2D
+        from apf_planner.robot.plant import Pose2D
         self.pose = Pose2D(x, y, yaw)
         self.frame_id = frame_id
         self.twist = Twist()
@@ -303,7 +303,7 @@ class RobotPlayer:
         self.twist = message
 
     def _tick(self) -> None:
-        from apf_planner.plant import BodyTwist, predict
+        from apf_planner.robot.plant import BodyTwist, predict
         now = time.monotonic()
         dt, self._last = now - self._last, now
         t = self.twist

@@ -4,8 +4,8 @@
 
 from pathlib import Path
 
-from apf_planner.parameters import PlannerConfig
-from apf_planner.params_file import load_params_file
+from apf_planner.config.parameters import PlannerConfig
+from apf_planner.config.params_file import load_params_file
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / 'config'
 GOAL_FAR = CONFIG_DIR / 'paper_goal_far.yaml'

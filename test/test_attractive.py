@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 
-from apf_planner import attractive
+from apf_planner.fields import attractive
 from finite_differences import central_gradient
 
 GOAL = np.array([6.5, 2.0])

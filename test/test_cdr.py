@@ -14,7 +14,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
-from apf_planner import cdr, cdr_writer
+from apf_planner.ros import cdr_reader as cdr
+from apf_planner.ros import cdr_writer
 
 
 def marker(x=0.0, y=0.0, sx=1.0, sy=1.0, ns='obstacles', marker_id=0, frame='map',

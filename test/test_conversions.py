@@ -22,9 +22,10 @@ from sensor_msgs.msg import CompressedImage
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray, MeshFile, UVCoordinate
 
-from apf_planner import cdr, conversions
-from apf_planner.conversions import MessageError
-from apf_planner.plant import Pose2D, wrap_angle
+from apf_planner.ros import cdr_reader as cdr
+from apf_planner.ros import conversions
+from apf_planner.ros.conversions import MessageError
+from apf_planner.robot.plant import Pose2D, wrap_angle
 
 FRAME = 'map'
 SETTINGS = settings(derandomize=True, deadline=None, max_examples=150,

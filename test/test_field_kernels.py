@@ -7,11 +7,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from apf_planner import navigation_function, potential_field
-from apf_planner.field_kernels import FieldKernel
-from apf_planner.parameters import PlannerConfig
-from apf_planner.random_worlds import random_scenario
-from apf_planner.world import World
+from apf_planner.fields import navigation_function
+from apf_planner.fields import potential_field
+from apf_planner.fields.kernels import FieldKernel
+from apf_planner.config.parameters import PlannerConfig
+from apf_planner.sim.random_worlds import random_scenario
+from apf_planner.world.world import World
 
 SCENARIO = random_scenario(30, seed=4)
 WORLD, GOAL = SCENARIO.world, SCENARIO.goal

@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 
-from apf_planner.free_space import FreeSpace
+from apf_planner.world.free_space import FreeSpace
 
 
 def test_the_clearance_is_to_the_nearest_circle_or_the_workspace_minus_the_robot_radius():

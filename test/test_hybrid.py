@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from apf_planner.hybrid import HybridPlanner, Mode, Status
-from apf_planner.planning import plan
-from apf_planner.random_worlds import random_scenario
-from apf_planner.world import World
+from apf_planner.planner.hybrid import HybridPlanner, Mode, Status
+from apf_planner.offline.planning import plan
+from apf_planner.sim.random_worlds import random_scenario
+from apf_planner.world.world import World
 from scenarios import config_from, DEFAULTS, GOAL_FAR, LOCAL_MINIMUM
 
 

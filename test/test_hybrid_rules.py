@@ -16,9 +16,9 @@ import re
 import numpy as np
 import pytest
 
-from apf_planner.hybrid import HybridPlanner, Mode, Status
-from apf_planner.planning import plan
-from apf_planner.random_worlds import random_scenario
+from apf_planner.planner.hybrid import HybridPlanner, Mode, Status
+from apf_planner.offline.planning import plan
+from apf_planner.sim.random_worlds import random_scenario
 from scenarios import config_from, DEFAULTS, LOCAL_MINIMUM
 
 RELEASE = 'APF descends again'

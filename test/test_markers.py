@@ -9,8 +9,8 @@ import pytest
 from rclpy.serialization import deserialize_message
 from visualization_msgs.msg import Marker, MarkerArray
 
-from apf_planner.markers import MAX_DRAWN, moving_array, world_array
-from apf_planner.world import World
+from apf_planner.ros.visualization import MAX_DRAWN, moving_array, world_array
+from apf_planner.world.world import World
 
 
 def decoded(data: bytes) -> list:

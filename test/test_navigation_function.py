@@ -5,9 +5,9 @@
 import numpy as np
 import pytest
 
-from apf_planner import navigation_function as nf
-from apf_planner.random_worlds import random_scenario
-from apf_planner.world import World
+from apf_planner.fields import navigation_function as nf
+from apf_planner.sim.random_worlds import random_scenario
+from apf_planner.world.world import World
 from finite_differences import central_gradient
 
 WORLD = World.from_lists([0.0, 0.0], 10.0, [4.28, 5.30, 2.66, 7.38], [4.96, 6.35, 4.37, 3.76],

@@ -19,15 +19,15 @@ from hypothesis.stateful import (initialize, invariant, precondition, rule,
 import numpy as np
 import pytest
 
-from apf_planner.enums import State
-from apf_planner.free_space import FreeSpace
-from apf_planner.hybrid import Mode
-from apf_planner.navigator import Navigator
-from apf_planner.node_parameters import check_node_parameters
-from apf_planner.parameters import ParameterError
-from apf_planner.params_file import load_params_file
-from apf_planner.plant import Pose2D, SimulatedPlant
-from apf_planner.world import InvalidWorldError
+from apf_planner.config.enums import State
+from apf_planner.world.free_space import FreeSpace
+from apf_planner.planner.hybrid import Mode
+from apf_planner.navigation.navigator import Navigator
+from apf_planner.ros.node_parameters import check_node_parameters
+from apf_planner.config.parameters import ParameterError
+from apf_planner.config.params_file import load_params_file
+from apf_planner.robot.plant import Pose2D, SimulatedPlant
+from apf_planner.world.world import InvalidWorldError
 from scenarios import GOAL_FAR, LOCAL_MINIMUM
 
 PERIOD = 0.05  # s: the control period of the paper's params files (20 Hz)

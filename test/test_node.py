@@ -16,7 +16,7 @@ from lifecycle_msgs.msg import Transition
 import pytest
 from visualization_msgs.msg import Marker
 
-from apf_planner.plan_path import main as plan_path
+from apf_planner.offline.plan_path import main as plan_path
 from ros_harness import FAST, norm, Probe, write_params
 from scenarios import GOAL_FAR, GOAL_NEAR_OBSTACLE, LOCAL_MINIMUM
 

@@ -143,7 +143,7 @@ def test_with_obstacle_timeout_a_dead_publisher_stops_the_robot_and_a_new_one_re
 
 
 def test_obstacle_messages_within_one_control_period_rebuild_the_world_once_with_the_newest():
-    from apf_planner.planner_node import PlannerNode
+    from apf_planner.ros.planner_node import PlannerNode
     node = PlannerNode(namespace='/coalescing', parameter_overrides=[
         Parameter('control_rate', value=1.0)])
     try:

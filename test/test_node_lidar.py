@@ -16,7 +16,7 @@ import pytest
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 
-from apf_planner.scan_simulation import box_edges, room_edges, simulate_scan
+from apf_planner.sim.scan_simulation import box_edges, room_edges, simulate_scan
 from ros_harness import NodeProcess, Probe, write_params
 
 ROBOT_RADIUS = 0.2

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from apf_planner.plan_path import main as plan_path
+from apf_planner.offline.plan_path import main as plan_path
 from ros_harness import FAST, RobotPlayer, write_params
 from scenarios import LOCAL_MINIMUM
 

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from apf_planner.planning import plan
+from apf_planner.offline.planning import plan
 from scenarios import config_from, GOAL_FAR, GOAL_NEAR_OBSTACLE, LOCAL_MINIMUM
 
 

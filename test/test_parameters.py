@@ -7,10 +7,10 @@ import math
 
 import pytest
 
-from apf_planner.parameters import (check_parameters, check_value, default_values,
-                                    ParameterError, PlannerConfig, ROS_OWN_PARAMETERS,
-                                    SPEC_BY_NAME, SPECS)
-from apf_planner.params_file import load_params_file, override
+from apf_planner.config.parameters import (check_parameters, check_value, default_values,
+                                           ParameterError, PlannerConfig, ROS_OWN_PARAMETERS,
+                                           SPEC_BY_NAME, SPECS)
+from apf_planner.config.params_file import load_params_file, override
 from scenarios import CONFIG_DIR, DEFAULTS
 
 
@@ -194,7 +194,7 @@ def test_qos_overrides_nested_as_mappings_are_dotted_names(tmp_path):
 
 def test_the_qos_policies_are_rclpys():
     qos = pytest.importorskip('rclpy.qos')
-    from apf_planner.parameters import QOS_POLICIES
+    from apf_planner.config.parameters import QOS_POLICIES
     kinds = {kind.name.lower() for kind in qos.QoSPolicyKind} - {'invalid'}
     assert set(QOS_POLICIES) == kinds
     for policy, enum in (('history', qos.HistoryPolicy), ('reliability', qos.ReliabilityPolicy),

@@ -17,7 +17,7 @@ import re
 
 import pytest
 
-from apf_planner.plan_path import EXIT_INVALID, main as plan_path
+from apf_planner.offline.plan_path import EXIT_INVALID, main as plan_path
 from ros_harness import NodeProcess
 from scenarios import LOCAL_MINIMUM
 

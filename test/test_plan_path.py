@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from apf_planner.plan_path import main
+from apf_planner.offline.plan_path import main
 from scenarios import GOAL_NEAR_OBSTACLE, LOCAL_MINIMUM
 
 

@@ -15,13 +15,14 @@ import math
 import numpy as np
 import pytest
 
-from apf_planner.hybrid import HybridPlanner, Mode
-from apf_planner.navigator import Navigator
-from apf_planner.node_parameters import check_node_parameters
-from apf_planner.params_file import load_params_file
-from apf_planner.scan_simulation import box_edges, room_edges, simulate_scan
-from apf_planner.scan_memory import ScanMemory
-from apf_planner.sphere_world import build_sphere_world, COVER_DEPTH, Pocket
+from apf_planner.planner.hybrid import HybridPlanner, Mode
+from apf_planner.navigation.navigator import Navigator
+from apf_planner.ros.node_parameters import check_node_parameters
+from apf_planner.config.params_file import load_params_file
+from apf_planner.sim.scan_simulation import box_edges, room_edges, simulate_scan
+from apf_planner.perception.scan_memory import ScanMemory
+from apf_planner.world.builder import build_sphere_world, COVER_DEPTH
+from apf_planner.world.world import Pocket
 from benchmarks import pockets
 from scenarios import DEFAULTS, config_from
 

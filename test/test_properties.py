@@ -5,8 +5,8 @@
 import numpy as np
 from hypothesis import given, HealthCheck, settings, strategies as st
 
-from apf_planner.planning import plan
-from apf_planner.random_worlds import random_scenario
+from apf_planner.offline.planning import plan
+from apf_planner.sim.random_worlds import random_scenario
 from scenarios import config_from, DEFAULTS
 
 WORLDS = st.builds(random_scenario, num_obstacles=st.integers(5, 50),

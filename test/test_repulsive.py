@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 
-from apf_planner import repulsive
+from apf_planner.fields import repulsive
 from finite_differences import central_gradient
 
 CENTERS = np.array([[7.38, 3.76], [4.28, 4.96], [5.3, 6.35]])

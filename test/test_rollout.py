@@ -5,8 +5,8 @@
 import numpy as np
 import pytest
 
-from apf_planner.planning import plan
-from apf_planner.random_worlds import random_scenario
+from apf_planner.offline.planning import plan
+from apf_planner.sim.random_worlds import random_scenario
 from scenarios import config_from, LOCAL_MINIMUM
 
 

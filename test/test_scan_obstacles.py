@@ -1,6 +1,6 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""A lidar scan as obstacle circles: the rules of apf_planner.scan_obstacles, one per test."""
+"""A lidar scan as obstacle circles: the rules of perception/scan_obstacles.py, one per test."""
 
 import math
 
@@ -8,8 +8,9 @@ from hypothesis import assume, given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 
-from apf_planner.scan_obstacles import scan_to_obstacles, ScanObstacles, segment_clearance
-from apf_planner.scan_simulation import simulate_scan
+from apf_planner.perception.scan_obstacles import (scan_to_obstacles, ScanObstacles,
+                                                   segment_clearance)
+from apf_planner.sim.scan_simulation import simulate_scan
 
 ROBOT_RADIUS = 0.2
 TOLERANCE = 0.1

@@ -6,11 +6,9 @@ import math
 
 import pytest
 
-pytest.importorskip('scipy')
-
-from apf_planner.random_worlds import random_scenario  # noqa: E402
-from apf_planner.world import World  # noqa: E402
-from benchmarks.shortest_path import grid_shortest_path, visibility_shortest_path  # noqa: E402
+from apf_planner.sim.random_worlds import random_scenario
+from apf_planner.sim.shortest_path import grid_shortest_path, visibility_shortest_path
+from apf_planner.world.world import World
 
 
 def test_around_one_disk_equals_the_closed_form():

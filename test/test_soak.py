@@ -27,7 +27,7 @@ from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from apf_planner.random_worlds import random_scenario
+from apf_planner.sim.random_worlds import random_scenario
 from ros_harness import LATCHED, NodeProcess, write_params
 
 RATE = 1000.0

@@ -9,10 +9,10 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from apf_planner import spatial
-from apf_planner.spatial import (connected_components, expand_ranges, iter_overlapping_pairs,
-                                 overlap_components, overlapping_pairs)
-from apf_planner.world import InvalidWorldError, World
+from apf_planner.world import disks as spatial
+from apf_planner.world.disks import (connected_components, expand_ranges, iter_overlapping_pairs,
+                                     overlap_components, overlapping_pairs)
+from apf_planner.world.world import InvalidWorldError, World
 
 SETTINGS = settings(derandomize=True, max_examples=150, deadline=None)
 

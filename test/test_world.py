@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from apf_planner.world import InvalidWorldError, World
+from apf_planner.world.world import InvalidWorldError, World
 
 
 def make(xs=(3.0,), ys=(0.0,), rs=(1.0,), radius=10.0, robot_radius=0.0):

@@ -39,13 +39,12 @@ from typing import Optional
 import numpy as np
 
 from .drive import DifferentialDrive, make_drive
-from .enums import State
-from .free_space import FreeSpace
-from .hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
-from .parameters import PlannerConfig
+from ..config.enums import State
+from ..world.free_space import FreeSpace
+from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
+from ..config.parameters import PlannerConfig
 from .plant import BodyTwist, Pose2D, predict, STOP
-from .sphere_world import Pocket
-from .world import World
+from ..world.world import Pocket, World
 
 #: Differential drive: the plan's head keeps this many moving steps ready ahead of the robot,
 #: and at least LOOKAHEAD_MIN (m): the tracking must not depend on the control rate.

@@ -94,3 +94,8 @@ class SimulatedPlant:
         self.twist = twist
         self.pose = predict(self.pose, twist, dt)
         return self.pose
+
+
+def start_pose(config) -> Pose2D:
+    """Return the simulated robot's start pose from a config's ``start`` and ``start_yaw``."""
+    return Pose2D(float(config.start[0]), float(config.start[1]), float(config.start_yaw))

@@ -35,7 +35,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .sphere_world import COVER_DEPTH, SphereWorld
+from ..world.builder import COVER_DEPTH, SphereWorld
 
 #: Scan groups remembered per goal (rule 1); the oldest is forgotten first.
 MAX_REMEMBERED = 16

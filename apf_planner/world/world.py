@@ -21,7 +21,7 @@ from typing import Sequence
 
 import numpy as np
 
-from . import spatial
+from . import disks as spatial
 
 
 class InvalidWorldError(ValueError):
@@ -195,3 +195,26 @@ class World:
                     f'(x={self.obstacle_centers[i, 0]:g}, y={self.obstacle_centers[i, 1]:g}, '
                     f'radius={self.obstacle_radii[i]:g})')
         return point
+
+
+@dataclass(frozen=True)
+class Pocket:
+    """
+    The robot inside a group of circles that would be one obstacle but for it.
+
+    Attributes
+    ----------
+    center, radius:
+        The enclosing circle (m) of the group that rule 2b did not merge.
+    exit:
+        (2,) the way out: a point on the circle of radius ``radius + 2 robot_radius`` about
+        ``center``, in straight sight of the robot past the group's grown circles.
+    members:
+        The input indices of the group's circles.
+
+    """
+
+    center: np.ndarray
+    radius: float
+    exit: np.ndarray
+    members: np.ndarray

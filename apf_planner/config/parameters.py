@@ -20,8 +20,7 @@ import re
 from typing import Any, Mapping, Optional
 
 from .enums import Kinematics, Method, ObstacleSource, RobotSource
-from .potential_field import FieldGains
-from .world import World
+from ..world.world import World
 
 #: Node name under which the params files store the parameters.
 NODE_NAME = 'apf_planner'
@@ -34,6 +33,17 @@ DOUBLE_ARRAY, STRING_ARRAY = 'double[]', 'string[]'
 
 class ParameterError(ValueError):
     """A parameter value that is refused; the message starts with the parameter's name."""
+
+
+@dataclass(frozen=True)
+class FieldGains:
+    """Gains of the artificial potential fields (defaults: parameters.SPECS, the paper's)."""
+
+    attractive_gain: float       # epsilon
+    goal_switch_distance: float  # d*_goal (m)
+    repulsive_gain: float        # eta
+    influence_distance: float    # d0 (m)
+    repulsive_exponent: float    # n
 
 
 @dataclass(frozen=True)

@@ -10,9 +10,9 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
                               ParameterException, ParameterUninitializedException)
 from rclpy.parameter import Parameter
 
-from .enums import RobotSource
-from .parameters import (BOOL, check_parameters, DOUBLE, DOUBLE_ARRAY, INTEGER,
-                         ParameterError, ParameterSpec, SPECS, STRING, STRING_ARRAY)
+from ..config.enums import RobotSource
+from ..config.parameters import (BOOL, check_parameters, DOUBLE, DOUBLE_ARRAY, INTEGER,
+                                 ParameterError, ParameterSpec, SPECS, STRING, STRING_ARRAY)
 
 ROS_TYPES = {DOUBLE: ParameterType.PARAMETER_DOUBLE, INTEGER: ParameterType.PARAMETER_INTEGER,
              STRING: ParameterType.PARAMETER_STRING, BOOL: ParameterType.PARAMETER_BOOL,

@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import math
 
-from .enums import Kinematics
-from .parameters import PlannerConfig
+from ..config.enums import Kinematics
+from ..config.parameters import PlannerConfig
 from .plant import BodyTwist, Pose2D, STOP, wrap_angle
 
 

@@ -28,7 +28,7 @@ enough (Rimon and Koditschek) its only minimum is the goal.
 
 import numpy as np
 
-from .world import World
+from ..world.world import World
 
 
 def _beta_terms(q: np.ndarray, world: World):

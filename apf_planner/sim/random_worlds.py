@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .world import World
+from ..world.world import World
 
 
 @dataclass(frozen=True)

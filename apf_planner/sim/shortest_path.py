@@ -16,7 +16,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from apf_planner.world import World
+from apf_planner.world.world import World
 
 _EPS = 1e-9
 

@@ -10,31 +10,12 @@ The workspace boundary is not repulsive here (as in the paper): only the obstacl
 The planner's safe step keeps the robot inside the workspace.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from . import attractive, repulsive
-from .world import World
-
-
-@dataclass(frozen=True)
-class FieldGains:
-    """Gains of the artificial potential fields (defaults: parameters.SPECS, the paper's)."""
-
-    attractive_gain: float       # epsilon
-    goal_switch_distance: float  # d*_goal (m)
-    repulsive_gain: float        # eta
-    influence_distance: float    # d0 (m)
-    repulsive_exponent: float    # n
-
-
-def traditional_potential(q: np.ndarray, goal: np.ndarray, world: World,
-                          gains: FieldGains) -> np.ndarray:
-    """U(q) = 1/2 eps d^2(q, goal) + sum_i 1/2 eta (1/rho_i - 1/d0)^2 [rho_i <= d0]."""
-    return (attractive.quadratic_potential(q, goal, gains.attractive_gain)
-            + repulsive.khatib_potential(q, world.obstacle_centers, world.effective_radii,
-                                         gains.repulsive_gain, gains.influence_distance))
+from . import attractive
+from . import repulsive
+from ..config.parameters import FieldGains
+from ..world.world import World
 
 
 def traditional_attractive_gradient(q: np.ndarray, goal: np.ndarray,
@@ -52,7 +33,11 @@ def traditional_repulsive_gradient(q: np.ndarray, goal: np.ndarray, world: World
 
 def traditional_gradient(q: np.ndarray, goal: np.ndarray, world: World,
                          gains: FieldGains) -> np.ndarray:
-    """Return grad U of ``traditional_potential``: -(F_att + F_rep) of eqs 2 and 4."""
+    """
+    Return grad U = -(F_att + F_rep) of eqs 2 and 4 (Khatib).
+
+    U(q) = 1/2 eps d^2(q, goal) + sum_i 1/2 eta (1/rho_i - 1/d0)^2 [rho_i <= d0].
+    """
     return (traditional_attractive_gradient(q, goal, gains)
             + traditional_repulsive_gradient(q, goal, world, gains))
 

@@ -40,16 +40,15 @@ from typing import Mapping, Optional
 
 import numpy as np
 
-from .enums import ObstacleSource, RobotSource, State
-from .free_space import FreeSpace
-from .parameters import PlannerConfig
-from .plant import BodyTwist, Pose2D, SimulatedPlant, STOP, wrap_angle
-from .planning import start_pose
-from .rollout import Rollout
-from .scan_obstacles import scan_to_obstacles
-from .scan_memory import ScanMemory
-from .sphere_world import build_sphere_world
-from .world import InvalidWorldError, World
+from ..config.enums import ObstacleSource, RobotSource, State
+from ..world.free_space import FreeSpace
+from ..config.parameters import PlannerConfig
+from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP, wrap_angle
+from ..robot.rollout import Rollout
+from ..perception.scan_obstacles import scan_to_obstacles
+from ..perception.scan_memory import ScanMemory
+from ..world.builder import build_sphere_world
+from ..world.world import InvalidWorldError, World
 
 #: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
 #: circle is an estimate, and the planner's descent hugs its surface.

@@ -8,7 +8,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .world import World
+from ..world.world import World
 
 METHOD_COLOURS = {'traditional': 'tab:red', 'improved': 'tab:blue', 'hybrid': 'tab:green'}
 

@@ -20,9 +20,9 @@ import math
 
 import numpy as np
 
-from .potential_field import FieldGains
 from .repulsive import MIN_RHO
-from .world import World
+from ..config.parameters import FieldGains
+from ..world.world import World
 
 
 class FieldKernel:

@@ -91,8 +91,8 @@ from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import spatial
-from .world import World
+from . import disks as spatial
+from .world import Pocket, World
 
 #: Smallest growth (m) of the planning workspace beyond the farthest grown obstacle (rule 3).
 GROW_MARGIN = 1e-3
@@ -136,29 +136,6 @@ _ENCLOSE_PAD = 1e-12
 _SINGLE = np.array([[3, 3, 3]])
 _PAIRS = np.array([[0, 3, 3], [1, 3, 3], [2, 3, 3]])
 _TRIPLES = np.array([[0, 1, 3], [0, 2, 3], [1, 2, 3]])
-
-
-@dataclass(frozen=True)
-class Pocket:
-    """
-    Rule 2d: the robot inside a group of circles that would be one obstacle but for it.
-
-    Attributes
-    ----------
-    center, radius:
-        The enclosing circle (m) of the group that rule 2b did not merge.
-    exit:
-        (2,) the way out: a point on the circle of radius ``radius + 2 robot_radius`` about
-        ``center``, in straight sight of the robot past the group's grown circles.
-    members:
-        The input indices of the group's circles.
-
-    """
-
-    center: np.ndarray
-    radius: float
-    exit: np.ndarray
-    members: np.ndarray
 
 
 class SourceIndex(collections.abc.Sequence):

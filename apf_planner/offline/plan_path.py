@@ -10,8 +10,8 @@ import os
 import sys
 from typing import Optional, Sequence
 
-from .parameters import check_parameters, ParameterError, PlannerConfig
-from .params_file import load_params_file, override
+from ..config.parameters import check_parameters, ParameterError, PlannerConfig
+from ..config.params_file import load_params_file, override
 from .planning import INVALID, plan, PlanResult
 
 EXIT_REACHED, EXIT_STUCK, EXIT_INVALID = 0, 1, 2

@@ -59,12 +59,11 @@ from typing import Optional
 
 import numpy as np
 
-from .enums import Method, State
-from .field_kernels import FieldKernel
-from .local_minimum import ProgressMonitor
-from .parameters import PlannerConfig
-from .sphere_world import Pocket
-from .world import World
+from ..config.enums import Method, State
+from ..fields.kernels import FieldKernel
+from .progress import ProgressMonitor
+from ..config.parameters import PlannerConfig
+from ..world.world import Pocket, World
 
 #: A navigation-function stall is a window in which the robot stayed within this many moving
 #: steps of where it was (an oscillation about a spurious minimum); a slower drift, such as a

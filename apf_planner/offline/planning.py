@@ -7,11 +7,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Optional
 
-from .enums import State
-from .parameters import PlannerConfig
-from .plant import Pose2D, SimulatedPlant
-from .rollout import Rollout
-from .world import InvalidWorldError, World
+from ..config.enums import State
+from ..config.parameters import PlannerConfig
+from ..robot.plant import Pose2D, SimulatedPlant, start_pose
+from ..robot.rollout import Rollout
+from ..world.world import InvalidWorldError, World
 
 #: The status of a plan whose params, world, start or goal was refused.
 INVALID = State.INVALID.value
@@ -39,11 +39,6 @@ class PlanResult:
                 'final': self.final, 'final_yaw': self.final_yaw, 'switches': self.switches,
                 'k': self.k, 'message': self.message, 'events': self.events,
                 'switch_points': self.switch_points, 'path': self.path}
-
-
-def start_pose(config: PlannerConfig) -> Pose2D:
-    """Return the simulated robot's start pose (start, start_yaw)."""
-    return Pose2D(float(config.start[0]), float(config.start[1]), float(config.start_yaw))
 
 
 def plan(config: PlannerConfig, world: Optional[World] = None, goal=None,

@@ -36,15 +36,17 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header, String
 from visualization_msgs.msg import MarkerArray
 
-from . import cdr, conversions, markers
+from . import cdr_reader as cdr
+from . import conversions
+from . import visualization as markers
 from .conversions import MessageError
-from .enums import ObstacleSource, RobotSource, State
-from .navigator import Navigator
+from ..config.enums import ObstacleSource, RobotSource, State
+from ..navigation.navigator import Navigator
 from .node_parameters import (check_node_parameters as check_parameters, declare_parameters,
                               parameter_values, plain, StartupError)
-from .parameters import NODE_NAME, ParameterError, SPEC_BY_NAME
-from .plant import Pose2D, STOP
-from .world import InvalidWorldError
+from ..config.parameters import NODE_NAME, ParameterError, SPEC_BY_NAME
+from ..robot.plant import Pose2D, STOP
+from ..world.world import InvalidWorldError
 
 #: Latched: the last message reaches subscribers that join later (obstacles, state, path).
 LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,

@@ -19,8 +19,8 @@ import numpy as np
 from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from .cdr import marker_columns, MarkerColumns, MessageError, UnsupportedEncoding
-from .plant import Pose2D
+from .cdr_reader import marker_columns, MarkerColumns, MessageError, UnsupportedEncoding
+from ..robot.plant import Pose2D
 
 #: Marker types accepted as obstacles.
 OBSTACLE_TYPES = {Marker.CYLINDER: 'CYLINDER', Marker.SPHERE: 'SPHERE'}

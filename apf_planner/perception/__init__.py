@@ -1,0 +1,8 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Perception: what the sensors say about obstacles, as circles the world can take.
+
+A LaserScan's ranges to conservative circles and segments, and the scan groups remembered
+for the current goal.  Imports ``config`` and ``world``.
+"""

@@ -1,0 +1,9 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The world: the geometry the robot lives in, and nothing else.
+
+The sphere world (the planner's belief: disjoint disks in a disk), its builder from any set of
+circles, the broad-phase disk geometry, occupancy grids, and the real free space that every
+step is checked against.  Imports no other layer.
+"""
