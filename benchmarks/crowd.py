@@ -33,7 +33,7 @@ import sys
 import time
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from apf_planner import crowd
+from apf_planner.sim import crowd
 
 POLICIES = {'orca': crowd.OrcaRobotPolicy, 'straight': crowd.StraightLinePolicy}
 # Chen et al. 2019 ("Crowd-Robot Interaction"), Table I, invisible robot, circle crossing:

@@ -15,8 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from apf_planner import crowd
-from apf_planner.orca import orca_velocities
+from apf_planner.sim import crowd
+from apf_planner.sim.orca import orca_velocities
 from benchmarks import crowd as bench
 
 MIN_SPAWN_GAP = 2 * crowd.AGENT_RADIUS + crowd.DISCOMFORT_DIST

@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from apf_planner.orca import (half_planes, linear_program_2, neighbours, orca_velocities,
-                              solve_velocity)
+from apf_planner.sim.orca import (half_planes, linear_program_2, neighbours, orca_velocities,
+                                  solve_velocity)
 
 TAU, DT = 5.0, 0.25  # CrowdNav's ORCA time horizon and step
 coord = st.floats(-4.0, 4.0, allow_nan=False)

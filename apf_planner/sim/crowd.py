@@ -51,7 +51,7 @@ from typing import Callable, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 
-from apf_planner.orca import orca_velocities
+from .orca import orca_velocities
 
 # CrowdNav configs/env.config and crowd_sim.py: the benchmark's definition.
 CIRCLE_RADIUS = 4.0  # m, [sim] circle_radius: humans' starts and the robot's start / goal
