@@ -28,7 +28,8 @@ apf_planner:
       detour_ratio: 0.8            # hybrid: less than 0.8 x window travel closer to the goal
       force_tolerance: 1.0e-09
     control_rate: 20.0             # Hz
-    max_speed: 1.0                 # m/s: moving step 0.05 m
+    max_speed: 1.0                 # m/s along the plan
+    step_length: 0.05              # m: the planner's moving step (independent of speed and rate)
     max_angular_speed: 2.0         # rad/s (differential)
     max_linear_acceleration: 2.5   # m/s^2 (differential; stops are immediate)
     max_angular_acceleration: 3.2  # rad/s^2 (differential)

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from apf_planner.planner.hybrid import HybridPlanner, Mode, Status
+from apf_planner.config.enums import State
+from apf_planner.planner.hybrid import HybridPlanner, Mode
 from apf_planner.offline.planning import plan
 from apf_planner.sim.random_worlds import random_scenario
 from apf_planner.world.world import World
@@ -35,12 +36,12 @@ def test_a_goal_within_tolerance_of_the_start_is_reached_without_moving():
     assert (result.status, result.steps, len(result.path)) == ('reached', 0, 1)
 
 
-def test_velocity_is_zero_once_reached():
+def test_the_step_is_zero_once_reached():
     config = config_from(GOAL_FAR)
     planner = HybridPlanner(config, config.world(), config.goal)
     result = planner.step(np.array([5.5, 2.0]))
-    assert result.status is Status.REACHED
-    np.testing.assert_array_equal(planner.step(np.array([5.5, 2.0])).velocity, [0.0, 0.0])
+    assert result.status is State.REACHED
+    np.testing.assert_array_equal(planner.step(np.array([5.5, 2.0])).step, [0.0, 0.0])
 
 
 def test_traditional_reports_stuck_in_a_trap_instead_of_looping():
@@ -55,13 +56,13 @@ def test_hybrid_switches_to_the_navigation_function_in_a_trap():
     planner = HybridPlanner(config, config.world(), config.goal)
     position = np.array(config.start)
     statuses = []
-    while planner.status not in (Status.REACHED, Status.STUCK):
+    while planner.status not in (State.REACHED, State.STUCK):
         result = planner.step(position)
         statuses.append(result.status)
-        position = position + result.velocity * config.period
-    assert statuses[0] is Status.MOVING
-    assert Status.ESCAPING in statuses
-    assert statuses[-1] is Status.REACHED
+        position = position + result.step
+    assert statuses[0] is State.MOVING
+    assert State.ESCAPING in statuses
+    assert statuses[-1] is State.REACHED
     assert planner.switch_points and math.dist(planner.switch_points[0], config.start) < 2.0
 
 
@@ -103,17 +104,17 @@ def test_a_blocked_step_is_shortened_into_free_space():
     world = World.from_lists([0.0, 0.0], 10.0, [1.0], [0.0], [0.98])
     config = config_from(GOAL_FAR, goal=[-5.0, 0.0], start=[0.0, 0.0])
     planner = HybridPlanner(config, world, [3.0, 0.0])
-    velocity = planner._safe_velocity(0.0, 0.0, (1.0, 0.0), 0.05, world.clearance([0.0, 0.0]))
-    assert 0.0 < velocity[0] * config.period < 0.02
-    assert world.is_free(velocity * config.period)
+    step = planner._safe_step(0.0, 0.0, (1.0, 0.0), 0.05, world.clearance([0.0, 0.0]))
+    assert 0.0 < step[0] < 0.02
+    assert world.is_free(step)
 
 
 def test_teleport_restart_keeps_the_mode_and_forgets_the_history():
     config = config_from(LOCAL_MINIMUM)
     planner = HybridPlanner(config, config.world(), config.goal)
-    planner.mode, planner.status = Mode.NAVIGATION_FUNCTION, Status.ESCAPING
+    planner.mode, planner.status = Mode.NAVIGATION_FUNCTION, State.ESCAPING
     planner.restart()
-    assert planner.status is Status.ESCAPING
+    assert planner.status is State.ESCAPING
 
 
 def test_a_saddle_on_the_symmetry_line_through_an_obstacle_is_escaped():

@@ -16,7 +16,8 @@ import re
 import numpy as np
 import pytest
 
-from apf_planner.planner.hybrid import HybridPlanner, Mode, Status
+from apf_planner.config.enums import State
+from apf_planner.planner.hybrid import HybridPlanner, Mode
 from apf_planner.offline.planning import plan
 from apf_planner.sim.random_worlds import random_scenario
 from scenarios import config_from, DEFAULTS, LOCAL_MINIMUM
@@ -37,11 +38,11 @@ def fly(config, world=None):
     world = world or config.world()
     planner = HybridPlanner(config, world, config.goal)
     position, records = np.array(config.start, dtype=float), []
-    while planner.status not in (Status.REACHED, Status.STUCK):
+    while planner.status not in (State.REACHED, State.STUCK):
         mode = planner.mode
         result = planner.step(position)
         records.append((position.copy(), mode, planner.mode, result))
-        position = position + result.velocity * config.period
+        position = position + result.step
     return planner, records
 
 
@@ -73,7 +74,7 @@ def test_the_modes_of_the_paper_local_minimum_are_apf_escape_apf():
     modes = [mode for _, _, mode, _ in records]
     runs = [m for i, m in enumerate(modes) if i == 0 or m is not modes[i - 1]]
     assert runs == [Mode.APF, Mode.NAVIGATION_FUNCTION, Mode.APF]
-    assert records[-1][3].status is Status.REACHED
+    assert records[-1][3].status is State.REACHED
 
 
 def test_the_release_comes_release_distance_closer_to_the_goal_than_the_trap():
@@ -90,10 +91,10 @@ def test_the_released_step_descends_the_apf():
     planner, records = fly(config)
     position, _, _, result = next(r for r in records if r[1] is Mode.NAVIGATION_FUNCTION
                                   and r[2] is Mode.APF)
-    assert result.status is Status.MOVING and RELEASE in result.event
+    assert result.status is State.MOVING and RELEASE in result.event
     apf = planner.forces(position)['total']
-    velocity = result.velocity
-    assert velocity @ apf / (np.linalg.norm(velocity) * np.linalg.norm(apf)) > \
+    step = result.step
+    assert step @ apf / (np.linalg.norm(step) * np.linalg.norm(apf)) > \
         config.navigation_release_alignment
 
 

@@ -401,7 +401,8 @@ def test_a_teleport_mid_escape_starts_a_new_trap_window():
     planner = nav.rollout.planner
     window = [(x, y) for x, y, _ in planner._monitor._window]
     assert planner.mode is Mode.NAVIGATION_FUNCTION and nav.state is State.ESCAPING
-    assert window and window == nav.rollout.points[:len(window)]
+    # the planner steps from the plan's head, which the simulated robot lands on (rounding)
+    assert window and np.allclose(window, nav.rollout.points[:len(window)], rtol=0, atol=1e-9)
     assert window[0] == (-4.0, 6.0)
 
 

@@ -126,8 +126,8 @@ def test_the_navigation_function_heads_for_the_exit_and_keeps_it_until_reached()
                          goal=goal.tolist())
     planner = HybridPlanner(config, built.world, goal, built.pocket)
     planner.mode = Mode.NAVIGATION_FUNCTION
-    velocity = planner.step(robot).velocity
-    assert velocity[0] < 0.0                          # out through the mouth, off the goal
+    step = planner.step(robot).step
+    assert step[0] < 0.0                          # out through the mouth, off the goal
     np.testing.assert_array_equal(planner.exit, built.pocket.exit)
     # the pocket is no longer reported (say, the robot left it by COVER_DEPTH): the exit
     # is kept until the robot is within a moving step of it, then the goal is descended to

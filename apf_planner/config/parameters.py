@@ -129,11 +129,15 @@ SPECS: tuple = (
     ParameterSpec('local_minimum.force_tolerance', DOUBLE, 1e-9,
                   'Trapped at once when |grad U| falls below this away from the goal',
                   0.0, 1e6),
-    ParameterSpec('control_rate', DOUBLE, 20.0,
-                  'Control rate (Hz); the moving step is max_speed / control_rate',
+    ParameterSpec('control_rate', DOUBLE, 20.0, 'Control rate (Hz) of the drive',
                   0.0, 10000.0, True, read_only=True),
-    ParameterSpec('max_speed', DOUBLE, 1.0, 'Robot speed (m/s) along the descent direction',
+    ParameterSpec('max_speed', DOUBLE, 1.0, 'Robot speed (m/s) along the plan',
                   0.0, 100.0, True),
+    ParameterSpec('step_length', DOUBLE, 0.05,
+                  'The planner\'s moving step (m): the plan is made of such steps and the '
+                  'trap and stall windows count them, so its decisions do not depend on '
+                  'max_speed or control_rate (the robot follows the plan at max_speed)',
+                  0.0, 1.0, True),
     ParameterSpec('max_angular_speed', DOUBLE, 2.0,
                   'Differential drive: largest |angular.z| (rad/s)', 0.0, 100.0, True),
     ParameterSpec('max_linear_acceleration', DOUBLE, 2.5,
@@ -333,6 +337,7 @@ class PlannerConfig:
     local_minimum_force_tolerance: float
     control_rate: float
     max_speed: float
+    step_length: float
     max_angular_speed: float
     max_linear_acceleration: float
     max_angular_acceleration: float
@@ -394,8 +399,8 @@ class PlannerConfig:
                    self.navigation_k_max)
 
     @property
-    def step_length(self) -> float:
-        """Return the moving step (m): max_speed / control_rate (the paper's 0.05)."""
+    def drive_step(self) -> float:
+        """Return the distance (m) the robot drives in one control period at max_speed."""
         return self.max_speed / self.control_rate
 
     @property

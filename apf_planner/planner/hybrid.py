@@ -89,10 +89,6 @@ SAFE_MARGIN = 1.000001
 MAX_STEP_HALVINGS = 12
 
 
-#: What the planner is doing (moving, escaping, reached or stuck); the node adds its own states.
-Status = State
-
-
 class Mode(str, enum.Enum):
     """Which field the planner descends."""
 
@@ -102,10 +98,10 @@ class Mode(str, enum.Enum):
 
 @dataclass(frozen=True)
 class StepResult:
-    """One control step: the velocity to command and why the state changed, if it did."""
+    """One planner step: the displacement (m) and why the state changed, if it did."""
 
-    velocity: np.ndarray
-    status: Status
+    step: np.ndarray
+    status: State
     event: Optional[str] = None
 
 
@@ -121,7 +117,7 @@ class HybridPlanner:
         self.method = config.method
         self.k = float(config.starting_k(world.num_obstacles))
         self.mode = Mode.APF
-        self.status = Status.MOVING
+        self.status = State.MOVING
         self.switches = 0
         self.steps = 0
         self.switch_points: list = []
@@ -187,9 +183,9 @@ class HybridPlanner:
         self._monitor.reset()
         self.exit = self._exit_kernel = None  # the pocket, if any, is the next world's
         self._previous_direction = None  # no zig-zag across the jump (rule 1b)
-        if self.status is not Status.REACHED:
-            self.status = Status.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
-                else Status.MOVING
+        if self.status is not State.REACHED:
+            self.status = State.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
+                else State.MOVING
 
     def forces(self, q) -> dict:
         """Return the APF forces at q: {'attractive', 'repulsive', 'total'} (-gradients)."""
@@ -198,67 +194,94 @@ class HybridPlanner:
         return {'attractive': att, 'repulsive': rep, 'total': att + rep}
 
     def step(self, q) -> StepResult:
-        """Return the velocity (m/s) for one control period from position q."""
-        if self.status in (Status.REACHED, Status.STUCK):
+        """Return the planner's next step (m) from position q (the module's rules)."""
+        if self.status in (State.REACHED, State.STUCK):
             return StepResult(np.zeros(2), self.status)
         x, y = float(q[0]), float(q[1])
         distance = math.hypot(self._goal_x - x, self._goal_y - y)
         if distance <= self.config.goal_tolerance:
-            return self._finish(Status.REACHED, f'goal reached ({distance:.3f} m away)')
+            return self._finish(State.REACHED, f'goal reached ({distance:.3f} m away)')
         if self.steps >= self.config.max_steps:
-            return self._finish(Status.STUCK, f'step budget max_steps={self.config.max_steps} '
-                                              'used up')
+            return self._finish(State.STUCK, f'step budget max_steps={self.config.max_steps} '
+                                             'used up')
         self.steps += 1
         events = []
         if self.mode is Mode.NAVIGATION_FUNCTION:
             events.append(self._update_exit(x, y))
         trap = self._monitor.update((x, y), self._target_distance(x, y, distance))
+        direction = clearance = None
         if self.mode is Mode.APF:
-            gx, gy, clearance = self._kernel.apf_gradient(x, y)
-            norm = math.hypot(gx, gy)
-            if not norm > self.config.local_minimum_force_tolerance:
-                trap = trap or f'the APF force vanished (|grad U| = {norm:.3g})'
-            if trap is None:
-                direction = (-gx / norm, -gy / norm)
-            elif self.method != Method.HYBRID:
-                return self._finish(Status.STUCK, f'trapped at ({x:.3f}, {y:.3f}): {trap}')
-            else:
+            direction, clearance, trap = self._apf_direction(x, y, trap)
+            if trap is not None and self.method != Method.HYBRID:
+                return self._finish(State.STUCK, f'trapped at ({x:.3f}, {y:.3f}): {trap}')
+            if trap is not None:
                 events.append(self._enter_navigation_function(x, y, distance, trap))
                 events.append(self._update_exit(x, y))
                 trap = None
         if self.mode is Mode.NAVIGATION_FUNCTION:
             if trap is not None:
-                if self.k >= self.config.navigation_k_max:
-                    return self._finish(Status.STUCK, f'navigation function trapped at k = '
-                                                      f'{self.k:g} (navigation.k_max): {trap}')
-                self.k = min(2.0 * self.k, self.config.navigation_k_max)
-                self._monitor.reset()
-                self._kick_steps = SADDLE_KICK_STEPS
-                self._kick_sign = self._kick_side(x, y)
-                events.append(f'navigation function stalled ({trap}): k raised to {self.k:g}')
-            kernel = self._kernel if self.exit is None else self._exit_kernel
-            ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
-            norm = max(math.hypot(ux, uy), 1e-300)
-            direction = (ux / norm, uy / norm)
-            if self._kick_steps > 0:
-                self._kick_steps -= 1
-                direction = (-self._kick_sign * direction[1], self._kick_sign * direction[0])
+                stalled = self._stall(x, y, trap)
+                if self.status is State.STUCK:
+                    return self._finish(State.STUCK, stalled)
+                events.append(stalled)
+            direction, clearance = self._escape_direction(x, y)
             release = None if self.exit is not None else \
                 self._release_direction(x, y, distance, direction)
             if release is not None:
                 direction = release
-                self.mode = Mode.APF
-                self.status = Status.MOVING
-                self._monitor = self._apf_monitor
-                self._monitor.reset()
-                events.append(f'APF descends again at ({x:.3f}, {y:.3f}): back to the '
-                              'improved APF')
+                events.append(self._release(x, y))
         direction = self._damp_zigzag(direction)
         ahead = distance if self.mode is Mode.APF else self._target_distance(x, y, distance)
-        velocity = self._safe_velocity(x, y, direction, min(self.config.step_length, ahead),
-                                       clearance)
+        step = self._safe_step(x, y, direction, min(self.config.step_length, ahead), clearance)
         self._previous_direction = direction
-        return StepResult(velocity, self.status, '; '.join(e for e in events if e) or None)
+        return StepResult(step, self.status, '; '.join(e for e in events if e) or None)
+
+    def _apf_direction(self, x: float, y: float, trap: Optional[str]) -> tuple:
+        """
+        Return (descent direction, clearance, trap) of the APF at (x, y) (the trap rule).
+
+        A vanishing force is a trap at once; the direction is None in a trap.
+        """
+        gx, gy, clearance = self._kernel.apf_gradient(x, y)
+        norm = math.hypot(gx, gy)
+        if not norm > self.config.local_minimum_force_tolerance:
+            trap = trap or f'the APF force vanished (|grad U| = {norm:.3g})'
+        direction = None if trap is not None else (-gx / norm, -gy / norm)
+        return direction, clearance, trap
+
+    def _stall(self, x: float, y: float, trap: str) -> str:
+        """
+        The stall rule: raise k (up to k_max, then stuck) and kick across the descent.
+
+        Returns the event text; at k_max the status becomes STUCK.
+        """
+        if self.k >= self.config.navigation_k_max:
+            self.status = State.STUCK
+            return f'navigation function trapped at k = {self.k:g} (navigation.k_max): {trap}'
+        self.k = min(2.0 * self.k, self.config.navigation_k_max)
+        self._monitor.reset()
+        self._kick_steps = SADDLE_KICK_STEPS
+        self._kick_sign = self._kick_side(x, y)
+        return f'navigation function stalled ({trap}): k raised to {self.k:g}'
+
+    def _escape_direction(self, x: float, y: float) -> tuple:
+        """Return (direction, clearance) of the navigation function's descent, kicked if due."""
+        kernel = self._kernel if self.exit is None else self._exit_kernel
+        ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
+        norm = max(math.hypot(ux, uy), 1e-300)
+        direction = (ux / norm, uy / norm)
+        if self._kick_steps > 0:
+            self._kick_steps -= 1
+            direction = (-self._kick_sign * direction[1], self._kick_sign * direction[0])
+        return direction, clearance
+
+    def _release(self, x: float, y: float) -> str:
+        """Switch back to the APF (the release rule); return the event text."""
+        self.mode = Mode.APF
+        self.status = State.MOVING
+        self._monitor = self._apf_monitor
+        self._monitor.reset()
+        return f'APF descends again at ({x:.3f}, {y:.3f}): back to the improved APF'
 
     def _target_distance(self, x: float, y: float, distance: float) -> float:
         """Return the distance to what the robot heads for: the pocket exit, else the goal."""
@@ -342,7 +365,7 @@ class HybridPlanner:
                                    trap: str) -> str:
         """Switch to the navigation function at a trap; return the event text."""
         self.mode = Mode.NAVIGATION_FUNCTION
-        self.status = Status.ESCAPING
+        self.status = State.ESCAPING
         self.switches += 1
         self.switch_points.append((x, y))
         self._trap_distance = distance
@@ -370,25 +393,23 @@ class HybridPlanner:
         alignment = apf[0] * escape[0] + apf[1] * escape[1]
         return apf if alignment > self.config.navigation_release_alignment else None
 
-    def _safe_velocity(self, x: float, y: float, direction: tuple, step: float,
-                       clearance: float) -> np.ndarray:
+    def _safe_step(self, x: float, y: float, direction: tuple, step: float,
+                   clearance: float) -> np.ndarray:
         """
-        Velocity that moves ``step`` along ``direction`` into free space (rule 1).
+        Return the step (m) of length ``step`` along ``direction`` into free space (the safe
+        step rule): halved up to MAX_STEP_HALVINGS times, else no step.
 
         A point whose clearance exceeds the step cannot leave free space in one step, so
         only steps near a surface are checked.
         """
-        rate = self.config.control_rate
-        period = self.config.period
         for _ in range(MAX_STEP_HALVINGS + 1):
-            vx, vy = direction[0] * (step * rate), direction[1] * (step * rate)
-            if clearance > SAFE_MARGIN * step or self._kernel.clearance(
-                    x + vx * period, y + vy * period) > 0.0:
-                return np.array([vx, vy])
+            dx, dy = direction[0] * step, direction[1] * step
+            if clearance > SAFE_MARGIN * step or self._kernel.clearance(x + dx, y + dy) > 0.0:
+                return np.array([dx, dy])
             step *= 0.5
         return np.zeros(2)
 
-    def _finish(self, status: Status, event: str) -> StepResult:
+    def _finish(self, status: State, event: str) -> StepResult:
         """End the plan with ``status``; the velocity is zero from now on."""
         self.status = status
         return StepResult(np.zeros(2), status, event)

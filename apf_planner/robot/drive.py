@@ -3,10 +3,15 @@
 """
 The drive: the plan to a body-frame cmd_vel (REP-103: linear.x forward, angular.z left).
 
-- ``HolonomicDrive``: the planner's velocity v_q (planning frame) in the body frame,
-  cmd_vel = R(-yaw) v_q (linear.x, linear.y), angular.z = 0: exactly the paper's point robot.
-- ``DifferentialDrive`` (linear.x + angular.z only; linear.y is always 0) tracks a target
-  point, the head of the holonomic plan (rollout.py): with the heading error
+Both drives have one interface, ``follow(pose, target, ahead, previous)``: drive from ``pose``
+towards the plan's ``target`` point, ``ahead`` metres along the plan from the robot
+(robot/head.py).
+
+- ``HolonomicDrive``: straight to the target, v_q = (target - q) min(max_speed, |target - q| /
+  dt) / |target - q| (arrives exactly when it is within one period), in the body frame,
+  cmd_vel = R(-yaw) v_q (linear.x, linear.y), angular.z = 0: the paper's point robot.
+- ``DifferentialDrive`` (linear.x + angular.z only; linear.y is always 0) tracks the target
+  point of the holonomic plan: with the heading error
   e = wrap(atan2(target - q) - yaw) and the distance d to the target,
 
     w* = sign(e) min(max_angular_speed, sqrt(2 alpha |e|), |e| / dt)   (brakes to e = 0 with
@@ -14,7 +19,7 @@ The drive: the plan to a body-frame cmd_vel (REP-103: linear.x forward, angular.
     v* = 0                            if |e| > rotate_in_place_angle   (turn in place)
        = min(max_speed, a / dt) cos e  otherwise                        (drive and turn)
 
-  where a is the length of the plan still ahead of the robot (to the target and beyond).
+  where a is the length of the plan from the robot to the target.
 
   and the command moves from the previous one towards (v*, w*) by at most
   max_linear_acceleration dt and max_angular_acceleration dt; slowing down and stopping are
@@ -24,6 +29,7 @@ The drive: the plan to a body-frame cmd_vel (REP-103: linear.x forward, angular.
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 from ..config.enums import Kinematics
 from ..config.parameters import PlannerConfig
@@ -39,16 +45,29 @@ def _towards(previous: float, target: float, step: float) -> float:
     return math.copysign(min(abs(target), abs(previous) + step), target)
 
 
+class Drive(Protocol):
+    """What the rollout asks of a drive: the command that follows the plan for one period."""
+
+    def follow(self, pose: Pose2D, target, ahead: float, previous: BodyTwist) -> BodyTwist:
+        """Return the body twist from ``pose`` towards ``target``, ``ahead`` m along the plan."""
+
+
 class HolonomicDrive:
-    """cmd_vel = the planner's velocity in the body frame (R(-yaw) v_q)."""
+    """Straight to the target at max_speed, in the body frame (R(-yaw) v_q)."""
 
     def __init__(self, config: PlannerConfig) -> None:
-        """Nothing to configure: the holonomic robot follows v_q exactly."""
+        """Take the speed limit and the control rate from ``config``."""
+        self._max_v = config.max_speed
+        self._rate = config.control_rate
 
-    def command(self, pose: Pose2D, vx: float, vy: float, previous: BodyTwist) -> BodyTwist:
-        """Return the body twist that moves at (vx, vy) in the planning frame."""
-        if vx == 0.0 and vy == 0.0:
+    def follow(self, pose: Pose2D, target, ahead: float, previous: BodyTwist) -> BodyTwist:
+        """Return the body twist that moves towards ``target`` (the module's rule)."""
+        dx, dy = target[0] - pose.x, target[1] - pose.y
+        distance = math.hypot(dx, dy)
+        if distance == 0.0:
             return STOP
+        speed = min(self._max_v, distance * self._rate)
+        vx, vy = dx / distance * speed, dy / distance * speed
         cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
         return BodyTwist(cos_yaw * vx + sin_yaw * vy, -sin_yaw * vx + cos_yaw * vy, 0.0)
 
@@ -66,11 +85,11 @@ class DifferentialDrive:
         self._rate = config.control_rate
         self._rotate_angle = config.rotate_in_place_angle
 
-    def track(self, pose: Pose2D, target, ahead: float, previous: BodyTwist) -> BodyTwist:
+    def follow(self, pose: Pose2D, target, ahead: float, previous: BodyTwist) -> BodyTwist:
         """
         Return (linear.x, 0, angular.z) that drives from ``pose`` towards ``target``.
 
-        ``ahead`` (m) is the length of the plan still ahead (to the target and beyond it): the
+        ``ahead`` (m) is the length of the plan from the robot to the target: the
         speed is min(max_speed, ahead / dt), so the robot slows down only where the plan ends.
         """
         dx, dy = target[0] - pose.x, target[1] - pose.y
@@ -87,7 +106,7 @@ class DifferentialDrive:
         return BodyTwist(v, 0.0, w)
 
 
-def make_drive(config: PlannerConfig):
+def make_drive(config: PlannerConfig) -> Drive:
     """Return the drive of ``config.robot_kinematics``."""
     if config.robot_kinematics == Kinematics.DIFFERENTIAL:
         return DifferentialDrive(config)

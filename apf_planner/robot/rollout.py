@@ -5,25 +5,33 @@ The rollout: one goal, one loop for every caller (plan_path loops on it, the nod
 
 Each ``step(pose)``:
 1. records the pose into the path (length, and a bound on the points kept, if asked);
-2. holonomic: asks the planner (hybrid.py) for the descent velocity at the pose and sends it
-   as the body-frame cmd_vel (drive.py): the paper's point robot, step for step.
-   Differential: the planner moves a holonomic *head* instead (one planner step per tick,
-   starting at the robot), which keeps at least LOOKAHEAD_STEPS moving steps (and
-   LOOKAHEAD_MIN m) of plan ahead of the robot; a point is passed when the robot is within
-   CATCH_STEPS moving steps (at least CATCH_MIN m) of it or beyond it
-   towards the next.  The unicycle (DifferentialDrive) pursues the farthest of those points
-   whose command the safety check (3) leaves whole, else the next one, at the speed of the
-   plan still ahead.  So the planner, its trap detector and its switches see the holonomic
-   plan, unaffected by turning in place, and the robot drives close to that plan's polyline.
-   The goal is reached when the robot is within goal_tolerance; a robot that passes no
-   planned point for local_minimum.patience_steps steps and LAG_SECONDS is stuck (distances
-   and times, so that the tracking does not depend on the control rate);
-3. checks the motion that this command really drives (plant.predict: the unicycle's arc, not
-   the holonomic direction) against the real free space (free_space.py): the end pose must be
-   free (clearance > 0, robot radius included), or the command's translation is halved (up
-   to MAX_STEP_HALVINGS times, as the planner's own step) and finally dropped; turning in
-   place is always allowed.  A robot that is already in contact may only move to a larger
-   clearance.
+2. the goal rule: the robot (not its plan) within goal_tolerance of the goal has reached it;
+3. the plan: the planner (planner/hybrid.py) plans in steps of ``step_length`` metres from the
+   plan's head (robot/head.py), which keeps the plan ahead of the robot a lookahead long:
+   for a holonomic robot the whole steps that fit in one control period of travel at
+   max_speed (at least one), for a differential LOOKAHEAD_STEPS steps or periods of travel
+   (and LOOKAHEAD_MIN m).
+   So the planner, its trap detector and its switches see the same plan at any speed and
+   control rate (the same world scaled in time gives the same decisions), unaffected by
+   turning in place;
+4. the drive (robot/drive.py) follows the plan: holonomic, straight to the point one
+   period of travel along the plan (a full step lands on its point: at the paper's speed
+   and rate the robot moves exactly one planner step a period, the paper's point robot);
+   differential, the unicycle pursues the farthest of the plan's points whose command the
+   safety check (5) leaves whole, else the next one, at the speed of the plan still ahead.
+   A point is passed when the robot is within CATCH_STEPS steps (at least CATCH_MIN m; a
+   holonomic robot: HOLONOMIC_CATCH_PERIODS periods of travel) of it or of a later point,
+   or beyond it towards the next; a robot that passes no
+   planned point for LAG_SECONDS, and for the time patience_steps steps take at max_speed,
+   is stuck (times and distances, so that the tracking does not depend on the rate);
+5. the safety check: the motion that this command really drives (plant.predict: the
+   unicycle's arc, not the holonomic direction) against the real free space
+   (world/free_space.py): the end pose must be free (clearance > 0, robot radius included),
+   or the command's translation is halved (up to MAX_STEP_HALVINGS times, as the planner's
+   own step) and finally dropped; turning in place is always allowed.  A robot that is
+   already in contact may only move to a larger clearance.  A holonomic command that the
+   check shortened re-anchors the plan at the robot (the anchor rule): the planner goes on
+   from where the robot really is, and its trap detector sees it held.
 
 So a step never ends inside an obstacle or outside the workspace, whatever the planner's mode
 and the kinematics, and the node's path equals plan_path's by construction.
@@ -31,31 +39,35 @@ and the kinematics, and the node's path equals plan_path's by construction.
 
 from __future__ import annotations
 
-import collections
 from dataclasses import dataclass
 import math
 from typing import Optional
 
 import numpy as np
 
-from .drive import DifferentialDrive, make_drive
-from ..config.enums import State
-from ..world.free_space import FreeSpace
-from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
-from ..config.parameters import PlannerConfig
+from .drive import make_drive
+from .head import PlanHead, point_along
 from .plant import BodyTwist, Pose2D, predict, STOP
+from ..config.enums import Kinematics, State
+from ..config.parameters import PlannerConfig
+from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
+from ..world.free_space import FreeSpace
 from ..world.world import Pocket, World
 
-#: Differential drive: the plan's head keeps this many moving steps ready ahead of the robot,
-#: and at least LOOKAHEAD_MIN (m): the tracking must not depend on the control rate.
+#: Differential drive: the plan's head keeps this many planner steps (or periods of travel)
+#: ready ahead of the robot, and at least LOOKAHEAD_MIN (m).
 LOOKAHEAD_STEPS = 2.0
 LOOKAHEAD_MIN = 0.1
-#: Differential drive: a planned point is reached within this many moving steps, and at least
-#: within CATCH_MIN (m).
+#: Differential drive: a planned point is passed within this many steps (or periods of
+#: travel), and at least within CATCH_MIN (m).
 CATCH_STEPS = 1.0
 CATCH_MIN = 0.05
-#: Differential drive: stuck when no planned point was passed for this long (s) and for
-#: local_minimum.patience_steps steps.
+#: Holonomic drive: a planned point is passed within this many periods of travel: a simulated
+#: robot lands on it exactly (up to rounding), a real one that lags by less than half a
+#: period goes on at full speed instead of creeping up to it.
+HOLONOMIC_CATCH_PERIODS = 0.5
+#: Stuck when no planned point was passed for this long (s) and for the time
+#: local_minimum.patience_steps steps take at max_speed.
 LAG_SECONDS = 20.0
 #: Differential drive: planned points tried as the pursuit target, farthest first.
 PURSUIT_CANDIDATES = 8
@@ -80,7 +92,7 @@ def path_length(points) -> float:
 
 
 class Rollout:
-    """Plan and drive one goal from a pose: planner + drive + safety check + path."""
+    """Plan and drive one goal from a pose: planner + head + drive + safety check + path."""
 
     def __init__(self, config: PlannerConfig, world: World, goal, pose: Pose2D,
                  free_space: Optional[FreeSpace] = None,
@@ -89,56 +101,67 @@ class Rollout:
         """
         Check that the goal and the pose are free in ``world``; raise InvalidWorldError.
 
-        ``pocket``: the robot's pocket in ``world`` (sphere_world.py rule 2d), if any.
+        ``pocket``: the robot's pocket in ``world`` (the pocket rule, world/builder.py).
         """
         goal = world.check_free('goal', goal)
         world.check_free(start_name, pose.position)
-        self.config = config
         self.goal = goal
         self.planner = HybridPlanner(config, world, goal, pocket)
-        self.drive = make_drive(config)
-        self.free_space = free_space or FreeSpace.of_world(world)
-        # The holonomic planner's own safe step already checks its world: without other real
-        # shapes (plan_path) the second check is skipped; the unicycle's arcs are always checked.
-        self._guarded = free_space is not None or isinstance(self.drive, DifferentialDrive)
+        self.head = PlanHead(self.planner)
         self.points: list = []
         self.length = 0.0
         self._max_points = max_path_points
-        self._period = config.period
         self._twist = STOP
-        self.target: Optional[tuple] = None
-        if isinstance(self.drive, DifferentialDrive):
-            self.target = pose.position
-        self._set_distances(config)
-        self._queue: collections.deque = collections.deque()
         self._lag = 0
         self.ticks = 0
         self.steps = 0  # commands sent (ticks that did not end the plan)
         self.state = self.planner.status
+        self._configure(config, world, free_space)
 
     @property
     def done(self) -> bool:
         """Return True once the plan has ended (reached or stuck)."""
         return self.state.final
 
+    @property
+    def target(self) -> Optional[tuple]:
+        """Return the differential plan's head (the planner plans from there), else None."""
+        return self.head.head if self._differential else None
+
     def reconfigure(self, config: PlannerConfig, world: World,
                     free_space: Optional[FreeSpace] = None,
                     pocket: Optional[Pocket] = None) -> None:
-        """Go on with the same goal in a new world or with new parameters (no restart)."""
-        self.config = config
-        self.planner.reconfigure(config, world, pocket)
-        self.drive = make_drive(config)  # stateless: the previous command is kept here
-        self.free_space = free_space or FreeSpace.of_world(world)
-        self._guarded = free_space is not None or isinstance(self.drive, DifferentialDrive)
-        self._period = config.period
-        self._set_distances(config)
+        """
+        Go on with the same goal in a new world or with new parameters (no restart).
 
-    def _set_distances(self, config: PlannerConfig) -> None:
-        """Set the differential drive's catch, lookahead (m) and lag limit (steps)."""
-        self._catch = max(CATCH_STEPS * config.step_length, CATCH_MIN)
-        self._lookahead = max(LOOKAHEAD_STEPS * config.step_length, LOOKAHEAD_MIN)
-        self._lag_limit = max(config.local_minimum_patience_steps,
-                              int(math.ceil(LAG_SECONDS * config.control_rate)))
+        A head that is not free in the new world is dropped: the plan goes on from the robot.
+        """
+        self.planner.reconfigure(config, world, pocket)
+        self._configure(config, world, free_space)
+        head = self.head.head
+        if head is not None and not world.clearance(head) > 0.0:
+            self.head.anchor()
+
+    def _configure(self, config: PlannerConfig, world: World,
+                   free_space: Optional[FreeSpace]) -> None:
+        """Set the drive, the safety check and the head's distances (m) and lag (ticks)."""
+        self.config = config
+        self.drive = make_drive(config)  # stateless: the previous command is kept here
+        self._differential = config.robot_kinematics == Kinematics.DIFFERENTIAL
+        self.free_space = free_space or FreeSpace.of_world(world)
+        # The holonomic planner's own safe step already checks its world: without other real
+        # shapes (plan_path) the second check is skipped; the unicycle's arcs are always checked.
+        self._guarded = free_space is not None or self._differential
+        self._period = config.period
+        unit = max(config.step_length, config.drive_step)
+        if self._differential:
+            self._catch = max(CATCH_STEPS * unit, CATCH_MIN)
+            self._lookahead = max(LOOKAHEAD_STEPS * unit, LOOKAHEAD_MIN)
+        else:
+            self._catch = HOLONOMIC_CATCH_PERIODS * config.drive_step
+            self._lookahead = config.drive_step
+        patience = config.local_minimum_patience_steps * config.step_length / config.max_speed
+        self._lag_limit = int(math.ceil(max(LAG_SECONDS, patience) * config.control_rate))
 
     def set_max_points(self, max_points: Optional[int]) -> None:
         """Bound the points kept of the path from now on."""
@@ -155,96 +178,61 @@ class Rollout:
         self.points, self.length = [], 0.0
         self._twist = STOP
         self._lag = 0
-        if self.target is not None:
-            self.target = None  # set to the robot's position by the next step
-            self._queue.clear()
+        self.head.anchor()
 
     def step(self, pose: Pose2D) -> Tick:
-        """Return the command for one control period from ``pose`` (the module's rule)."""
+        """Return the command for one control period from ``pose`` (the module's rules)."""
         self._record(pose)
         self.ticks += 1
-        if isinstance(self.drive, DifferentialDrive):
-            return self._track(pose)
-        result = self.planner.step(pose.position)
-        self.state = result.status
-        if self.state.final:
-            return self._finish(self.state, result.event)
-        vx, vy = float(result.velocity[0]), float(result.velocity[1])
-        return self._command(pose, self.drive.command(pose, vx, vy, self._twist), result.event)
-
-    def _track(self, pose: Pose2D) -> Tick:
-        """Differential drive: keep the plan's head ahead, track its next point (rule 2)."""
         config = self.config
         distance = math.hypot(pose.x - self.goal[0], pose.y - self.goal[1])
         if distance <= config.goal_tolerance:
             return self._finish(State.REACHED, f'goal reached ({distance:.3f} m away)')
-        if self.ticks > config.max_steps:
-            return self._finish(State.STUCK, f'step budget max_steps={config.max_steps} '
-                                             'used up')
-        queue = self._queue
-        if self.target is None:
-            self.target = pose.position  # the plan's head
-        while queue and self._passed(pose, queue):
-            queue.popleft()
+        head = self.head
+        if head.pass_points(pose.position, self._catch):
             self._lag = 0
-        event = None
-        ahead = (math.hypot(queue[-1][0] - pose.x, queue[-1][1] - pose.y) if queue else 0.0)
-        if ahead < self._lookahead and not self.planner.status.final:
-            result = self.planner.step(self.target)
-            event = result.event
-            if result.status is State.STUCK:
-                return self._finish(State.STUCK, event)
-            if result.status is State.REACHED:
-                head = (float(self.goal[0]), float(self.goal[1]))
-            else:
-                self.state = result.status
-                head = (self.target[0] + float(result.velocity[0]) * self._period,
-                        self.target[1] + float(result.velocity[1]) * self._period)
-            if head != self.target or not queue:
-                queue.append(head)
-            self.target = head
-        if not queue:
-            queue.append((float(self.goal[0]), float(self.goal[1])))
+        event = head.extend(pose.position, self._lookahead, whole_steps=not self._differential,
+                            end_at_goal=self._differential)
+        if head.status is State.STUCK:
+            return self._finish(State.STUCK, event)
+        if not head.status.final:
+            self.state = head.status  # the robot follows a plan that is moving or escaping
+        if not head.points:  # the plan ended here: the robot is as close as the plan goes
+            head.points.append(head.head if head.head is not None else pose.position)
         self._lag += 1
         if self._lag > self._lag_limit:
+            x, y = head.points[0]
             return self._finish(State.STUCK, f'the robot did not reach the plan\'s next point '
-                                             f'({queue[0][0]:.3f}, {queue[0][1]:.3f}) for '
-                                             f'{self._lag} steps')
-        return self._pursue(pose, queue, event)
+                                             f'({x:.3f}, {y:.3f}) for {self._lag} steps')
+        if self._differential:
+            return self._pursue(pose, event)
+        target, along = point_along(pose.position, head.points, config.drive_step)
+        twist = self.drive.follow(pose, target, along, self._twist)
+        guarded = self._guard(pose, twist)
+        if guarded != twist:
+            head.anchor()  # the anchor rule: plan on from where the robot really is
+        return self._command(guarded, event)
 
-    def _pursue(self, pose: Pose2D, queue, event: Optional[str]) -> Tick:
+    def _pursue(self, pose: Pose2D, event: Optional[str]) -> Tick:
         """
         Track the farthest planned point whose command the safety check leaves whole.
 
         Pure pursuit of the plan's head, at the speed of the plan still ahead; where that
         would cut a corner into an obstacle, the nearer points, down to the next one.
         """
-        points = [pose.position, *queue]
+        points = [pose.position, *self.head.points]
         ahead = [0.0]
         for (x0, y0), (x1, y1) in zip(points, points[1:]):
             ahead.append(ahead[-1] + math.hypot(x1 - x0, y1 - y0))
         stride = max(1, (len(points) - 1) // PURSUIT_CANDIDATES)
         for index in [*range(len(points) - 1, 1, -stride), 1]:
-            twist = self.drive.track(pose, points[index], ahead[index], self._twist)
+            twist = self.drive.follow(pose, points[index], ahead[index], self._twist)
             guarded = self._guard(pose, twist)
             if guarded == twist or index == 1:
-                self._twist = guarded
-                self.steps += 1
-                return Tick(guarded, self.state, event)
+                return self._command(guarded, event)
 
-    def _passed(self, pose: Pose2D, queue) -> bool:
-        """Return True when the robot is near the next planned point or beyond it."""
-        (x0, y0) = queue[0]
-        if math.hypot(pose.x - x0, pose.y - y0) < self._catch:
-            return True
-        if len(queue) < 2:
-            return False
-        x1, y1 = queue[1]
-        return (pose.x - x0) * (x1 - x0) + (pose.y - y0) * (y1 - y0) > 0.0
-
-    def _command(self, pose: Pose2D, twist: BodyTwist, event: Optional[str]) -> Tick:
-        """Send ``twist`` once the safety check has shortened it if needed."""
-        twist = self._guard(pose, twist)
+    def _command(self, twist: BodyTwist, event: Optional[str]) -> Tick:
+        """Send ``twist`` (already checked by the safety check)."""
         self._twist = twist
         self.steps += 1
         return Tick(twist, self.state, event)
@@ -256,7 +244,7 @@ class Rollout:
         return Tick(STOP, state, event)
 
     def _guard(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
-        """Shorten the command until the motion it drives ends in free space (rule 4)."""
+        """The safety check: shorten the command until the motion it drives ends in free space."""
         vx, vy, w = twist.linear_x, twist.linear_y, twist.angular_z
         if (vx == 0.0 and vy == 0.0) or not self._guarded:
             return twist
