@@ -60,7 +60,7 @@ def reference():
 @pytest.mark.parametrize('speed, rate', SPEEDS)
 @pytest.mark.parametrize('name, path, changes, world', WORLDS, ids=[w[0] for w in WORLDS])
 def test_the_plan_does_not_depend_on_speed_or_control_rate(reference, name, path, changes,
-                                                          world, speed, rate):
+                                                           world, speed, rate):
     expected = reference[name]
     config = config_from(path, max_speed=speed, control_rate=rate, **changes)
     result = plan(config, world=world)

@@ -3,51 +3,54 @@
 """
 The planner's state machine: APF descent, trap detection, navigation-function escape.
 
-One ``HybridPlanner`` plans one goal in one world.  ``step(q)`` returns the velocity to
-command for one control period; the caller integrates the robot (robot.integrate).
+One ``HybridPlanner`` plans one goal in one world.  ``step(q)`` returns the next step (m)
+from q; the caller (robot/head.py) keeps the plan and the robot follows it.
 
 The methods:
 - ``traditional`` / ``improved``: descend that APF; a trap ends the plan as ``stuck``.
 - ``hybrid``: descend the improved APF; in a trap, descend the navigation function.
 
-The rules (the "moving step" is s = max_speed / control_rate, 0.05 m by default):
-1. Each step moves s along the normalised descent direction, shortened to the distance to
-   the goal (never past it), and halved (up to 12 times) until the next position is in
-   free space; when no shortened step is free the robot holds still this step.
-1b. When the direction reverses (a fixed step zig-zagging across a thin wall of the field)
-   the step follows the bisector of the new and the previous direction.
-2. Reached when the distance to the goal is at most goal_tolerance.
-3. Trap (local_minimum.py): little displacement over a window, no improvement of the
-   goal distance for a long time, or a vanishing APF force; for the hybrid also a detour
-   (less than local_minimum.detour_ratio of the window travel gained towards the goal).
-4. APF -> navigation function (hybrid only) on a trap; the trap point is remembered.
-4b. In a pocket (sphere_world.py rule 2d: the robot inside a group of obstacles that would be
-   one obstacle but for it, such as a U, the goal outside), the navigation function leads to
-   the pocket's exit first, a point outside the group's enclosing circle in straight sight of
-   the robot: inside the pocket the group's circles are shrunk apart, and their gaps, which
-   the real shapes close, would lead the descent to the goal into the pocket's walls.  The
-   newest exit wins; once no pocket is reported the last exit is kept until the robot is
-   within a moving step of it (or it is no longer free), so the robot leaves the pocket by
-   more than COVER_DEPTH and the group is one obstacle again, which the navigation function
-   goes around to the goal.  While it heads for an exit the trap detector measures progress
-   towards the exit and there is no release (rule 5).
-5. Navigation function -> APF ("release") only when the robot is at least
-   navigation.release_distance closer to the goal than the last trap point AND the APF
-   descent direction agrees with the navigation function's (cosine above
-   navigation.release_alignment).  The starting k is automatic (PlannerConfig.starting_k).  The
-   navigation function is latched until the goal (no more releases) when a trap lies
-   within navigation.release_distance of an earlier trap point (the APF led back into the
-   same basin) or after navigation.max_switches switches.  These are the hysteresis: the
-   robot never switches back where it was trapped, never twice into the same trap, and
-   the number of switches per goal is bounded, so modes cannot chatter.
-6. A stall while descending the navigation function (the robot stayed within two moving
-   steps of a point over the window, or no goal progress for patience_steps) is one of its
-   own spurious minima (k too small) or a saddle: k doubles (up to navigation.k_max), the
-   robot takes three steps across the descent direction, towards the robot's side of the
-   line from the nearest planning obstacle's centre to the goal (on that line: the side
-   of the last kick, so that the kicks off a saddle add up), and the descent goes on.  A
-   stall at k_max is ``stuck``.
-7. The step budget max_steps ends the plan as ``stuck``.
+The rules (the moving step s is the parameter step_length, 0.05 m by default: a length, not
+a speed, so that every rule below is the same at any speed and control rate):
+- the safe step rule: each step moves s along the normalised descent direction, shortened to
+  the distance to the goal (never past it), and halved (up to MAX_STEP_HALVINGS times)
+  until the next position is in free space; when no shortened step is free the plan holds
+  still this step.
+- the zig-zag rule: when the direction reverses (a fixed step zig-zagging across a thin wall
+  of the field) the step follows the bisector of the new and the previous direction.
+- the goal rule: reached when the distance to the goal is at most goal_tolerance.
+- the trap rule (planner/progress.py): little displacement over a window, no improvement of
+  the goal distance for a long time, or a vanishing APF force; for the hybrid also a detour
+  (less than local_minimum.detour_ratio of the window travel gained towards the goal).
+- the switch rule: APF -> navigation function (hybrid only) on a trap; the trap point is
+  remembered.
+- the pocket-exit rule: in a pocket (the pocket rule of world/builder.py: the robot inside a
+  group of obstacles that would be one obstacle but for it, such as a U, the goal outside),
+  the navigation function leads to the pocket's exit first, a point outside the group's
+  enclosing circle in straight sight of the robot: inside the pocket the group's circles are
+  shrunk apart, and their gaps, which the real shapes close, would lead the descent to the
+  goal into the pocket's walls.  The newest exit wins; once no pocket is reported the last
+  exit is kept until the plan is within a moving step of it (or it is no longer free), so the
+  robot leaves the pocket by more than COVER_DEPTH and the group is one obstacle again, which
+  the navigation function goes around to the goal.  While it heads for an exit the trap
+  detector measures progress towards the exit and there is no release.
+- the release rule: navigation function -> APF only when the plan is at least
+  navigation.release_distance closer to the goal than the last trap point AND the APF
+  descent direction agrees with the navigation function's (cosine above
+  navigation.release_alignment).  The starting k is automatic (PlannerConfig.starting_k).  The
+  navigation function is latched until the goal (no more releases) when a trap lies
+  within navigation.release_distance of an earlier trap point (the APF led back into the
+  same basin) or after navigation.max_switches switches.  These are the hysteresis: the
+  plan never switches back where it was trapped, never twice into the same trap, and
+  the number of switches per goal is bounded, so modes cannot chatter.
+- the stall rule: a stall while descending the navigation function (the plan stayed within
+  NAVIGATION_STALL_STEPS moving steps of a point over the window, or no goal progress for
+  patience_steps) is one of its own spurious minima (k too small) or a saddle: k doubles (up
+  to navigation.k_max), the plan takes SADDLE_KICK_STEPS steps across the descent direction,
+  towards its side of the line from the nearest planning obstacle's centre to the goal (on
+  that line: the side of the last kick, so that the kicks off a saddle add up), and the
+  descent goes on.  A stall at k_max is ``stuck``.
+- the step budget rule: max_steps steps end the plan as ``stuck``.
 """
 
 from __future__ import annotations
@@ -71,13 +74,16 @@ from ..world.world import Pocket, World
 NAVIGATION_STALL_STEPS = 2.0
 
 #: After a navigation-function stall the robot steps this many times perpendicular to the
-#: descent direction (rule 6: to its side, kept on a symmetry line): a saddle of the
+#: descent direction (the stall rule: to its side, kept on a symmetry line): a saddle of the
 #: navigation function (on a symmetry line through an obstacle, say) is unstable across that
 #: line, a raised k is not.
 SADDLE_KICK_STEPS = 3
-#: Rule 6: the robot is on the line from the nearest obstacle's centre to the goal when the
+#: The stall rule: the plan is on the line from the nearest obstacle's centre to the goal when the
 #: sine of the angle at the centre between the robot and the goal is at most this.
 KICK_TIE = 1e-3
+
+#: Divides a navigation-function descent of zero length (at its minimum) without a NaN.
+TINY_NORM = 1e-300
 
 #: Smallest |d_new + d_previous| for which a reversing step follows the bisector.
 ZIGZAG_MIN_BISECTOR = 0.2
@@ -110,7 +116,7 @@ class HybridPlanner:
 
     def __init__(self, config: PlannerConfig, world: World, goal,
                  pocket: Optional[Pocket] = None) -> None:
-        """Prepare to plan towards ``goal`` (free in ``world``); ``pocket``: rule 4b."""
+        """Plan towards ``goal`` (free in ``world``); ``pocket``: the pocket-exit rule."""
         self.config = config
         self.world = world
         self.goal = np.asarray(goal, dtype=float).reshape(2)
@@ -131,14 +137,14 @@ class HybridPlanner:
         self._kick_steps = 0
         self._previous_direction: Optional[tuple] = None
         self._kick_sign = 1.0
-        self._kick_world = 1.0  # rule 6: the side of the centre-goal line last kicked to
+        self._kick_world = 1.0  # the stall rule: the side of the centre-goal line last kicked to
         self._pocket = pocket
-        #: The pocket exit the navigation function heads for (rule 4b), and its field.
+        #: The pocket exit the navigation function heads for (the pocket-exit rule), and its field.
         self.exit: Optional[np.ndarray] = None
         self._exit_kernel: Optional[FieldKernel] = None
 
     def _build_monitors(self) -> None:
-        """Create the trap detectors of the APF and of the navigation function (rule 3, 6)."""
+        """Create the trap detectors of the APF and the navigation function (trap, stall rules)."""
         config = self.config
         window_travel = config.local_minimum_window_steps * config.step_length
         self._apf_monitor = ProgressMonitor(
@@ -162,7 +168,7 @@ class HybridPlanner:
         The mode, switches, trap points and step count are kept (the plan is not restarted);
         k never falls below the automatic k of the new world; the trap detectors start a new
         window only when their parameters or the moving step changed.  ``pocket`` is the
-        robot's pocket in the new world (rule 4b), or None.
+        robot's pocket in the new world (the pocket-exit rule), or None.
         """
         old = self.config
         self.config, self.world, self._gains = config, world, config.gains
@@ -182,7 +188,7 @@ class HybridPlanner:
         """Forget the progress history (after the robot was teleported)."""
         self._monitor.reset()
         self.exit = self._exit_kernel = None  # the pocket, if any, is the next world's
-        self._previous_direction = None  # no zig-zag across the jump (rule 1b)
+        self._previous_direction = None  # no zig-zag across the jump (the zig-zag rule)
         if self.status is not State.REACHED:
             self.status = State.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
                 else State.MOVING
@@ -268,7 +274,7 @@ class HybridPlanner:
         """Return (direction, clearance) of the navigation function's descent, kicked if due."""
         kernel = self._kernel if self.exit is None else self._exit_kernel
         ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
-        norm = max(math.hypot(ux, uy), 1e-300)
+        norm = max(math.hypot(ux, uy), TINY_NORM)
         direction = (ux / norm, uy / norm)
         if self._kick_steps > 0:
             self._kick_steps -= 1
@@ -291,7 +297,9 @@ class HybridPlanner:
 
     def _update_exit(self, x: float, y: float) -> Optional[str]:
         """
-        Head for the newest pocket exit, or keep the last one until it is reached (rule 4b).
+        Head for the newest pocket exit, or keep the last one until it is reached.
+
+        The pocket-exit rule.
 
         Returns the event text when the robot starts or stops heading for an exit.
         """
@@ -319,7 +327,7 @@ class HybridPlanner:
 
     def _kick_side(self, x: float, y: float) -> float:
         """
-        Rule 6: the side of the stall kick (+1: left of the descent direction).
+        The stall rule: the side of the kick (+1: left of the descent direction).
 
         The kick goes to the robot's side of the line from the nearest planning obstacle's
         centre to the goal, so that the robot goes on around that obstacle the way it is
@@ -347,7 +355,7 @@ class HybridPlanner:
 
     def _damp_zigzag(self, direction: tuple) -> tuple:
         """
-        Step along the bisector when the direction reverses (rule 1b).
+        Step along the bisector when the direction reverses (the zig-zag rule).
 
         Fixed steps across a thin wall of the field (an obstacle's repulsion at large k, a
         narrow valley) alternate between two mirror directions; their bisector is the
@@ -381,7 +389,7 @@ class HybridPlanner:
 
     def _release_direction(self, x: float, y: float, distance: float,
                            escape: tuple) -> Optional[tuple]:
-        """Return the APF direction when rule 5 allows the switch back, else None."""
+        """Return the APF direction when the release rule allows the switch back, else None."""
         release_at = self._trap_distance - self.config.navigation_release_distance
         if self._latched or distance > release_at:
             return None
