@@ -9,8 +9,7 @@ from apf_planner.planner.progress import ProgressMonitor
 
 def feed(monitor, points, goal=(10.0, 0.0)):
     """Feed positions; return the reasons the monitor gave (None where none)."""
-    return [monitor.update(np.asarray(p, dtype=float), float(np.hypot(goal[0] - p[0],
-                                                                        goal[1] - p[1])))
+    return [monitor.update(np.asarray(p, dtype=float), float(np.hypot(*np.subtract(goal, p))))
             for p in points]
 
 
