@@ -3,51 +3,54 @@
 """
 The planner's state machine: APF descent, trap detection, navigation-function escape.
 
-One ``HybridPlanner`` plans one goal in one world.  ``step(q)`` returns the velocity to
-command for one control period; the caller integrates the robot (robot.integrate).
+One ``HybridPlanner`` plans one goal in one world.  ``step(q)`` returns the next step (m)
+from q; the caller (robot/head.py) keeps the plan and the robot follows it.
 
 The methods:
 - ``traditional`` / ``improved``: descend that APF; a trap ends the plan as ``stuck``.
 - ``hybrid``: descend the improved APF; in a trap, descend the navigation function.
 
-The rules (the "moving step" is s = max_speed / control_rate, 0.05 m by default):
-1. Each step moves s along the normalised descent direction, shortened to the distance to
-   the goal (never past it), and halved (up to 12 times) until the next position is in
-   free space; when no shortened step is free the robot holds still this step.
-1b. When the direction reverses (a fixed step zig-zagging across a thin wall of the field)
-   the step follows the bisector of the new and the previous direction.
-2. Reached when the distance to the goal is at most goal_tolerance.
-3. Trap (local_minimum.py): little displacement over a window, no improvement of the
-   goal distance for a long time, or a vanishing APF force; for the hybrid also a detour
-   (less than local_minimum.detour_ratio of the window travel gained towards the goal).
-4. APF -> navigation function (hybrid only) on a trap; the trap point is remembered.
-4b. In a pocket (sphere_world.py rule 2d: the robot inside a group of obstacles that would be
-   one obstacle but for it, such as a U, the goal outside), the navigation function leads to
-   the pocket's exit first, a point outside the group's enclosing circle in straight sight of
-   the robot: inside the pocket the group's circles are shrunk apart, and their gaps, which
-   the real shapes close, would lead the descent to the goal into the pocket's walls.  The
-   newest exit wins; once no pocket is reported the last exit is kept until the robot is
-   within a moving step of it (or it is no longer free), so the robot leaves the pocket by
-   more than COVER_DEPTH and the group is one obstacle again, which the navigation function
-   goes around to the goal.  While it heads for an exit the trap detector measures progress
-   towards the exit and there is no release (rule 5).
-5. Navigation function -> APF ("release") only when the robot is at least
-   navigation.release_distance closer to the goal than the last trap point AND the APF
-   descent direction agrees with the navigation function's (cosine above
-   navigation.release_alignment).  The starting k is automatic (PlannerConfig.starting_k).  The
-   navigation function is latched until the goal (no more releases) when a trap lies
-   within navigation.release_distance of an earlier trap point (the APF led back into the
-   same basin) or after navigation.max_switches switches.  These are the hysteresis: the
-   robot never switches back where it was trapped, never twice into the same trap, and
-   the number of switches per goal is bounded, so modes cannot chatter.
-6. A stall while descending the navigation function (the robot stayed within two moving
-   steps of a point over the window, or no goal progress for patience_steps) is one of its
-   own spurious minima (k too small) or a saddle: k doubles (up to navigation.k_max), the
-   robot takes three steps across the descent direction, towards the robot's side of the
-   line from the nearest planning obstacle's centre to the goal (on that line: the side
-   of the last kick, so that the kicks off a saddle add up), and the descent goes on.  A
-   stall at k_max is ``stuck``.
-7. The step budget max_steps ends the plan as ``stuck``.
+The rules (the moving step s is the parameter step_length, 0.05 m by default: a length, not
+a speed, so that every rule below is the same at any speed and control rate):
+- the safe step rule: each step moves s along the normalised descent direction, shortened to
+  the distance to the goal (never past it), and halved (up to MAX_STEP_HALVINGS times)
+  until the next position is in free space; when no shortened step is free the plan holds
+  still this step.
+- the zig-zag rule: when the direction reverses (a fixed step zig-zagging across a thin wall
+  of the field) the step follows the bisector of the new and the previous direction.
+- the goal rule: reached when the distance to the goal is at most goal_tolerance.
+- the trap rule (planner/progress.py): little displacement over a window, no improvement of
+  the goal distance for a long time, or a vanishing APF force; for the hybrid also a detour
+  (less than local_minimum.detour_ratio of the window travel gained towards the goal).
+- the switch rule: APF -> navigation function (hybrid only) on a trap; the trap point is
+  remembered.
+- the pocket-exit rule: in a pocket (the pocket rule of world/builder.py: the robot inside a
+  group of obstacles that would be one obstacle but for it, such as a U, the goal outside),
+  the navigation function leads to the pocket's exit first, a point outside the group's
+  enclosing circle in straight sight of the robot: inside the pocket the group's circles are
+  shrunk apart, and their gaps, which the real shapes close, would lead the descent to the
+  goal into the pocket's walls.  The newest exit wins; once no pocket is reported the last
+  exit is kept until the plan is within a moving step of it (or it is no longer free), so the
+  robot leaves the pocket by more than COVER_DEPTH and the group is one obstacle again, which
+  the navigation function goes around to the goal.  While it heads for an exit the trap
+  detector measures progress towards the exit and there is no release.
+- the release rule: navigation function -> APF only when the plan is at least
+  navigation.release_distance closer to the goal than the last trap point AND the APF
+  descent direction agrees with the navigation function's (cosine above
+  navigation.release_alignment).  The starting k is automatic (PlannerConfig.starting_k).  The
+  navigation function is latched until the goal (no more releases) when a trap lies
+  within navigation.release_distance of an earlier trap point (the APF led back into the
+  same basin) or after navigation.max_switches switches.  These are the hysteresis: the
+  plan never switches back where it was trapped, never twice into the same trap, and
+  the number of switches per goal is bounded, so modes cannot chatter.
+- the stall rule: a stall while descending the navigation function (the plan stayed within
+  NAVIGATION_STALL_STEPS moving steps of a point over the window, or no goal progress for
+  patience_steps) is one of its own spurious minima (k too small) or a saddle: k doubles (up
+  to navigation.k_max), the plan takes SADDLE_KICK_STEPS steps across the descent direction,
+  towards its side of the line from the nearest planning obstacle's centre to the goal (on
+  that line: the side of the last kick, so that the kicks off a saddle add up), and the
+  descent goes on.  A stall at k_max is ``stuck``.
+- the step budget rule: max_steps steps end the plan as ``stuck``.
 """
 
 from __future__ import annotations
@@ -71,13 +74,16 @@ from ..world.world import Pocket, World
 NAVIGATION_STALL_STEPS = 2.0
 
 #: After a navigation-function stall the robot steps this many times perpendicular to the
-#: descent direction (rule 6: to its side, kept on a symmetry line): a saddle of the
+#: descent direction (the stall rule: to its side, kept on a symmetry line): a saddle of the
 #: navigation function (on a symmetry line through an obstacle, say) is unstable across that
 #: line, a raised k is not.
 SADDLE_KICK_STEPS = 3
-#: Rule 6: the robot is on the line from the nearest obstacle's centre to the goal when the
+#: The stall rule: the plan is on the line from the nearest obstacle's centre to the goal when the
 #: sine of the angle at the centre between the robot and the goal is at most this.
 KICK_TIE = 1e-3
+
+#: Divides a navigation-function descent of zero length (at its minimum) without a NaN.
+TINY_NORM = 1e-300
 
 #: Smallest |d_new + d_previous| for which a reversing step follows the bisector.
 ZIGZAG_MIN_BISECTOR = 0.2
@@ -89,10 +95,6 @@ SAFE_MARGIN = 1.000001
 MAX_STEP_HALVINGS = 12
 
 
-#: What the planner is doing (moving, escaping, reached or stuck); the node adds its own states.
-Status = State
-
-
 class Mode(str, enum.Enum):
     """Which field the planner descends."""
 
@@ -102,10 +104,10 @@ class Mode(str, enum.Enum):
 
 @dataclass(frozen=True)
 class StepResult:
-    """One control step: the velocity to command and why the state changed, if it did."""
+    """One planner step: the displacement (m) and why the state changed, if it did."""
 
-    velocity: np.ndarray
-    status: Status
+    step: np.ndarray
+    status: State
     event: Optional[str] = None
 
 
@@ -114,14 +116,14 @@ class HybridPlanner:
 
     def __init__(self, config: PlannerConfig, world: World, goal,
                  pocket: Optional[Pocket] = None) -> None:
-        """Prepare to plan towards ``goal`` (free in ``world``); ``pocket``: rule 4b."""
+        """Plan towards ``goal`` (free in ``world``); ``pocket``: the pocket-exit rule."""
         self.config = config
         self.world = world
         self.goal = np.asarray(goal, dtype=float).reshape(2)
         self.method = config.method
         self.k = float(config.starting_k(world.num_obstacles))
         self.mode = Mode.APF
-        self.status = Status.MOVING
+        self.status = State.MOVING
         self.switches = 0
         self.steps = 0
         self.switch_points: list = []
@@ -135,14 +137,14 @@ class HybridPlanner:
         self._kick_steps = 0
         self._previous_direction: Optional[tuple] = None
         self._kick_sign = 1.0
-        self._kick_world = 1.0  # rule 6: the side of the centre-goal line last kicked to
+        self._kick_world = 1.0  # the stall rule: the side of the centre-goal line last kicked to
         self._pocket = pocket
-        #: The pocket exit the navigation function heads for (rule 4b), and its field.
+        #: The pocket exit the navigation function heads for (the pocket-exit rule), and its field.
         self.exit: Optional[np.ndarray] = None
         self._exit_kernel: Optional[FieldKernel] = None
 
     def _build_monitors(self) -> None:
-        """Create the trap detectors of the APF and of the navigation function (rule 3, 6)."""
+        """Create the trap detectors of the APF and the navigation function (trap, stall rules)."""
         config = self.config
         window_travel = config.local_minimum_window_steps * config.step_length
         self._apf_monitor = ProgressMonitor(
@@ -166,7 +168,7 @@ class HybridPlanner:
         The mode, switches, trap points and step count are kept (the plan is not restarted);
         k never falls below the automatic k of the new world; the trap detectors start a new
         window only when their parameters or the moving step changed.  ``pocket`` is the
-        robot's pocket in the new world (rule 4b), or None.
+        robot's pocket in the new world (the pocket-exit rule), or None.
         """
         old = self.config
         self.config, self.world, self._gains = config, world, config.gains
@@ -186,10 +188,10 @@ class HybridPlanner:
         """Forget the progress history (after the robot was teleported)."""
         self._monitor.reset()
         self.exit = self._exit_kernel = None  # the pocket, if any, is the next world's
-        self._previous_direction = None  # no zig-zag across the jump (rule 1b)
-        if self.status is not Status.REACHED:
-            self.status = Status.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
-                else Status.MOVING
+        self._previous_direction = None  # no zig-zag across the jump (the zig-zag rule)
+        if self.status is not State.REACHED:
+            self.status = State.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
+                else State.MOVING
 
     def forces(self, q) -> dict:
         """Return the APF forces at q: {'attractive', 'repulsive', 'total'} (-gradients)."""
@@ -198,67 +200,94 @@ class HybridPlanner:
         return {'attractive': att, 'repulsive': rep, 'total': att + rep}
 
     def step(self, q) -> StepResult:
-        """Return the velocity (m/s) for one control period from position q."""
-        if self.status in (Status.REACHED, Status.STUCK):
+        """Return the planner's next step (m) from position q (the module's rules)."""
+        if self.status in (State.REACHED, State.STUCK):
             return StepResult(np.zeros(2), self.status)
         x, y = float(q[0]), float(q[1])
         distance = math.hypot(self._goal_x - x, self._goal_y - y)
         if distance <= self.config.goal_tolerance:
-            return self._finish(Status.REACHED, f'goal reached ({distance:.3f} m away)')
+            return self._finish(State.REACHED, f'goal reached ({distance:.3f} m away)')
         if self.steps >= self.config.max_steps:
-            return self._finish(Status.STUCK, f'step budget max_steps={self.config.max_steps} '
-                                              'used up')
+            return self._finish(State.STUCK, f'step budget max_steps={self.config.max_steps} '
+                                             'used up')
         self.steps += 1
         events = []
         if self.mode is Mode.NAVIGATION_FUNCTION:
             events.append(self._update_exit(x, y))
         trap = self._monitor.update((x, y), self._target_distance(x, y, distance))
+        direction = clearance = None
         if self.mode is Mode.APF:
-            gx, gy, clearance = self._kernel.apf_gradient(x, y)
-            norm = math.hypot(gx, gy)
-            if not norm > self.config.local_minimum_force_tolerance:
-                trap = trap or f'the APF force vanished (|grad U| = {norm:.3g})'
-            if trap is None:
-                direction = (-gx / norm, -gy / norm)
-            elif self.method != Method.HYBRID:
-                return self._finish(Status.STUCK, f'trapped at ({x:.3f}, {y:.3f}): {trap}')
-            else:
+            direction, clearance, trap = self._apf_direction(x, y, trap)
+            if trap is not None and self.method != Method.HYBRID:
+                return self._finish(State.STUCK, f'trapped at ({x:.3f}, {y:.3f}): {trap}')
+            if trap is not None:
                 events.append(self._enter_navigation_function(x, y, distance, trap))
                 events.append(self._update_exit(x, y))
                 trap = None
         if self.mode is Mode.NAVIGATION_FUNCTION:
             if trap is not None:
-                if self.k >= self.config.navigation_k_max:
-                    return self._finish(Status.STUCK, f'navigation function trapped at k = '
-                                                      f'{self.k:g} (navigation.k_max): {trap}')
-                self.k = min(2.0 * self.k, self.config.navigation_k_max)
-                self._monitor.reset()
-                self._kick_steps = SADDLE_KICK_STEPS
-                self._kick_sign = self._kick_side(x, y)
-                events.append(f'navigation function stalled ({trap}): k raised to {self.k:g}')
-            kernel = self._kernel if self.exit is None else self._exit_kernel
-            ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
-            norm = max(math.hypot(ux, uy), 1e-300)
-            direction = (ux / norm, uy / norm)
-            if self._kick_steps > 0:
-                self._kick_steps -= 1
-                direction = (-self._kick_sign * direction[1], self._kick_sign * direction[0])
+                stalled = self._stall(x, y, trap)
+                if self.status is State.STUCK:
+                    return self._finish(State.STUCK, stalled)
+                events.append(stalled)
+            direction, clearance = self._escape_direction(x, y)
             release = None if self.exit is not None else \
                 self._release_direction(x, y, distance, direction)
             if release is not None:
                 direction = release
-                self.mode = Mode.APF
-                self.status = Status.MOVING
-                self._monitor = self._apf_monitor
-                self._monitor.reset()
-                events.append(f'APF descends again at ({x:.3f}, {y:.3f}): back to the '
-                              'improved APF')
+                events.append(self._release(x, y))
         direction = self._damp_zigzag(direction)
         ahead = distance if self.mode is Mode.APF else self._target_distance(x, y, distance)
-        velocity = self._safe_velocity(x, y, direction, min(self.config.step_length, ahead),
-                                       clearance)
+        step = self._safe_step(x, y, direction, min(self.config.step_length, ahead), clearance)
         self._previous_direction = direction
-        return StepResult(velocity, self.status, '; '.join(e for e in events if e) or None)
+        return StepResult(step, self.status, '; '.join(e for e in events if e) or None)
+
+    def _apf_direction(self, x: float, y: float, trap: Optional[str]) -> tuple:
+        """
+        Return (descent direction, clearance, trap) of the APF at (x, y) (the trap rule).
+
+        A vanishing force is a trap at once; the direction is None in a trap.
+        """
+        gx, gy, clearance = self._kernel.apf_gradient(x, y)
+        norm = math.hypot(gx, gy)
+        if not norm > self.config.local_minimum_force_tolerance:
+            trap = trap or f'the APF force vanished (|grad U| = {norm:.3g})'
+        direction = None if trap is not None else (-gx / norm, -gy / norm)
+        return direction, clearance, trap
+
+    def _stall(self, x: float, y: float, trap: str) -> str:
+        """
+        The stall rule: raise k (up to k_max, then stuck) and kick across the descent.
+
+        Returns the event text; at k_max the status becomes STUCK.
+        """
+        if self.k >= self.config.navigation_k_max:
+            self.status = State.STUCK
+            return f'navigation function trapped at k = {self.k:g} (navigation.k_max): {trap}'
+        self.k = min(2.0 * self.k, self.config.navigation_k_max)
+        self._monitor.reset()
+        self._kick_steps = SADDLE_KICK_STEPS
+        self._kick_sign = self._kick_side(x, y)
+        return f'navigation function stalled ({trap}): k raised to {self.k:g}'
+
+    def _escape_direction(self, x: float, y: float) -> tuple:
+        """Return (direction, clearance) of the navigation function's descent, kicked if due."""
+        kernel = self._kernel if self.exit is None else self._exit_kernel
+        ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
+        norm = max(math.hypot(ux, uy), TINY_NORM)
+        direction = (ux / norm, uy / norm)
+        if self._kick_steps > 0:
+            self._kick_steps -= 1
+            direction = (-self._kick_sign * direction[1], self._kick_sign * direction[0])
+        return direction, clearance
+
+    def _release(self, x: float, y: float) -> str:
+        """Switch back to the APF (the release rule); return the event text."""
+        self.mode = Mode.APF
+        self.status = State.MOVING
+        self._monitor = self._apf_monitor
+        self._monitor.reset()
+        return f'APF descends again at ({x:.3f}, {y:.3f}): back to the improved APF'
 
     def _target_distance(self, x: float, y: float, distance: float) -> float:
         """Return the distance to what the robot heads for: the pocket exit, else the goal."""
@@ -268,7 +297,9 @@ class HybridPlanner:
 
     def _update_exit(self, x: float, y: float) -> Optional[str]:
         """
-        Head for the newest pocket exit, or keep the last one until it is reached (rule 4b).
+        Head for the newest pocket exit, or keep the last one until it is reached.
+
+        The pocket-exit rule.
 
         Returns the event text when the robot starts or stops heading for an exit.
         """
@@ -296,7 +327,7 @@ class HybridPlanner:
 
     def _kick_side(self, x: float, y: float) -> float:
         """
-        Rule 6: the side of the stall kick (+1: left of the descent direction).
+        The stall rule: the side of the kick (+1: left of the descent direction).
 
         The kick goes to the robot's side of the line from the nearest planning obstacle's
         centre to the goal, so that the robot goes on around that obstacle the way it is
@@ -324,7 +355,7 @@ class HybridPlanner:
 
     def _damp_zigzag(self, direction: tuple) -> tuple:
         """
-        Step along the bisector when the direction reverses (rule 1b).
+        Step along the bisector when the direction reverses (the zig-zag rule).
 
         Fixed steps across a thin wall of the field (an obstacle's repulsion at large k, a
         narrow valley) alternate between two mirror directions; their bisector is the
@@ -342,7 +373,7 @@ class HybridPlanner:
                                    trap: str) -> str:
         """Switch to the navigation function at a trap; return the event text."""
         self.mode = Mode.NAVIGATION_FUNCTION
-        self.status = Status.ESCAPING
+        self.status = State.ESCAPING
         self.switches += 1
         self.switch_points.append((x, y))
         self._trap_distance = distance
@@ -358,7 +389,7 @@ class HybridPlanner:
 
     def _release_direction(self, x: float, y: float, distance: float,
                            escape: tuple) -> Optional[tuple]:
-        """Return the APF direction when rule 5 allows the switch back, else None."""
+        """Return the APF direction when the release rule allows the switch back, else None."""
         release_at = self._trap_distance - self.config.navigation_release_distance
         if self._latched or distance > release_at:
             return None
@@ -370,25 +401,23 @@ class HybridPlanner:
         alignment = apf[0] * escape[0] + apf[1] * escape[1]
         return apf if alignment > self.config.navigation_release_alignment else None
 
-    def _safe_velocity(self, x: float, y: float, direction: tuple, step: float,
-                       clearance: float) -> np.ndarray:
+    def _safe_step(self, x: float, y: float, direction: tuple, step: float,
+                   clearance: float) -> np.ndarray:
         """
-        Velocity that moves ``step`` along ``direction`` into free space (rule 1).
+        Return the step (m) of length ``step`` along ``direction`` into free space (the safe
+        step rule): halved up to MAX_STEP_HALVINGS times, else no step.
 
         A point whose clearance exceeds the step cannot leave free space in one step, so
         only steps near a surface are checked.
         """
-        rate = self.config.control_rate
-        period = self.config.period
         for _ in range(MAX_STEP_HALVINGS + 1):
-            vx, vy = direction[0] * (step * rate), direction[1] * (step * rate)
-            if clearance > SAFE_MARGIN * step or self._kernel.clearance(
-                    x + vx * period, y + vy * period) > 0.0:
-                return np.array([vx, vy])
+            dx, dy = direction[0] * step, direction[1] * step
+            if clearance > SAFE_MARGIN * step or self._kernel.clearance(x + dx, y + dy) > 0.0:
+                return np.array([dx, dy])
             step *= 0.5
         return np.zeros(2)
 
-    def _finish(self, status: Status, event: str) -> StepResult:
+    def _finish(self, status: State, event: str) -> StepResult:
         """End the plan with ``status``; the velocity is zero from now on."""
         self.status = status
         return StepResult(np.zeros(2), status, event)
