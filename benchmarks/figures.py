@@ -16,7 +16,7 @@ import numpy as np
 
 from apf_planner.fields import navigation_function
 from apf_planner.fields import potential_field
-from apf_planner.config.parameters import PlannerConfig
+from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.config.params_file import load_params_file
 from apf_planner.offline.planning import plan
 from apf_planner.offline.plotting import _pyplot, draw_path, draw_world, METHOD_COLOURS
@@ -114,7 +114,7 @@ def lidar_picture(out: Path) -> None:
     import math
 
     from apf_planner.navigation.navigator import Navigator
-    from apf_planner.config.parameters import check_parameters
+    from apf_planner.config.planner_config import check_parameters
     from apf_planner.sim.scan_simulation import simulate_scan
     from matplotlib.patches import Circle, Rectangle
     plt = _pyplot()

@@ -30,7 +30,7 @@ import warnings
 
 import numpy as np
 
-from apf_planner.config.parameters import PlannerConfig
+from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.offline.planning import plan
 from apf_planner.sim.random_worlds import random_scenario
 

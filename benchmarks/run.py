@@ -25,7 +25,7 @@ import numpy as np
 from apf_planner.fields import navigation_function
 from apf_planner.fields import potential_field
 from apf_planner.planner.hybrid import HybridPlanner, Mode
-from apf_planner.config.parameters import PlannerConfig
+from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.config.params_file import load_params_file
 from apf_planner.offline.planning import plan
 from apf_planner.sim.random_worlds import random_scenario

@@ -4,7 +4,7 @@
 
 from pathlib import Path
 
-from apf_planner.config.parameters import PlannerConfig
+from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.config.params_file import load_params_file
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / 'config'

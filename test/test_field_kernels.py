@@ -10,7 +10,7 @@ import pytest
 from apf_planner.fields import navigation_function
 from apf_planner.fields import potential_field
 from apf_planner.fields.kernels import FieldKernel
-from apf_planner.config.parameters import PlannerConfig
+from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.sim.random_worlds import random_scenario
 from apf_planner.world.world import World
 

@@ -24,7 +24,7 @@ from apf_planner.world.free_space import FreeSpace
 from apf_planner.planner.hybrid import Mode
 from apf_planner.navigation.navigator import Navigator
 from apf_planner.ros.node_parameters import check_node_parameters
-from apf_planner.config.parameters import ParameterError
+from apf_planner.config.table import ParameterError
 from apf_planner.config.params_file import load_params_file
 from apf_planner.robot.plant import Pose2D, SimulatedPlant
 from apf_planner.world.world import InvalidWorldError

@@ -3,13 +3,15 @@
 """The parameter table and the ROS 2 params files, read as rclpy would."""
 
 from array import array
+import dataclasses
 import math
 
 import pytest
 
-from apf_planner.config.parameters import (check_parameters, check_value, default_values,
-                                           ParameterError, PlannerConfig, ROS_OWN_PARAMETERS,
-                                           SPEC_BY_NAME, SPECS)
+from apf_planner.config.checks import check_value
+from apf_planner.config.planner_config import check_parameters, PlannerConfig
+from apf_planner.config.table import (default_values, ParameterError, ROS_OWN_PARAMETERS,
+                                      SPEC_BY_NAME, SPECS)
 from apf_planner.config.params_file import load_params_file, override
 from scenarios import CONFIG_DIR, DEFAULTS
 
@@ -194,7 +196,7 @@ def test_qos_overrides_nested_as_mappings_are_dotted_names(tmp_path):
 
 def test_the_qos_policies_are_rclpys():
     qos = pytest.importorskip('rclpy.qos')
-    from apf_planner.config.parameters import QOS_POLICIES
+    from apf_planner.config.table import QOS_POLICIES
     kinds = {kind.name.lower() for kind in qos.QoSPolicyKind} - {'invalid'}
     assert set(QOS_POLICIES) == kinds
     for policy, enum in (('history', qos.HistoryPolicy), ('reliability', qos.ReliabilityPolicy),
@@ -305,3 +307,26 @@ def test_a_missing_file_or_a_directory_is_one_parameter_error(tmp_path, which):
     with pytest.raises(ParameterError, match=f'^{path}: cannot read') as error:
         load_params_file(str(path))
     assert '\n' not in str(error.value)
+
+
+# ----------------------------------------------------------------- the one validation path
+
+
+def test_a_goal_that_is_not_a_point_is_refused():
+    with pytest.raises(ParameterError, match=r'^goal: expected \[x, y\] or \[\] \(none\)'):
+        PlannerConfig.from_parameters({'goal': [1.0]})
+
+
+def test_a_scan_offset_that_is_not_a_pose_is_refused():
+    with pytest.raises(ParameterError, match=r'^scan.offset: expected \[x, y, yaw\]'):
+        check_parameters({'scan.offset': [0.0, 0.0]})
+
+
+def test_types_and_ranges_are_checked_before_the_rules_across_parameters():
+    with pytest.raises(ParameterError, match='^visualization_rate: '):
+        check_parameters({'start': [1.0], 'visualization_rate': 0.0})
+
+
+def test_planner_config_has_one_attribute_per_core_parameter():
+    attributes = [field.name for field in dataclasses.fields(PlannerConfig)]
+    assert sorted(attributes) == sorted(spec.attribute for spec in SPECS if not spec.node_only)

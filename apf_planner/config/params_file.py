@@ -19,7 +19,7 @@ from typing import Any, Mapping, Sequence
 
 import yaml
 
-from .parameters import NODE_NAME, ParameterError
+from .table import NODE_NAME, ParameterError
 
 
 _UNTAGGED = '!untagged'

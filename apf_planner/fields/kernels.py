@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from .repulsive import MIN_RHO
-from ..config.parameters import FieldGains
+from ..config.planner_config import FieldGains
 from ..world.world import World
 
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import attractive
 from . import repulsive
-from ..config.parameters import FieldGains
+from ..config.planner_config import FieldGains
 from ..world.world import World
 
 

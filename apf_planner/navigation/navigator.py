@@ -42,7 +42,7 @@ import numpy as np
 
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..world.free_space import FreeSpace
-from ..config.parameters import PlannerConfig
+from ..config.planner_config import PlannerConfig
 from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP, wrap_angle
 from ..robot.rollout import Rollout
 from ..perception.scan_obstacles import scan_to_obstacles

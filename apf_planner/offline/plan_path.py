@@ -10,8 +10,9 @@ import os
 import sys
 from typing import Optional, Sequence
 
-from ..config.parameters import check_parameters, ParameterError, PlannerConfig
+from ..config.planner_config import check_parameters, PlannerConfig
 from ..config.params_file import load_params_file, override
+from ..config.table import ParameterError
 from .planning import INVALID, plan, PlanResult
 
 EXIT_REACHED, EXIT_STUCK, EXIT_INVALID = 0, 1, 2

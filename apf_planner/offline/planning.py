@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from ..config.enums import State
-from ..config.parameters import PlannerConfig
+from ..config.planner_config import PlannerConfig
 from ..robot.plant import Pose2D, SimulatedPlant, start_pose
 from ..robot.rollout import Rollout
 from ..world.world import InvalidWorldError, World

@@ -62,7 +62,7 @@ import numpy as np
 from ..config.enums import Method, State
 from ..fields.kernels import FieldKernel
 from .progress import ProgressMonitor
-from ..config.parameters import PlannerConfig
+from ..config.planner_config import PlannerConfig
 from ..world.world import Pocket, World
 
 #: A navigation-function stall is a window in which the robot stayed within this many moving

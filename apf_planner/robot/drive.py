@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 from ..config.enums import Kinematics
-from ..config.parameters import PlannerConfig
+from ..config.planner_config import PlannerConfig
 from .plant import BodyTwist, Pose2D, STOP, wrap_angle
 
 

@@ -42,7 +42,7 @@ from .drive import DifferentialDrive, make_drive
 from ..config.enums import State
 from ..world.free_space import FreeSpace
 from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
-from ..config.parameters import PlannerConfig
+from ..config.planner_config import PlannerConfig
 from .plant import BodyTwist, Pose2D, predict, STOP
 from ..world.world import Pocket, World
 

@@ -1,6 +1,6 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""The node's parameters: descriptors from the one table (parameters.SPECS), declared and read."""
+"""The node's parameters: descriptors from the one table (config/table.py), declared and read."""
 
 from __future__ import annotations
 
@@ -11,8 +11,9 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
 from rclpy.parameter import Parameter
 
 from ..config.enums import RobotSource
-from ..config.parameters import (BOOL, check_parameters, DOUBLE, DOUBLE_ARRAY, INTEGER,
-                                 ParameterError, ParameterSpec, SPECS, STRING, STRING_ARRAY)
+from ..config.planner_config import check_parameters
+from ..config.table import (BOOL, DOUBLE, DOUBLE_ARRAY, INTEGER, ParameterError, ParameterSpec,
+                            SPECS, STRING, STRING_ARRAY)
 
 ROS_TYPES = {DOUBLE: ParameterType.PARAMETER_DOUBLE, INTEGER: ParameterType.PARAMETER_INTEGER,
              STRING: ParameterType.PARAMETER_STRING, BOOL: ParameterType.PARAMETER_BOOL,
@@ -105,7 +106,7 @@ def check_node_parameters(values: dict, start: bool = True) -> tuple:
 
 
 def markdown_table() -> str:
-    """Return the README's parameter table, generated from the one table (parameters.SPECS)."""
+    """Return the README's parameter table, generated from the one table (table.SPECS)."""
     rows = ['| parameter | type | default | range | description |',
             '|---|---|---|---|---|']
     for spec in SPECS:

@@ -44,7 +44,7 @@ from ..config.enums import ObstacleSource, RobotSource, State
 from ..navigation.navigator import Navigator
 from .node_parameters import (check_node_parameters as check_parameters, declare_parameters,
                               parameter_values, plain, StartupError)
-from ..config.parameters import NODE_NAME, ParameterError, SPEC_BY_NAME
+from ..config.table import NODE_NAME, ParameterError, SPEC_BY_NAME
 from ..robot.plant import Pose2D, STOP
 from ..world.world import InvalidWorldError
 

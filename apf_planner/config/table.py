@@ -1,49 +1,34 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The planner's parameters: one table for the node, the CLI and the YAML files.
+The one parameter table: every parameter's name, type, default, range and description.
 
-Each ``ParameterSpec`` gives a ROS parameter's name, type, default (the paper's values),
-description and range.  The node declares its parameters from this table; the offline CLI
-reads the same ROS 2 params files (``apf_planner: ros__parameters: ...``) with rcl's rules
-for YAML scalars (params_file.py), and ``check_parameters`` applies the same type and range
-rules as rclpy and the node do, so the node and the CLI accept and refuse the same files,
-naming the key.
+``SPECS`` feeds the node's descriptors (ros/node_parameters.py), the checks (checks.py),
+PlannerConfig (planner_config.py), plan_path and the README's table: a parameter is one
+``ParameterSpec`` entry here, and nothing else restates its default or range.  Defaults are
+the paper's values.  The table also names what rclpy itself accepts in a params file besides
+SPECS (its own parameters, QoS overrides), so that the node and plan_path refuse the same keys.
 """
 
 from __future__ import annotations
 
-from array import array
 from dataclasses import dataclass
-import math
-import re
-from typing import Any, Mapping, Optional
+from typing import Any, Optional
 
 from .enums import Kinematics, Method, ObstacleSource, RobotSource
-from ..world.world import World
 
 #: Node name under which the params files store the parameters.
 NODE_NAME = 'apf_planner'
 
 METHODS = tuple(m.value for m in Method)
 
+#: The parameter types, as rclpy names them (ParameterType) in the README's table.
 DOUBLE, INTEGER, STRING, BOOL = 'double', 'integer', 'string', 'bool'
 DOUBLE_ARRAY, STRING_ARRAY = 'double[]', 'string[]'
 
 
 class ParameterError(ValueError):
     """A parameter value that is refused; the message starts with the parameter's name."""
-
-
-@dataclass(frozen=True)
-class FieldGains:
-    """Gains of the artificial potential fields (defaults: parameters.SPECS, the paper's)."""
-
-    attractive_gain: float       # epsilon
-    goal_switch_distance: float  # d*_goal (m)
-    repulsive_gain: float        # eta
-    influence_distance: float    # d0 (m)
-    repulsive_exponent: float    # n
 
 
 @dataclass(frozen=True)
@@ -72,6 +57,11 @@ class ParameterSpec:
         if self.low is None:
             return ''
         return f"{'(' if self.low_exclusive else '['}{self.low:g}, {self.high:g}]"
+
+    @property
+    def attribute(self) -> str:
+        """Return the PlannerConfig attribute of the parameter: its name, '.' -> '_'."""
+        return self.name.replace('.', '_')
 
 
 SPECS: tuple = (
@@ -220,7 +210,7 @@ SPECS: tuple = (
 SPEC_BY_NAME = {spec.name: spec for spec in SPECS}
 
 #: The parameters that rclpy declares on every node itself (not declared from SPECS): a params
-#: file may set them, and they are checked here with the type rclpy gives them.
+#: file may set them, and they are checked with the type rclpy gives them.
 ROS_OWN_SPECS: tuple = (
     ParameterSpec('use_sim_time', BOOL, False, 'rclpy: take the time from the /clock topic'),
     ParameterSpec('start_type_description_service', BOOL, True,
@@ -245,254 +235,9 @@ QOS_POLICIES: dict = {
     'liveliness_lease_duration': INTEGER,
     'avoid_ros_namespace_conventions': BOOL,
 }
-_QOS_NAME = re.compile(r'qos_overrides\.(/[^.]*)\.(publisher|subscription)(_[^.]+)?\.([^.]+)')
 
 
 def default_values(include_node: bool = False) -> dict:
     """Return {name: default} for every parameter (the node's own ones on request)."""
     return {spec.name: (list(spec.default) if isinstance(spec.default, list) else spec.default)
             for spec in SPECS if include_node or not spec.node_only}
-
-
-def check_value(spec: ParameterSpec, value: Any) -> Any:
-    """
-    Return ``value`` if it has the spec's type and range, else raise ParameterError.
-
-    Types follow rclpy: a YAML integer is not a double (write 2.0, not 2).  Arrays may be
-    lists, tuples or ``array.array`` (as rclpy gives them) and are returned as lists; a
-    clearable double[] (goal) takes an empty array of any element type as [] (none).
-    """
-    name, kind = spec.name, spec.kind
-
-    def refuse(why: str):
-        raise ParameterError(f'{name}: {why}')
-
-    if kind == DOUBLE:
-        if isinstance(value, bool) or not isinstance(value, float):
-            refuse(f'expected a double, got {type(value).__name__} {value!r}'
-                   + (f' (write {float(value)!r})' if isinstance(value, int)
-                      and not isinstance(value, bool) else ''))
-        if math.isnan(value):
-            refuse('is NaN')
-    elif kind == INTEGER:
-        if isinstance(value, bool) or not isinstance(value, int):
-            refuse(f'expected an integer, got {type(value).__name__} {value!r}')
-    elif kind == BOOL:
-        if not isinstance(value, bool):
-            refuse(f'expected a bool, got {type(value).__name__} {value!r}')
-    elif kind == STRING:
-        if not isinstance(value, str):
-            refuse(f'expected a string, got {type(value).__name__} {value!r}')
-        if spec.choices and value not in spec.choices:
-            refuse(f"unknown value {value!r}: expected one of {', '.join(spec.choices)}")
-    elif kind == STRING_ARRAY:
-        if not isinstance(value, (list, tuple)) or any(not isinstance(v, str) for v in value):
-            refuse(f'expected a list of strings, got {value!r}')
-        unknown = [v for v in value if spec.choices and v not in spec.choices]
-        if unknown:
-            refuse(f"unknown value {unknown[0]!r}: expected any of {', '.join(spec.choices)}")
-        value = list(value)
-    elif kind == DOUBLE_ARRAY:
-        if spec.clearable and isinstance(value, (list, tuple, array)) and len(value) == 0:
-            return []
-        if (not isinstance(value, (list, tuple, array))
-                or (isinstance(value, array) and value.typecode not in 'fd')
-                or any(isinstance(v, bool) or not isinstance(v, float) for v in value)):
-            refuse(f'expected a list of doubles (e.g. [1.0, 2.0]), got {value!r}')
-        if any(not math.isfinite(v) for v in value):
-            refuse(f'has a value that is not finite: {list(value)!r}')
-        value = list(value)
-    if spec.low is not None and kind in (DOUBLE, INTEGER):
-        below = value <= spec.low if spec.low_exclusive else value < spec.low
-        if below or value > spec.high:
-            refuse(f'{value!r} is out of range {spec.range_text}')
-    return value
-
-
-@dataclass(frozen=True)
-class PlannerConfig:
-    """A checked set of the core's parameters (attribute = parameter name, '.' -> '_')."""
-
-    method: str
-    robot_kinematics: str
-    attractive_gain: float
-    goal_switch_distance: float
-    repulsive_gain: float
-    influence_distance: float
-    repulsive_exponent: float
-    navigation_k: float
-    navigation_k_per_obstacle: float
-    navigation_k_max: float
-    navigation_release_distance: float
-    navigation_release_alignment: float
-    navigation_max_switches: int
-    local_minimum_window_steps: int
-    local_minimum_min_displacement: float
-    local_minimum_patience_steps: int
-    local_minimum_detour_ratio: float
-    local_minimum_force_tolerance: float
-    control_rate: float
-    max_speed: float
-    max_angular_speed: float
-    max_linear_acceleration: float
-    max_angular_acceleration: float
-    rotate_in_place_angle: float
-    goal_tolerance: float
-    max_steps: int
-    robot_radius: float
-    frame_id: str
-    workspace_center: list
-    workspace_radius: float
-    start: list
-    start_yaw: float
-    goal: list
-    obstacles_x: list
-    obstacles_y: list
-    obstacles_radius: list
-
-    @staticmethod
-    def from_parameters(values: Mapping[str, Any]) -> 'PlannerConfig':
-        """Check every value (type, range, then the cross-parameter rules) and build."""
-        merged = default_values()
-        unknown = sorted(set(values) - set(SPEC_BY_NAME))
-        if unknown:
-            raise ParameterError(f'{unknown[0]}: unknown parameter')
-        merged.update({k: v for k, v in values.items() if not SPEC_BY_NAME[k].node_only})
-        checked = {name.replace('.', '_'): check_value(SPEC_BY_NAME[name], value)
-                   for name, value in merged.items()}
-        config = PlannerConfig(**checked)
-        config.check_rules()
-        return config
-
-    def to_parameters(self) -> dict:
-        """Return {parameter name: value}, the inverse of from_parameters."""
-        return {spec.name: getattr(self, spec.name.replace('.', '_'))
-                for spec in SPECS if not spec.node_only}
-
-    def replace(self, **changes: Any) -> 'PlannerConfig':
-        """Return a checked copy with some parameters changed (names as parameters)."""
-        values = self.to_parameters()
-        values.update(changes)
-        return PlannerConfig.from_parameters(values)
-
-    @property
-    def gains(self) -> FieldGains:
-        """Return the potential-field gains."""
-        return FieldGains(self.attractive_gain, self.goal_switch_distance, self.repulsive_gain,
-                          self.influence_distance, self.repulsive_exponent)
-
-    def starting_k(self, num_obstacles: int) -> float:
-        """
-        Return the starting k for a world of M obstacles (automatic unless per-obstacle 0).
-
-        k = max(navigation_k, k_per_obstacle * M), at most navigation.k_max.  Measured on
-        random sphere worlds (benchmarks/): with k ~ 4M the navigation function has no
-        spurious minimum in practice and its descent hugs the obstacles, so its paths are
-        within a few per cent of the shortest.
-        """
-        return min(max(self.navigation_k, self.navigation_k_per_obstacle * num_obstacles),
-                   self.navigation_k_max)
-
-    @property
-    def step_length(self) -> float:
-        """Return the moving step (m): max_speed / control_rate (the paper's 0.05)."""
-        return self.max_speed / self.control_rate
-
-    @property
-    def period(self) -> float:
-        """Return the control period in seconds."""
-        return 1.0 / self.control_rate
-
-    def world(self) -> World:
-        """Return the validated default world; raise InvalidWorldError if it is not valid."""
-        return World.from_lists(self.workspace_center, self.workspace_radius, self.obstacles_x,
-                                self.obstacles_y, self.obstacles_radius, self.robot_radius)
-
-    def check_rules(self) -> None:
-        """Cross-parameter rules; raise ParameterError naming the parameter."""
-        for name in ('workspace.center', 'start'):
-            if len(getattr(self, name.replace('.', '_'))) != 2:
-                raise ParameterError(f'{name}: expected [x, y], got '
-                                     f'{getattr(self, name.replace(".", "_"))!r}')
-        if len(self.goal) not in (0, 2):
-            raise ParameterError(f'goal: expected [x, y] or [] (none), got {self.goal!r}')
-        lengths = {len(self.obstacles_x), len(self.obstacles_y), len(self.obstacles_radius)}
-        if len(lengths) != 1:
-            raise ParameterError(
-                'obstacles.x: obstacles.x, obstacles.y and obstacles.radius must have the '
-                f'same length (got {len(self.obstacles_x)}, {len(self.obstacles_y)}, '
-                f'{len(self.obstacles_radius)})')
-        if self.navigation_k_max < self.navigation_k:
-            raise ParameterError(f'navigation.k_max: {self.navigation_k_max} is below '
-                                 f'navigation_k {self.navigation_k}')
-
-
-def check_parameters(values: Mapping[str, Any]) -> tuple[PlannerConfig, dict]:
-    """
-    Check a whole parameter set as the node and plan_path both do; return (config, node values).
-
-    ``values`` maps parameter names to plain values (lists for arrays), as load_params_file
-    returns them or as the node reads them; missing parameters take their defaults.  Besides
-    the names in SPECS it accepts rclpy's own parameters (ROS_OWN_PARAMETERS) and QoS
-    overrides (``qos_overrides.`` names, see check_qos_override), and checks them too.
-
-    Returns the checked PlannerConfig (core parameters, cross-parameter rules included) and
-    {name: checked value} of every node-only parameter (defaults filled in).  Raises
-    ParameterError whose message starts with the refused key: ``NAME: unknown parameter`` for a
-    name that is none of these.  The world (overlaps, a start or goal inside an obstacle) is
-    not checked here: PlannerConfig.world() and World.check_free do it.
-    """
-    unknown = sorted(name for name in values if name not in SPEC_BY_NAME
-                     and name not in ROS_OWN_SPEC_BY_NAME
-                     and not name.startswith(QOS_OVERRIDES_PREFIX))
-    if unknown:
-        raise ParameterError(f'{unknown[0]}: unknown parameter')
-    for name in sorted(values):
-        if name in ROS_OWN_SPEC_BY_NAME:
-            check_value(ROS_OWN_SPEC_BY_NAME[name], values[name])
-    merged = default_values(include_node=True)
-    merged.update({name: value for name, value in values.items() if name in SPEC_BY_NAME})
-    checked = {name: check_value(SPEC_BY_NAME[name], value) for name, value in merged.items()}
-    config = PlannerConfig.from_parameters(
-        {name: value for name, value in checked.items() if not SPEC_BY_NAME[name].node_only})
-    for name in sorted(values):
-        if name.startswith(QOS_OVERRIDES_PREFIX):
-            check_qos_override(name, values[name])
-    if len(checked['scan.offset']) != 3:
-        raise ParameterError(f"scan.offset: expected [x, y, yaw], got {checked['scan.offset']!r}")
-    return config, {name: value for name, value in checked.items()
-                    if SPEC_BY_NAME[name].node_only}
-
-
-def check_qos_override(name: str, value: Any) -> Any:
-    """
-    Return a QoS override's value if rclpy can apply it, else raise ParameterError naming it.
-
-    ``name`` is ``qos_overrides.<topic>.<publisher|subscription>[_<id>].<policy>`` with the
-    fully qualified topic (``/obstacles``), as rclpy's QoSOverridingOptions declares it.
-    """
-    def refuse(why: str):
-        raise ParameterError(f'{name}: {why}')
-
-    match = _QOS_NAME.fullmatch(name)
-    if not match:
-        refuse('expected qos_overrides.</topic>.<publisher|subscription>[_<id>].<policy>')
-    entity, policy = match.group(2), match.group(4)
-    if policy not in QOS_POLICIES:
-        refuse(f"unknown QoS policy {policy!r}: expected one of {', '.join(QOS_POLICIES)}")
-    if policy == 'lifespan' and entity != 'publisher':
-        refuse('lifespan applies to publishers only')
-    allowed = QOS_POLICIES[policy]
-    if allowed == BOOL:
-        if not isinstance(value, bool):
-            refuse(f'expected a bool, got {type(value).__name__} {value!r}')
-    elif allowed == INTEGER:
-        if isinstance(value, bool) or not isinstance(value, int):
-            refuse(f'expected an integer, got {type(value).__name__} {value!r}')
-        if value < 0:
-            refuse(f'{value!r} is out of range [0, {2 ** 63 - 1}]')
-    elif not isinstance(value, str):
-        refuse(f'expected a string, got {type(value).__name__} {value!r}')
-    elif value.lower() not in allowed:
-        refuse(f"unknown value {value!r}: expected one of {', '.join(allowed)}")
-    return value
