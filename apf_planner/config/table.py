@@ -20,6 +20,7 @@ from .enums import Kinematics, Method, ObstacleSource, RobotSource
 #: Node name under which the params files store the parameters.
 NODE_NAME = 'apf_planner'
 
+#: The method parameter's choices, in the order the README lists them.
 METHODS = tuple(m.value for m in Method)
 
 #: The parameter types, as rclpy names them (ParameterType) in the README's table.
