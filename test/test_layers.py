@@ -87,7 +87,7 @@ def modules():
     ('def f():\n    from rclpy.node import Node\n', 'apf_planner.robot.drive', 1),
     ('from ..ros.conversions import x\n', 'apf_planner.navigation.navigator', 1),
     ('from ..offline.planning import start_pose\n', 'apf_planner.navigation.navigator', 1),
-    ('from ..fields import kernels\n', 'apf_planner.config.parameters', 1),
+    ('from ..fields import kernels\n', 'apf_planner.config.checks', 1),
     ('from apf_planner.planner.hybrid import X\n', 'apf_planner.world.builder', 1),
     ('from .. import navigation\n', 'apf_planner.robot.rollout', 1),
     ('import rclpy\nfrom ..navigation.navigator import N\n', 'apf_planner.ros.node', 0),

@@ -32,7 +32,7 @@ import math
 from typing import Protocol
 
 from ..config.enums import Kinematics
-from ..config.parameters import PlannerConfig
+from ..config.planner_config import PlannerConfig
 from .plant import BodyTwist, Pose2D, STOP, wrap_angle
 
 

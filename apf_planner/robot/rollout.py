@@ -49,7 +49,7 @@ from .drive import make_drive
 from .head import PlanHead, point_along
 from .plant import BodyTwist, Pose2D, predict, STOP
 from ..config.enums import Kinematics, State
-from ..config.parameters import PlannerConfig
+from ..config.planner_config import PlannerConfig
 from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
 from ..world.free_space import FreeSpace
 from ..world.world import Pocket, World
