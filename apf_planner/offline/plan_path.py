@@ -117,10 +117,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         result, method = PlanResult(INVALID, message=str(error)), args.method or '?'
     else:
         result, method = plan(config), config.method
-    if args.json:
-        print(json.dumps(result.to_json()))
-    else:
-        print(summary(result, method))
+    try:
+        print(json.dumps(result.to_json()) if args.json else summary(result, method), flush=True)
+    except BrokenPipeError:  # piped into head: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     if args.plot and result.status != INVALID:
         from .plotting import save_plan_figure
         try:
