@@ -54,7 +54,7 @@ def time_to_collision(p_rel: np.ndarray, v_rel: np.ndarray,
     c = _dot(p, p) - radius * radius
     cross = p[..., 0] * v[..., 1] - p[..., 1] * v[..., 0]
     disc = a * radius * radius - cross * cross
-    with np.errstate(divide='ignore', invalid='ignore'):
+    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):  # huge t: inf
         hit = (b < 0.0) & (disc >= 0.0)
         t = np.where(hit, c / (-b + np.sqrt(np.where(hit, disc, 0.0))), np.inf)
     t = np.where(c <= 0.0, 0.0, t)

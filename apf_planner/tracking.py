@@ -15,21 +15,21 @@ dt^2/2 I], [dt^2/2 I, dt I]]``; ``H = [I 0]``, ``R = sigma^2 I`` (``measurement_
 The x and y axes share F, Q, H, R and the initial covariance ``diag(sigma^2, max_speed^2)``,
 so the 4x4 covariance stays ``kron(P2, I2)``: one 2x2 block ``P2 = [[p00, p01], [p01, p11]]``
 per track is stored (exactly, not an approximation; ``Tracks.covariances`` gives the 4x4).
-The radius is the largest of the last RADIUS_WINDOW measured radii (a wobbling cluster is
-covered by its widest recent circle).
+The radius is the largest measured in the last RADIUS_WINDOW updates of its kind (a
+wobbling cluster is covered by its widest recent circle; a missed update leaves an older
+radius in its slot, which can only make it larger).
 
 **Association.**  Keyed: by key.  Unkeyed: each track is predicted to the scan's stamp; a
 detection is admissible for a track when its squared Mahalanobis distance
 ``|z - x_pred|^2 / (p00_pred + sigma^2)`` is at most ``gate_chi2`` and it passes rule 3;
 ``scipy.optimize.linear_sum_assignment`` then picks the pairs of least total distance
 (inadmissible pairs cost more than any admissible set, and are discarded), first for the
-confirmed tracks, then for the others with the detections left: a newborn track, whose wide
-covariance makes every detection look close, cannot steal a confirmed track's detection
-(else a wall's noisy detection that once missed its gate would be handed to the newborn and
-its jump would read as motion; a newborn that never gets a detection is a static phantom,
-deleted as below).  An unmatched detection starts a track.  An unkeyed track without a hit
-for more than ``max_gap_s`` is deleted.  A track is *confirmed* while it has at least
-``confirm_hits`` hits in its last ``confirm_window`` updates of its kind.
+confirmed tracks, then for the others with the detections left: a newborn's wide covariance
+makes every detection look close, and it must not steal a confirmed track's (a wall's noisy
+detection that once missed its gate would pass to the newborn, its jump read as motion).
+An unmatched detection starts a track; an unkeyed track without a hit for more than
+``max_gap_s`` is deleted.  A track is *confirmed* while it has at least ``confirm_hits``
+hits in its last ``confirm_window`` updates of its kind.
 
 **Safety rules.**
 
@@ -55,12 +55,13 @@ for more than ``max_gap_s`` is deleted.  A track is *confirmed* while it has at 
    static obstacle (a wall) thus reports 0, and ``predict`` places every such (uncertain or
    static) track at its newest measured centre: today's behaviour, no motion guessed.
 
-``predict(horizon_s)`` returns ``newest centre + velocity * (t - last hit stamp)`` with
-``t`` the newest stamp (or ``now``) plus the horizon.  Staleness of the whole source is the
-caller's (the navigator's obstacle_timeout); keyed tracks live until a newer message lacks
-them.  Limits: the significance threshold hides slow motion (with the defaults at 25 Hz,
-speeds below about 0.8 m/s report 0); a wall's scan circles, re-cut as the robot moves, can
-drift coherently and look like motion if they drift faster than that.
+``predict(horizon_s)`` returns ``newest centre + velocity * (t - last hit stamp)``, ``t`` the
+newest stamp (or ``now``) plus the horizon.  The source's staleness is the caller's (the
+navigator's obstacle_timeout); keyed tracks live until a newer message lacks them.  Limits:
+rule 6 hides slow motion (defaults, 25 Hz: below about 0.8 m/s, 0.6 m/s with sigma 0.01 m)
+and reports from the 4th update on; a wall's scan circles, re-cut as the robot moves, may
+drift coherently faster than that; Gaussian noise leaves the gate about 3 times in 10^4,
+each time giving a static phantom track beside the obstacle, deleted after ``max_gap_s``.
 """
 
 from __future__ import annotations
@@ -151,7 +152,7 @@ class Tracks:
     velocities: np.ndarray          #: (T, 2) reported velocities (rule 6)
     velocity_estimates: np.ndarray  #: (T, 2) filtered velocities (rule 5 applied)
     covariances: np.ndarray         #: (T, 4, 4) of (x, y, vx, vy) at the last hit
-    radii: np.ndarray               #: (T,) largest of the recent measured radii
+    radii: np.ndarray               #: (T,) largest radius of the recent updates
     confirmed: np.ndarray           #: (T,) bool
     hits: np.ndarray                #: (T,) hits since birth
     misses: np.ndarray              #: (T,) consecutive updates without a hit
@@ -167,6 +168,8 @@ class Tracker:
         self.config = config or TrackerConfig()
         self._r2 = self.config.measurement_sigma ** 2
         self._mask = (1 << self.config.confirm_window) - 1
+        # confirmed, by the hit bits of the last confirm_window updates (a lookup table)
+        self._confirming = np.bitwise_count(np.arange(self._mask + 1)) >= self.config.confirm_hits
         self._f = np.zeros((_ROWS, 0))                  # float block, rows X ... R0 + W - 1
         self._ids = np.zeros(0, dtype=np.int64)
         self._hits = np.zeros(0, dtype=np.int64)
@@ -201,13 +204,17 @@ class Tracker:
         if not (math.isfinite(stamp) and stamp >= self._newest[keyed] + self.config.min_dt):
             self.dropped_updates += 1  # rule 2
             return
-        self._newest[keyed] = stamp
+        previous, self._newest[keyed] = self._newest[keyed], stamp
         self._ring[keyed] += 1
-        with np.errstate(invalid='ignore'):
-            valid = ((np.maximum(np.abs(centers[:, 0]), np.abs(centers[:, 1])) <= MAX_COORDINATE)
-                     & (radii >= 0.0) & (radii <= MAX_COORDINATE))
+        valid = None  # all detections are valid: the usual case, checked on the whole arrays
+        if count and not (np.abs(centers).max() <= MAX_COORDINATE and radii.min() >= 0.0
+                          and radii.max() <= MAX_COORDINATE):  # NaN compares False
+            valid = ((np.abs(centers).max(axis=1) <= MAX_COORDINATE) & (radii >= 0.0)
+                     & (radii <= MAX_COORDINATE))
         if keyed:
-            self._update_keyed(stamp, centers, radii, list(keys), valid)
+            self._update_keyed(stamp, stamp - previous, centers, radii, list(keys), valid)
+        elif valid is None:
+            self._update_unkeyed(stamp, centers, radii)
         else:
             self._update_unkeyed(stamp, centers[valid], radii[valid])
         self._refresh()
@@ -267,13 +274,20 @@ class Tracker:
 
     # --- the two kinds of update ------------------------------------------------------
 
-    def _update_keyed(self, stamp: float, centers: np.ndarray, radii: np.ndarray,
-                      keys: list, valid: np.ndarray) -> None:
-        """Associate by key, filter or reset (rules 2-4), birth, delete the absent (rule 1)."""
-        if keys == self._keyed_list and valid.all():  # the same set as before: no dicts
-            self._hit(self._keyed_rows, stamp, centers, radii, keyed=True)
+    def _update_keyed(self, stamp: float, dt: float, centers: np.ndarray, radii: np.ndarray,
+                      keys: list, valid: Optional[np.ndarray]) -> None:
+        """
+        Associate by key, filter or reset (rules 2-4), birth, delete the absent (rule 1).
+
+        Every keyed track was hit, reset or born by the previous keyed update (the others
+        were deleted), so ``dt`` since it is the same for all: one float.  ``valid`` None:
+        every detection is.
+        """
+        if valid is None and keys == self._keyed_list:  # the same set as before: no dicts
+            if keys:
+                self._hit(self._keyed_rows, stamp, dt, centers, radii, keyed=True)
             return
-        last = {key: i for i, key in enumerate(keys) if valid[i]}  # the last one wins
+        last = {key: i for i, key in enumerate(keys) if valid is None or valid[i]}  # last wins
         det = np.fromiter(last.values(), dtype=np.int64, count=len(last))
         rows = np.fromiter((self._row_of.get(key, -1) for key in last), dtype=np.int64,
                            count=len(last))
@@ -281,7 +295,7 @@ class Tracker:
         present = np.zeros(len(self), dtype=bool)
         present[rows[known]] = True
         if known.any():
-            self._hit(rows[known], stamp, centers[det[known]], radii[det[known]], True)
+            self._hit(rows[known], stamp, dt, centers[det[known]], radii[det[known]], True)
         gone = self._keyed & ~present
         if gone.any():
             self._keep(~gone)  # rule 1
@@ -303,7 +317,8 @@ class Tracker:
         self._history[tracked[~hit]] = (self._history[tracked[~hit]] << 1) & self._mask
         self._misses[tracked[~hit]] += 1
         if t.size:
-            self._hit(tracked[t], stamp, centers[d], radii[d], keyed=False)
+            rows = tracked[t]
+            self._hit(rows, stamp, stamp - self._f[STAMP, rows], centers[d], radii[d], False)
         born = np.ones(radii.size, dtype=bool)
         born[d] = False
         if born.any():
@@ -322,12 +337,11 @@ class Tracker:
         jy = centers[:, 1] - f[MY][:, None]
         reach = self.config.max_speed * dt + self.config.jump_margin
         ok = (d2 <= self.config.gate_chi2) & (jx * jx + jy * jy <= (reach * reach)[:, None])
-        first = np.flatnonzero(self._confirmed[tracked])
-        t1, d1 = self._solve(d2, ok, first, np.arange(centers.shape[0]))
+        confirmed = self._confirming.take(self._history[tracked])
+        t1, d1 = self._solve(d2, ok, np.flatnonzero(confirmed), np.arange(centers.shape[0]))
         left = np.ones(centers.shape[0], dtype=bool)
         left[d1] = False
-        t2, d2_ = self._solve(d2, ok, np.flatnonzero(~self._confirmed[tracked]),
-                              np.flatnonzero(left))
+        t2, d2_ = self._solve(d2, ok, np.flatnonzero(~confirmed), np.flatnonzero(left))
         return np.concatenate([t1, t2]), np.concatenate([d1, d2_])
 
     def _solve(self, d2: np.ndarray, ok: np.ndarray, rows: np.ndarray, cols: np.ndarray
@@ -343,12 +357,11 @@ class Tracker:
 
     # --- a hit: Kalman step, or reset (rules 2-5), all columns at once ------------------
 
-    def _hit(self, rows: Index, stamp: float, centers: np.ndarray, radii: np.ndarray,
-             keyed: bool) -> None:
+    def _hit(self, rows: Index, stamp: float, dt: Union[float, np.ndarray], centers: np.ndarray,
+             radii: np.ndarray, keyed: bool) -> None:
         """Filter the tracks ``rows`` with their detections, or reset them (rules 2-4)."""
         f = self._f[:, rows]
         z = centers.T
-        dt = stamp - f[STAMP]
         jump = z - f[MX:MY + 1]
         reach = self.config.max_speed * dt + self.config.jump_margin
         limit = self.config.radius_jump_abs + self.config.radius_jump_rel * np.maximum(
@@ -359,38 +372,40 @@ class Tracker:
         self._kalman(f, dt, z)
         f[MX:MY + 1], f[RN], f[STAMP] = z, radii, stamp
         f[R0 + self._ring[keyed] % RADIUS_WINDOW] = radii
-        self._f[:, rows] = f
+        if not isinstance(rows, slice):  # a slice gave a view: written already
+            self._f[:, rows] = f
         self._hits[rows] += 1
         self._misses[rows] = 0
         self._history[rows] = ((self._history[rows] << 1) | 1) & self._mask
-        if reset.any():
+        if np.count_nonzero(reset):
             where = np.arange(len(self))[rows][reset]
             self._f[:, where] = self._fresh(stamp, centers[reset], radii[reset])
             self._ids[where] = self._new_ids(where.size)
             self._hits[where], self._history[where] = 1, 1
 
-    def _kalman(self, f: np.ndarray, dt: np.ndarray, z: np.ndarray) -> None:
+    def _kalman(self, f: np.ndarray, dt: Union[float, np.ndarray], z: np.ndarray) -> None:
         """Predict the columns of f over dt and update them with z (2, n), in place."""
         q, r2 = self.config.accel_psd, self._r2
         p01, p11 = f[P01], f[P11]
-        a = f[P00] + dt * (2.0 * p01 + dt * p11) + q / 3.0 * dt * dt * dt  # F P F^T + Q
+        a = f[P00] + (2.0 * dt) * p01 + (dt * dt) * p11 + q / 3.0 * dt * dt * dt  # F P F^T + Q
         b = p01 + dt * p11 + 0.5 * q * dt * dt
         c = p11 + q * dt
-        k0 = a / (a + r2)                                                # gain K = P H^T / S
-        k1 = b / (a + r2)
+        inverse = 1.0 / (a + r2)                                         # 1 / S
+        k0, k1 = a * inverse, b * inverse                                # K = P H^T / S
         position, velocity = f[X:Y + 1], f[VX:VY + 1]
-        innovation = z - position - velocity * dt
-        position[...] = z - (1.0 - k0) * innovation
+        position += velocity * dt
+        innovation = z - position
+        position += k0 * innovation
         velocity += k1 * innovation
         f[P00], f[P01], f[P11] = k0 * r2, k1 * r2, np.maximum(c - k1 * b, 0.0)  # (I - K H) P
         speed = np.hypot(velocity[0], velocity[1])
         fast = speed > self.config.max_speed                             # rule 5
-        if fast.any():
+        if np.count_nonzero(fast):
             velocity[:, fast] *= self.config.max_speed / speed[fast]
 
     def _refresh(self) -> None:
         """Recompute confirmation and the reported velocities (rule 6)."""
-        self._confirmed = np.bitwise_count(self._history) >= self.config.confirm_hits
+        self._confirmed = self._confirming.take(self._history)
         p11 = self._f[P11]
         certain = (self._confirmed & (p11 <= self.config.max_velocity_std ** 2)
                    & (np.hypot(self._f[VX], self._f[VY]) ** 2 >= self.config.velocity_chi2 * p11))

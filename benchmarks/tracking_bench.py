@@ -11,9 +11,10 @@ with 3 cm Gaussian noise on each centre, radius 0.25 m.  Cases: *keyed* (a Marke
 ``('people', i)``, the same set every message: the steady-state path), *keyed, churn* (one
 key replaced by a new one each message: the general path with a birth and a deletion), and
 *unkeyed* (scan circles, shuffled every update: gating, two assignment stages, births).
-Each update is timed alone (time.perf_counter) after a warm-up of 100 updates; the median,
-90th percentile and mean over ``--updates`` updates are printed.  Nothing here asserts;
-tests never time.
+Each update is timed alone after a warm-up of 100 updates, by the wall clock
+(time.perf_counter) and by this thread's CPU time (time.thread_time: on a shared machine it
+leaves out the time the process waits for a core); the median, 90th percentile and mean over
+``--updates`` updates are printed.  Nothing here asserts; tests never time.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ WARM_UP = 100
 
 
 def walkers(updates: int, seed: int = 1) -> np.ndarray:
-    """Return (updates, COUNT, 2) noisy centres of the walkers (triangle-wave motion)."""
+    """Return (updates, COUNT, 2) noisy centres: each walker moves on a triangle wave."""
     rng = np.random.default_rng(seed)
     speed = rng.uniform(0.3, 2.0, COUNT)
     phase = rng.uniform(0.0, 4.0 * HALF_LENGTH, COUNT)
@@ -55,7 +56,7 @@ def run(case: str, updates: int) -> dict:
     rng = np.random.default_rng(2)
     tracker = Tracker()
     keys = [('people', i) for i in range(COUNT)]
-    times = []
+    times, cpu = [], []
     for k in range(total):
         z, r, message_keys = centers[k], radii, keys
         if case == 'keyed, churn':
@@ -63,15 +64,17 @@ def run(case: str, updates: int) -> dict:
             message_keys[k % COUNT] = ('people', COUNT + k)
         elif case == 'unkeyed':
             z, message_keys = z[rng.permutation(COUNT)], None
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         tracker.update(k / RATE, z, r, message_keys)
-        elapsed = time.perf_counter() - start
+        elapsed, elapsed_cpu = time.perf_counter() - start, time.thread_time() - start_cpu
         if k >= WARM_UP:
             times.append(elapsed)
-    times = np.array(times)
+            cpu.append(elapsed_cpu)
+    times, cpu = np.array(times), np.array(cpu)
     moving = np.hypot(*tracker.velocities.T) > 0.0
     return dict(case=case, median=float(np.median(times)),
                 p90=float(np.quantile(times, 0.9)), mean=float(times.mean()),
+                cpu_median=float(np.median(cpu)), cpu_mean=float(cpu.mean()),
                 tracks=len(tracker), confirmed=int(tracker.confirmed.sum()),
                 moving=int(moving.sum()))
 
@@ -80,11 +83,12 @@ def table(results: list, updates: int) -> str:
     """Return the figures as a markdown table."""
     lines = [f'{COUNT} obstacles, {updates} updates per case after {WARM_UP} warm-up, '
              f'python {platform.python_version()}, numpy {np.__version__}.', '',
-             '| case | median (ms) | p90 (ms) | mean (ms) | tracks | confirmed '
-             '| reporting a velocity |', '|---|---|---|---|---|---|---|']
+             '| case | median (ms) | p90 (ms) | mean (ms) | CPU median (ms) | CPU mean (ms) '
+             '| tracks | confirmed | reporting a velocity |', '|---' * 9 + '|']
     for r in results:
         lines.append(f"| {r['case']} | {1e3 * r['median']:.3f} | {1e3 * r['p90']:.3f} "
-                     f"| {1e3 * r['mean']:.3f} | {r['tracks']} | {r['confirmed']} "
+                     f"| {1e3 * r['mean']:.3f} | {1e3 * r['cpu_median']:.3f} "
+                     f"| {1e3 * r['cpu_mean']:.3f} | {r['tracks']} | {r['confirmed']} "
                      f"| {r['moving']} |")
     return '\n'.join(lines) + '\n'
 

@@ -182,7 +182,7 @@ def test_an_unkeyed_jump_beyond_the_reach_starts_a_new_track():
 def test_a_new_obstacle_next_to_a_lost_one_is_not_its_motion():
     """Within the physical reach (0.3 m <= 0.37 m) but outside the Mahalanobis gate: born."""
     tracker = Tracker()
-    t = walk(tracker, (0.0, 0.0), (0.0, 0.0), 20, keyed=False)
+    t = walk(tracker, (0.0, 0.0), (0.0, 0.0), 20, keyed=False, sigma=0.0)
     tracker.update(t + DT, [[0.3, 0.0]], [0.3])
     snapshot = tracker.tracks()
     assert len(tracker) == 2 and snapshot.misses.tolist() == [1, 0]
@@ -313,14 +313,28 @@ def test_unkeyed_association_follows_each_obstacle_in_any_order():
     np.testing.assert_allclose(tracker.positions, starts + velocity * 59 * DT, atol=0.05)
 
 
+def test_a_newborn_cannot_take_a_confirmed_tracks_detection():
+    """B confirmed at 0; C born at 0.2 m; a detection at 0.1 m is B's (though nearer C in
+    Mahalanobis terms), also in the update that deletes a stale track A before them."""
+    tracker = Tracker()
+    tracker.update(0.0, [[5.0, 5.0]], [0.2])                     # A: seen once
+    for k in range(1, 25):
+        tracker.update(k * DT, [[0.0, 0.0]], [0.2])              # B
+    tracker.update(25 * DT, [[0.2, 0.0]], [0.2])                 # C is born, B misses
+    b, c = tracker.ids[1:]
+    tracker.update(26 * DT, [[0.1, 0.0]], [0.2])                 # A is deleted (1.04 s)
+    snapshot = tracker.tracks()
+    assert snapshot.ids.tolist() == [b, c] and snapshot.misses.tolist() == [0, 1]
+
+
 def test_duplicate_and_invalid_keyed_detections():
-    """The last of a repeated key wins; a non-finite detection counts as absent."""
+    """The last of a repeated key wins; a non-finite or corrupt detection counts as absent."""
     tracker = Tracker()
     tracker.update(0.0, [[0, 0], [1, 0], [2, 0]], [0.2, 0.2, 0.2], ['a', 'b', 'a'])
     np.testing.assert_allclose(tracker.positions, [[2, 0], [1, 0]])
     tracker.update(0.1, [[np.nan, 0], [1, 0]], [0.2, 0.2], ['a', 'b'])
     assert tracker.tracks().keys == ['b']
-    tracker.update(0.2, [[1, 0], [3, 0]], [0.2, -1.0], ['b', 'c'])
+    tracker.update(0.2, [[1, 0], [3, 0], [1e300, 0]], [0.2, -1.0, 0.2], ['b', 'c', 'd'])
     assert tracker.tracks().keys == ['b']
 
 
