@@ -53,15 +53,18 @@ hits in its last ``confirm_window`` updates of its kind.
    where the track is confirmed, its velocity std ``sqrt(p11) <= max_velocity_std`` and the
    velocity is significant, ``|v|^2 / p11 >= velocity_chi2``; else exactly 0.  Noise on a
    static obstacle (a wall) thus reports 0, and ``predict`` places every such (uncertain or
-   static) track at its newest measured centre: today's behaviour, no motion guessed.
+   static) track at its newest measured centre: today's behaviour, no motion guessed; so
+   too a track whose last hit is more than ``max_gap_s`` before the time predicted from.
 
 ``predict(horizon_s)`` returns ``newest centre + velocity * (t - last hit stamp)``, ``t`` the
-newest stamp (or ``now``) plus the horizon.  The source's staleness is the caller's (the
-navigator's obstacle_timeout); keyed tracks live until a newer message lacks them.  Limits:
-rule 6 hides slow motion (defaults, 25 Hz: below about 0.8 m/s, 0.6 m/s with sigma 0.01 m)
-and reports from the 4th update on; a wall's scan circles, re-cut as the robot moves, may
-drift coherently faster than that; Gaussian noise leaves the gate about 3 times in 10^4,
-each time giving a static phantom track beside the obstacle, deleted after ``max_gap_s``.
+newest stamp (or ``now``) plus the horizon; the source's staleness is the caller's (the
+navigator's obstacle_timeout).  Limits: rule 6 hides slow motion (defaults, 25 Hz: below
+about 0.8 m/s; 0.6 m/s with sigma 0.01 m) and reports from the 4th update on; a wall's scan
+circles, re-cut as the robot moves, may drift coherently faster than that; Gaussian noise
+leaves the gate about 3 times in 10^4, each time leaving a static phantom track beside the
+obstacle until ``max_gap_s``.  Cost: no Python loop over tracks (keyed: a dict of the keys
+only when the set changed; unkeyed: linear_sum_assignment twice); 50 tracks: about 0.14 ms
+per keyed update, 0.5 ms per scan (benchmarks/tracking_bench.py).
 """
 
 from __future__ import annotations
@@ -107,8 +110,6 @@ MAX_COORDINATE = 1e9
 # (a ring of RADIUS_WINDOW rows, one written per update of the track's kind).
 X, Y, VX, VY, P00, P01, P11, MX, MY, RN, STAMP, BIRTH, R0 = range(13)
 _ROWS = R0 + RADIUS_WINDOW
-
-Index = Union[slice, np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -253,14 +254,16 @@ class Tracker:
         Return the centres (T, 2) at ``(now or the newest stamp) + horizon_s``.
 
         Each track moves from its newest measured centre at its reported velocity for the
-        time since its last hit; an uncertain or static track stays where it was last seen.
+        time since its last hit; an uncertain or static track stays where it was last seen,
+        and so does one last hit more than max_gap_s before ``now`` (rule 6).
         """
         horizon_s = float(horizon_s)
         if not (math.isfinite(horizon_s) and horizon_s >= 0.0):
             raise ValueError(f'horizon_s must be finite and >= 0, not {horizon_s}')
         if now is None:
             now = max(self._newest.values())
-        tau = np.maximum(float(now) + horizon_s - self._f[STAMP], 0.0)
+        since = float(now) - self._f[STAMP]
+        tau = np.where(since <= self.config.max_gap_s, np.maximum(since + horizon_s, 0.0), 0.0)
         return (self._f[MX:MY + 1] + self._velocities * tau).T
 
     def tracks(self) -> Tracks:
@@ -357,8 +360,8 @@ class Tracker:
 
     # --- a hit: Kalman step, or reset (rules 2-5), all columns at once ------------------
 
-    def _hit(self, rows: Index, stamp: float, dt: Union[float, np.ndarray], centers: np.ndarray,
-             radii: np.ndarray, keyed: bool) -> None:
+    def _hit(self, rows: Union[slice, np.ndarray], stamp: float, dt: Union[float, np.ndarray],
+             centers: np.ndarray, radii: np.ndarray, keyed: bool) -> None:
         """Filter the tracks ``rows`` with their detections, or reset them (rules 2-4)."""
         f = self._f[:, rows]
         z = centers.T
@@ -431,11 +434,10 @@ class Tracker:
         """Add new tracks (one hit each) at the centres."""
         n = len(keys)
         self._f = np.concatenate([self._f, self._fresh(stamp, centers, radii)], axis=1)
-        self._ids = np.concatenate([self._ids, self._new_ids(n)])
-        self._hits = np.concatenate([self._hits, np.ones(n, dtype=np.int64)])
-        self._misses = np.concatenate([self._misses, np.zeros(n, dtype=np.int64)])
-        self._history = np.concatenate([self._history, np.ones(n, dtype=np.uint16)])
-        self._keyed = np.concatenate([self._keyed, [key is not None for key in keys]])
+        for name, new in (('_ids', self._new_ids(n)), ('_hits', np.ones(n, np.int64)),
+                          ('_misses', np.zeros(n, np.int64)), ('_history', np.ones(n, np.uint16)),
+                          ('_keyed', np.array([key is not None for key in keys], dtype=bool))):
+            setattr(self, name, np.concatenate([getattr(self, name), new]))
         self._keys = self._keys + keys
         self._index_keys()
 

@@ -20,6 +20,7 @@ leaves out the time the process waits for a core); the median, 90th percentile a
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 
@@ -81,8 +82,10 @@ def run(case: str, updates: int) -> dict:
 
 def table(results: list, updates: int) -> str:
     """Return the figures as a markdown table."""
+    load = ', '.join(f'{value:.1f}' for value in os.getloadavg())
     lines = [f'{COUNT} obstacles, {updates} updates per case after {WARM_UP} warm-up, '
-             f'python {platform.python_version()}, numpy {np.__version__}.', '',
+             f'python {platform.python_version()}, numpy {np.__version__}, '
+             f'{os.cpu_count()} cores, load average {load} at the end.', '',
              '| case | median (ms) | p90 (ms) | mean (ms) | CPU median (ms) | CPU mean (ms) '
              '| tracks | confirmed | reporting a velocity |', '|---' * 9 + '|']
     for r in results:
@@ -90,6 +93,8 @@ def table(results: list, updates: int) -> str:
                      f"| {1e3 * r['mean']:.3f} | {1e3 * r['cpu_median']:.3f} "
                      f"| {1e3 * r['cpu_mean']:.3f} | {r['tracks']} | {r['confirmed']} "
                      f"| {r['moving']} |")
+    lines += ['', 'CPU time is this thread\'s own; a wall-clock mean far above the CPU mean is '
+              'time spent waiting for a core on a shared machine.']
     return '\n'.join(lines) + '\n'
 
 

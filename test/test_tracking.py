@@ -286,6 +286,15 @@ def test_a_track_with_an_uncertain_velocity_is_predicted_static():
     assert speeds(tracker)[0] > 2.5
 
 
+def test_a_track_not_seen_for_max_gap_is_predicted_static():
+    """Markers stopped 1.5 s ago: the last velocity is not extrapolated (a moving one is)."""
+    tracker = Tracker()
+    t = walk(tracker, (0.0, 0.0), (2.0, 0.0), 30, sigma=0.0)
+    assert speeds(tracker)[0] > 1.9
+    assert tracker.predict(0.5, now=t + 0.5)[0, 0] > 2.0 * t + 1.8
+    np.testing.assert_allclose(tracker.predict(0.5, now=t + 1.5), [[2.0 * t, 0.0]])
+
+
 def test_confirmation_needs_3_hits_of_the_last_5():
     tracker = Tracker()
     pattern = [1, 1, 0, 1, 0, 0, 1, 1, 0]
