@@ -1,7 +1,7 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The cost of one tracker update (apf_planner.tracking) for 50 obstacles, keyed and unkeyed.
+The cost of one tracker update (perception/tracking.py) for 50 obstacles, keyed and unkeyed.
 
     python -m benchmarks.tracking_bench [--updates 3000] [--out benchmarks/results/tracking.md]
 
@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from apf_planner.tracking import Tracker
+from apf_planner.perception.tracking import Tracker
 
 COUNT = 50
 RATE = 25.0            # Hz: markers and lidar alike

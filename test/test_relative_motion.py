@@ -8,7 +8,7 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from apf_planner.relative_motion import closest_approach, time_to_collision
+from apf_planner.world.relative_motion import closest_approach, time_to_collision
 
 PROPERTIES = settings(max_examples=300, deadline=None, derandomize=True)
 _VALUE = st.floats(-10.0, 10.0)

@@ -1,6 +1,6 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""Disc obstacles tracked over time: the model and every rule of apf_planner.tracking."""
+"""Disc obstacles tracked over time: the model and every rule of perception/tracking.py."""
 
 import math
 
@@ -8,7 +8,7 @@ from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 
-from apf_planner.tracking import MAX_OBSTACLE_SPEED, Tracker, TrackerConfig
+from apf_planner.perception.tracking import MAX_OBSTACLE_SPEED, Tracker, TrackerConfig
 
 PROPERTIES = settings(max_examples=60, deadline=None, derandomize=True,
                       suppress_health_check=[HealthCheck.too_slow])
