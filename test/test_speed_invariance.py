@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 
 from apf_planner.offline.planning import plan
-from apf_planner.robot.rollout import HOLONOMIC_CATCH_PERIODS
 from apf_planner.sim.random_worlds import random_scenario
 from scenarios import config_from, DEFAULTS, GOAL_FAR, GOAL_NEAR_OBSTACLE, LOCAL_MINIMUM
 
@@ -71,16 +70,14 @@ def test_the_plan_does_not_depend_on_speed_or_control_rate(reference, name, path
     # plan ahead of the robot (at most a step, or a period of travel)
     end = 2.0 * config.goal_tolerance + max(config.step_length, speed / rate)
     assert math.dist(result.final, expected.final) <= end
-    # the robot drives on the reference plan's polyline, from its start to its end, passing
-    # a point within half a period of travel of it (rollout.HOLONOMIC_CATCH_PERIODS)
+    # the robot drives along the reference plan's polyline, from its start to its end: it
+    # passes a point within half a period of travel of it and, at other speeds than the
+    # paper's, cuts the plan's zig-zags and turns by at most half a step or a period
     far = polyline_distance(np.asarray(result.path), np.asarray(expected.path))
-    assert far.max() <= HOLONOMIC_CATCH_PERIODS * speed / rate + 1e-9
-    if speed / rate <= config.step_length:  # the robot passes through every planned point
-        # ... and stops where it first comes within the goal tolerance, maybe mid-step
-        assert result.path_length == pytest.approx(expected.path_length,
-                                                   abs=config.goal_tolerance)
-    else:  # several steps a period: chords across the plan's turns and zig-zags
-        assert result.path_length <= expected.path_length + 1e-6
+    assert far.max() <= 0.5 * max(config.step_length, speed / rate) + 1e-9
+    assert result.path_length <= expected.path_length + config.goal_tolerance
+    if result.status == 'reached':
+        assert result.path_length >= 0.85 * expected.path_length
 
 
 @pytest.mark.parametrize('speed, rate', [(0.22, 20.0), (0.1, 20.0), (0.05, 20.0)])

@@ -8,9 +8,10 @@ Each ``step(pose)``:
 2. the goal rule: the robot (not its plan) within goal_tolerance of the goal has reached it;
 3. the plan: the planner (planner/hybrid.py) plans in steps of ``step_length`` metres from the
    plan's head (robot/head.py), which keeps the plan ahead of the robot a lookahead long:
-   for a holonomic robot the whole steps that fit in one control period of travel at
-   max_speed (at least one), for a differential LOOKAHEAD_STEPS steps or periods of travel
-   (and LOOKAHEAD_MIN m).
+   for a holonomic robot that drives at least a step a period the whole steps that fit in
+   one period of travel at max_speed, for a slower one a period of travel and a step (so
+   that it drives on through the planned points at full speed), for a differential
+   LOOKAHEAD_STEPS steps or periods of travel (and LOOKAHEAD_MIN m).
    So the planner, its trap detector and its switches see the same plan at any speed and
    control rate (the same world scaled in time gives the same decisions), unaffected by
    turning in place;
@@ -159,7 +160,11 @@ class Rollout:
             self._lookahead = max(LOOKAHEAD_STEPS * unit, LOOKAHEAD_MIN)
         else:
             self._catch = HOLONOMIC_CATCH_PERIODS * config.drive_step
-            self._lookahead = config.drive_step
+            # the robot lands on whole steps when it drives one or more a period; a slower one
+            # has a step more queued, so that it drives on through the points at full speed
+            self._whole_steps = config.drive_step >= config.step_length
+            self._lookahead = config.drive_step + (0.0 if self._whole_steps
+                                                   else config.step_length)
         patience = config.local_minimum_patience_steps * config.step_length / config.max_speed
         self._lag_limit = int(math.ceil(max(LAG_SECONDS, patience) * config.control_rate))
 
@@ -191,7 +196,8 @@ class Rollout:
         head = self.head
         if head.pass_points(pose.position, self._catch):
             self._lag = 0
-        event = head.extend(pose.position, self._lookahead, whole_steps=not self._differential,
+        event = head.extend(pose.position, self._lookahead,
+                            whole_steps=not self._differential and self._whole_steps,
                             end_at_goal=self._differential)
         if head.status is State.STUCK:
             return self._finish(State.STUCK, event)
