@@ -1,11 +1,12 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""Paths to the package's params files, and configs built from them."""
+"""Paths to the package's params files, and what is built from them: configs, a Navigator."""
 
 from pathlib import Path
 
 from apf_planner.config.parameters import PlannerConfig
 from apf_planner.config.params_file import load_params_file
+from apf_planner.sim import u_traps
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / 'config'
 GOAL_FAR = CONFIG_DIR / 'paper_goal_far.yaml'
@@ -19,3 +20,13 @@ def config_from(path, **changes) -> PlannerConfig:
     values = load_params_file(str(path))
     values.update({name.replace('__', '.'): value for name, value in changes.items()})
     return PlannerConfig.from_parameters(values)
+
+
+def u_trap_run(case: u_traps.Case, start, goal, kinematics: str = 'holonomic',
+               seconds: float = u_traps.SECONDS) -> dict:
+    """Drive a u_traps case from ``start``: a Navigator of the node's lidar settings (DEFAULTS)."""
+    from apf_planner.navigation.navigator import Navigator
+    from apf_planner.ros.node_parameters import check_node_parameters  # imports rclpy
+    values = u_traps.node_values(load_params_file(str(DEFAULTS)), start, kinematics,
+                                 case.radius)
+    return u_traps.drive(Navigator(*check_node_parameters(values)), case, goal, seconds)

@@ -23,8 +23,8 @@ from apf_planner.sim.scan_simulation import box_edges, room_edges, simulate_scan
 from apf_planner.perception.scan_memory import ScanMemory
 from apf_planner.world.builder import build_sphere_world, COVER_DEPTH
 from apf_planner.world.world import Pocket
-from benchmarks import pockets
-from scenarios import DEFAULTS, config_from
+from apf_planner.sim import u_traps as pockets
+from scenarios import config_from, DEFAULTS, u_trap_run
 
 ROBOT_RADIUS = 0.2
 ROOM = 5.0
@@ -341,7 +341,7 @@ def test_the_stall_kick_goes_to_the_robots_side_of_the_line_from_the_obstacle_to
 def test_the_hybrid_escapes_u_traps_seen_by_a_simulated_lidar(name, k, kinematics):
     case = next(c for c in pockets.CASES if c.name == name)
     start, goal = pockets.starts(case)[k]
-    result = pockets.run(case, start, goal, kinematics, seconds=60.0)
+    result = u_trap_run(case, start, goal, kinematics, seconds=60.0)
     assert result['state'] == 'reached', result['reason']
     assert result['clearance'] > 0.0
 
