@@ -39,6 +39,7 @@ import time
 
 import numpy as np
 
+from apf_planner.ros.cdr_writer import MarkerArrayWriter
 from benchmarks.node_bench import _rss_kib, start_node, stop_node
 from benchmarks.soak import (ERROR, obstacle_markers, RESULTS, ros_session, source, WARNING,
                              write_params, write_results)
@@ -47,12 +48,23 @@ PHASES = ('calm', 'goal flood', 'obstacles 500 Hz', 'huge messages', 'huge messa
           'publisher restarts', 'calm again')
 #: Unmeasured seconds at the start (the node's first ticks, the first goals).
 WARMUP = 3.0
+#: The height (m) and colour (rgba) of the obstacle CYLINDERs sent: the node reads neither.
+OBSTACLE_HEIGHT, NO_COLOUR = 1.0, (0.0, 0.0, 0.0, 0.0)
 
 
 def _grid(count: int, x0: float, y0: float, size: float, radius: float) -> list:
     n = math.isqrt(count - 1) + 1
     step = size / (n - 1)
     return [(x0 + i * step, y0 + j * step, radius) for i in range(n) for j in range(n)][:count]
+
+
+def marker_array_bytes(circles) -> bytes:
+    """Return the CDR of a MarkerArray of CYLINDERs (map, ns obstacles, ids 0, 1, ...)."""
+    circles = np.asarray(circles, dtype=float).reshape(-1, 3)
+    writer = MarkerArrayWriter()
+    writer.discs('map', 'obstacles', np.arange(len(circles)), circles[:, 0], circles[:, 1],
+                 circles[:, 2], OBSTACLE_HEIGHT, NO_COLOUR)
+    return writer.data()
 
 
 def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
@@ -63,8 +75,6 @@ def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from std_msgs.msg import String
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'test'))
-    from ros_harness import marker_array_bytes
 
     directory = Path(tempfile.mkdtemp(prefix='hostile_'))
     params, goals, world = write_params(directory, rate, 100)

@@ -24,6 +24,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from nav_msgs.msg import Odometry, Path as PathMsg
+import numpy as np
 from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomically
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -31,6 +32,8 @@ from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
+
+from apf_planner.ros.cdr_writer import MarkerArrayWriter
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -40,6 +43,8 @@ LATCHED_QUEUE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
 DEADLINE = 15.0
 #: A fast simulated node for the topic-level tests (parameter values as params-file text).
 FAST = {'control_rate': '400.0', 'max_speed': '20.0', 'visualization_rate': '50.0'}
+#: The height (m) and colour (rgba) of marker_array_bytes' CYLINDERs: the node reads neither.
+OBSTACLE_HEIGHT, NO_COLOUR = 1.0, (0.0, 0.0, 0.0, 0.0)
 #: An idempotent service request is sent again after this long without a response (s).
 RESEND = 2.0
 
@@ -361,7 +366,6 @@ class ObstaclePlayer:
 
     def position_at(self, index: int, times):
         """Return the (N, 2) positions of obstacle ``index`` at ``times`` (interpolated)."""
-        import numpy as np
         stamps = np.array([s[0] for s in self.samples])
         xy = np.array([s[1][index][:2] for s in self.samples])
         times = np.asarray(times, dtype=float)
@@ -381,51 +385,18 @@ def log_lines(text: str, severity: str = 'INFO') -> list:
     return [line for line in text.splitlines() if line.startswith(f'[{severity}]')]
 
 
-def _template_marker(frame_id: str, ns: str, marker_type: int) -> Marker:
-    marker = Marker(ns=ns, id=0x5A5A5A5A, type=marker_type, action=Marker.ADD)
-    marker.header.frame_id = frame_id
-    marker.pose.position.x, marker.pose.position.y = 1234.5678, -8765.4321
-    marker.pose.orientation.w = 1.0
-    marker.scale.x, marker.scale.y, marker.scale.z = 111.125, 222.375, 1.0
-    return marker
-
-
-def marker_array_bytes(circles, frame_id: str = 'map', ns: str = 'obstacles',
-                       marker_type: int = Marker.CYLINDER) -> bytes:
+def marker_array_bytes(circles, frame_id: str = 'map', ns: str = 'obstacles') -> bytes:
     """
-    Return a serialized MarkerArray of circles [(x, y, radius), ...] (ids 0, 1, ...).
+    Return a serialized MarkerArray of CYLINDERs of circles [(x, y, radius), ...] (ids 0, 1, ...).
 
-    One marker's CDR replicated with numpy: 10^5 markers in a fraction of a second, where
-    building the message objects takes seconds.  rclpy publishes the bytes as they are.
+    Written by the package's MarkerArrayWriter (numpy: 10^5 markers in a second or two, where
+    building the message objects takes far longer); rclpy publishes the bytes as they are.
     """
-    from rclpy.serialization import serialize_message
-    import numpy as np
-    template = _template_marker(frame_id, ns, marker_type)
-    one = serialize_message(MarkerArray(markers=[template]))
-    two = serialize_message(MarkerArray(markers=[template, template]))
-    stride = len(two) - len(one)
-    assert stride % 8 == 0, 'the replicated markers would lose their CDR alignment'
-    chunk = np.frombuffer(two[len(one):], dtype=np.uint8)  # padding, then the 2nd marker
-
-    def offset(value, dtype) -> int:
-        pattern = np.asarray([value], dtype=dtype).tobytes()
-        return bytes(chunk).index(pattern)
-
     circles = np.asarray(circles, dtype=float).reshape(-1, 3)
-    count = len(circles)
-    body = np.tile(chunk, (count, 1))
-    for value, dtype, column in ((0x5A5A5A5A, '<i4', np.arange(count)),
-                                 (1234.5678, '<f8', circles[:, 0]),
-                                 (-8765.4321, '<f8', circles[:, 1]),
-                                 (111.125, '<f8', 2.0 * circles[:, 2]),
-                                 (222.375, '<f8', 2.0 * circles[:, 2])):
-        start = offset(value, dtype)
-        width = np.dtype(dtype).itemsize
-        body[:, start:start + width] = np.ascontiguousarray(column, dtype=dtype).view(
-            np.uint8).reshape(count, width)
-    padding = len(chunk) - (len(one) - 8)  # the first marker starts aligned, unpadded
-    header = one[:4] + np.asarray([count], dtype='<u4').tobytes()
-    return header + body.tobytes()[padding:]
+    writer = MarkerArrayWriter()
+    writer.discs(frame_id, ns, np.arange(len(circles)), circles[:, 0], circles[:, 1],
+                 circles[:, 2], OBSTACLE_HEIGHT, NO_COLOUR)
+    return writer.data()
 
 
 class StampRecorder:
