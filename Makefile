@@ -1,6 +1,7 @@
 # apf_planner: set-up, run and test from a fresh clone (needs only python3).
 #   make run    the planner node on its embedded default world (goal (6.5, 2); Ctrl-C stops)
 #   make test   the whole test suite
+#   make test-core   the core's tests alone, in seconds (no ROS graph, linter or generated examples)
 #   make plan   the offline planner on the same world
 PYTHON ?= python3
 VENV ?= .venv
@@ -12,7 +13,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 ROS_DOMAIN_ID ?= 42
 GOAL ?= [6.5, 2.0]
 
-.PHONY: venv run plan test lint figures benchmark clean
+.PHONY: venv run plan test test-core lint figures benchmark clean
 
 venv: $(VENV)/.installed
 
@@ -31,6 +32,10 @@ plan: venv
 
 test: venv
 	$(BIN)/python -m pytest -q -p no:cacheprovider
+
+# The markers are given by test/conftest.py and registered in setup.cfg.
+test-core: venv
+	$(BIN)/python -m pytest -q -p no:cacheprovider -m "not ros and not slow and not property"
 
 lint: venv
 	$(BIN)/python -m pytest -q -p no:cacheprovider test/test_flake8.py test/test_pep257.py
