@@ -41,8 +41,8 @@ import numpy as np
 
 from apf_planner.ros.cdr_writer import MarkerArrayWriter
 from benchmarks.node_bench import _rss_kib, start_node, stop_node
-from benchmarks.soak import (ERROR, obstacle_markers, RESULTS, ros_session, source, WARNING,
-                             write_params, write_results)
+from benchmarks.soak import (cpu_seconds, obstacle_markers, RESULTS, ros_session,
+                             severe_lines, source, write_params, write_results)
 
 PHASES = ('calm', 'goal flood', 'obstacles 500 Hz', 'huge messages', 'huge messages again',
           'publisher restarts', 'calm again')
@@ -186,7 +186,8 @@ def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
             flood_start[0], burst_start[0] = sent['goals'], sent['obstacle messages']
             huge_stage[0] = 0
             begin = time.monotonic()
-            first_stamp, count_before, cpu_before = time.time(), len(stamps), _cpu(process.pid)
+            first_stamp, count_before = time.time(), len(stamps)
+            cpu_before = cpu_seconds(process.pid)
             while (t := time.monotonic() - begin) < seconds and process.poll() is None:
                 actions[name](time.monotonic(), t)
                 executor.spin_once(timeout_sec=0.0005)
@@ -203,7 +204,7 @@ def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
                 if window.size > 1 else 0.0,
                 'largest_gap_ms': 1e3 * float(periods.max()),
                 'rss_kib': _rss_kib(process.pid),
-                'node_cpu_fraction': (_cpu(process.pid) - cpu_before) / seconds,
+                'node_cpu_fraction': (cpu_seconds(process.pid) - cpu_before) / seconds,
                 'sent': dict(sent)})
             if process.poll() is not None:
                 raise RuntimeError(f'the node exited ({process.returncode}) in {name}')
@@ -211,24 +212,18 @@ def hostile(rate: float = 1000.0, seconds: float = 5.0) -> dict:
         node.destroy_node()
         stop_node(process)
         log.close()
-    output = log_path.read_text()
+    warnings, errors = severe_lines(log_path.read_text())
     calm_rate = phases[0]['ticks_per_s']
     for phase in phases:
         phase['ratio_to_calm'] = phase['ticks_per_s'] / calm_rate if calm_rate else 0.0
     result = {'rate_hz': rate, 'phase_s': seconds, 'obstacles': 100, 'phases': phases,
-              'node_warnings': [line for line in output.splitlines() if WARNING.match(line)],
-              'node_errors': [line for line in output.splitlines() if ERROR.match(line)],
+              'node_warnings': warnings, 'node_errors': errors,
               'source': source()}
     with contextlib.suppress(OSError):
         log_path.unlink()
         params.unlink()
         directory.rmdir()
     return result
-
-
-def _cpu(pid: int) -> float:
-    from benchmarks.soak import cpu_seconds
-    return cpu_seconds(pid)
 
 
 def markdown(result: dict) -> str:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import json
 import os
 from pathlib import Path
@@ -76,6 +77,13 @@ def stop_node(process: subprocess.Popen) -> None:
         process.wait()
 
 
+def spin_executor(executor, duration: float, until=None) -> None:
+    """Spin ``executor`` for ``duration`` s, or until ``until()`` returns true."""
+    deadline = time.monotonic() + duration
+    while time.monotonic() < deadline and not (until and until()):
+        executor.spin_once(timeout_sec=0.001)
+
+
 def _rss_kib(pid: int) -> int:
     for line in Path(f'/proc/{pid}/status').read_text().splitlines():
         if line.startswith('VmRSS:'):
@@ -122,10 +130,7 @@ def run_rate(rate: float, seconds: float, rss_ticks: int = 0) -> dict:
                              latched)
     goal_pub = node.create_publisher(PoseStamped, 'goal_pose', 10)
 
-    def spin_for(duration, until=None):
-        deadline = time.monotonic() + duration
-        while time.monotonic() < deadline and not (until and until()):
-            executor.spin_once(timeout_sec=0.001)
+    spin_for = functools.partial(spin_executor, executor)
 
     def send(index):
         message = PoseStamped()

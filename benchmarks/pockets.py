@@ -89,6 +89,18 @@ def _random_job(args) -> tuple:
     return case, kinematics, run(case, np.array(case.start), np.array(case.goal), kinematics)
 
 
+def _run_all(job, jobs: list, workers: int) -> list:
+    """Return [job(j) for j in jobs], on ``workers`` processes; print the wall time."""
+    started = time.perf_counter()
+    if workers > 1:
+        with multiprocessing.Pool(workers) as pool:
+            results = pool.map(job, jobs, chunksize=1)
+    else:
+        results = [job(j) for j in jobs]
+    print(f'({time.perf_counter() - started:.0f} s wall)', file=sys.stderr)
+    return results
+
+
 def random_table(results: list) -> str:
     """Markdown summary of the held-out runs: per radius and kinematics, then the failures."""
     lines = ['| robot_radius | kinematics | reached | min body clearance (m) | mean time (s) |',
@@ -159,15 +171,8 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     jobs = [(n, k, 'holonomic') for n in names for k in range(STARTS)]
     jobs += [(n, k, 'differential') for n in names if n in args.differential
              for k in range(STARTS)]
-    started = time.perf_counter()
-    if args.jobs > 1:
-        with multiprocessing.Pool(args.jobs) as pool:
-            results = pool.map(_job, jobs, chunksize=1)
-    else:
-        results = [_job(j) for j in jobs]
-    text = table(results, ['holonomic', 'differential'])
+    text = table(_run_all(_job, jobs, args.jobs), ['holonomic', 'differential'])
     print(text)
-    print(f'({time.perf_counter() - started:.0f} s wall)', file=sys.stderr)
     if args.out:
         with open(args.out, 'w') as handle:
             handle.write('# U traps and pockets seen by a simulated lidar '
@@ -178,15 +183,8 @@ def random_main(args) -> None:
     """Run the held-out random worlds, holonomic and differential; print (and write)."""
     jobs = [(args.random, args.seed, i, k) for i in range(args.random)
             for k in ('holonomic', 'differential')]
-    started = time.perf_counter()
-    if args.jobs > 1:
-        with multiprocessing.Pool(args.jobs) as pool:
-            results = pool.map(_random_job, jobs, chunksize=1)
-    else:
-        results = [_random_job(j) for j in jobs]
-    text = random_table(results)
+    text = random_table(_run_all(_random_job, jobs, args.jobs))
     print(text)
-    print(f'({time.perf_counter() - started:.0f} s wall)', file=sys.stderr)
     if args.out and args.out != DEFAULT_OUT:
         with open(args.out, 'w') as handle:
             handle.write(f'# Held-out random U worlds (python -m benchmarks.pockets --random '

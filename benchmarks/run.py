@@ -220,39 +220,39 @@ def markdown(results: dict) -> str:
     costs = results.get('step_cost', {})
     if costs:
         keys = list(next(iter(costs.values())))
-        lines += ['', '## Per-call cost (us, best of 7) against the obstacle count M', '',
-                  '| M | ' + ' | '.join(keys) + ' |', '|---' * (len(keys) + 1) + '|']
-        for m, row in costs.items():
-            lines.append(f'| {m} | ' + ' | '.join(f'{row[k]:.1f}' for k in keys) + ' |')
-    paper = results.get('paper_worlds', {})
-    if paper:
-        lines += ['', '## Paper worlds: a full plan', '',
-                  '| world / method | status | steps | path length (m) | plan (ms) |',
-                  '|---|---|---|---|---|']
-        for name, row in paper.items():
-            lines.append(f"| {name} | {row['status']} | {row['steps']} | "
-                         f"{row['path_length']:.2f} | {row['plan_ms']:.2f} |")
-    building = results.get('world_building', {})
-    if building:
-        lines += ['', '## World building: circles to a valid sphere world (ms, best of 3)', '',
-                  '| circles | build_sphere_world | World validation | planning obstacles |',
-                  '|---|---|---|---|']
-        for n, row in building.items():
-            lines.append(f"| {n} | {row['build_ms']:.1f} | {row['validate_ms']:.1f} | "
-                         f"{row['obstacles']} |")
-    scans = results.get('scan', {})
-    if scans:
-        lines += ['', '## Scan to obstacles (a room with pillars and boxes)', '',
-                  '| beams | mean (ms) | worst (ms) | clearance check (us) | circles |',
-                  '|---|---|---|---|---|']
-        for row in scans.values():
-            lines.append(f"| {row['beams']} | {row['mean_ms']:.3f} | {row['worst_ms']:.3f} | "
-                         f"{row['clearance_us']:.1f} | {row['circles']:.1f} |")
+        lines += _table('Per-call cost (us, best of 7) against the obstacle count M',
+                        ['M'] + keys, [[m] + [f'{row[k]:.1f}' for k in keys]
+                                       for m, row in costs.items()])
+    lines += _table('Paper worlds: a full plan',
+                    ['world / method', 'status', 'steps', 'path length (m)', 'plan (ms)'],
+                    [[name, row['status'], row['steps'], f"{row['path_length']:.2f}",
+                      f"{row['plan_ms']:.2f}"]
+                     for name, row in results.get('paper_worlds', {}).items()])
+    lines += _table('World building: circles to a valid sphere world (ms, best of 3)',
+                    ['circles', 'build_sphere_world', 'World validation',
+                     'planning obstacles'],
+                    [[n, f"{row['build_ms']:.1f}", f"{row['validate_ms']:.1f}",
+                      row['obstacles']]
+                     for n, row in results.get('world_building', {}).items()])
+    lines += _table('Scan to obstacles (a room with pillars and boxes)',
+                    ['beams', 'mean (ms)', 'worst (ms)', 'clearance check (us)', 'circles'],
+                    [[row['beams'], f"{row['mean_ms']:.3f}", f"{row['worst_ms']:.3f}",
+                      f"{row['clearance_us']:.1f}", f"{row['circles']:.1f}"]
+                     for row in results.get('scan', {}).values()])
     for section in ('node', 'peers'):
         if results.get(section):
             lines += ['', f'## {section}', '', '```', json.dumps(results[section], indent=2),
                       '```']
     return '\n'.join(lines) + '\n'
+
+
+def _table(title: str, columns: list, rows: list) -> list:
+    """Return the lines of a titled Markdown table (none when there are no rows)."""
+    if not rows:
+        return []
+    return (['', f'## {title}', '', '| ' + ' | '.join(columns) + ' |',
+             '|---' * len(columns) + '|']
+            + ['| ' + ' | '.join(str(cell) for cell in row) + ' |' for row in rows])
 
 
 def _fmt(value, spec):

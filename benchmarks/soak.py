@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 from array import array
 import contextlib
+import functools
 import json
 import math
 import os
@@ -34,12 +35,19 @@ import time
 import numpy as np
 
 from apf_planner.sim.random_worlds import random_scenario
-from benchmarks.node_bench import _rss_kib, start_node, stop_node
+from benchmarks.node_bench import _rss_kib, spin_executor, start_node, stop_node
 
 RESULTS = Path(__file__).resolve().parent / 'results'
 #: Node log lines at these severities count as warnings / errors.
 WARNING = re.compile(r'^\[WARN\]', re.MULTILINE)
 ERROR = re.compile(r'^\[(ERROR|FATAL)\]', re.MULTILINE)
+
+
+def severe_lines(output: str) -> tuple:
+    """Return (the WARN lines, the ERROR and FATAL lines) of a node's log."""
+    lines = output.splitlines()
+    return ([line for line in lines if WARNING.match(line)],
+            [line for line in lines if ERROR.match(line)])
 
 
 def write_params(directory: Path, rate: float, obstacles: int, seed: int = 2024) -> tuple:
@@ -141,10 +149,7 @@ def soak(ticks: int = 100000, rate: float = 1000.0, obstacles: int = 100,
     fixed_markers = obstacle_markers(world)
     obstacles_pub = node.create_publisher(type(fixed_markers), 'obstacles', latched)
 
-    def spin_for(duration, until=None):
-        deadline = time.monotonic() + duration
-        while time.monotonic() < deadline and not (until and until()):
-            executor.spin_once(timeout_sec=0.001)
+    spin_for = functools.partial(spin_executor, executor)
 
     def send_goal(index):
         message = PoseStamped()
@@ -200,9 +205,7 @@ def soak(ticks: int = 100000, rate: float = 1000.0, obstacles: int = 100,
         node.destroy_node()
         stop_node(process)
         log.close()
-    output = log_path.read_text()
-    warnings = [line for line in output.splitlines() if WARNING.match(line)]
-    errors = [line for line in output.splitlines() if ERROR.match(line)]
+    warnings, errors = severe_lines(log_path.read_text())
     tick_stamps = np.frombuffer(stamps, dtype=float)[first:]
     periods = np.diff(tick_stamps)
     late = periods[periods > 1.5 / rate]
