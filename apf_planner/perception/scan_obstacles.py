@@ -99,10 +99,14 @@ objects or pieces), O(N log N) in the N points; typically 1-3 rounds.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Optional, Sequence, Union
 
 import numpy as np
+
+from ..world.disks import jump_to_roots, overlapping_pairs
+from ..world.geometry import is_full_scan, nearest_segment_distance, norm
+from .scan_points import bin_points, MAX_BINS, objects, polylines, scan_points
 
 #: Of two overlapping circles both give way when their (weighted) radii are this close.
 _GIVE_WAY_RATIO = 0.7
@@ -110,8 +114,8 @@ _GIVE_WAY_RATIO = 0.7
 _WHOLE_OBJECT_WEIGHT = 0.5
 #: Neighbouring pieces share a slab boundary when their axes differ by less than 30 degrees.
 _LINK_COS = np.cos(np.radians(30.0))
-#: Up to this many circles the overlap check takes all pairs, beyond it a sweep along x.
-_DENSE_PAIRS = 160
+#: The broad phase's margin (m) over the exact overlap rule: rounding never drops a pair.
+_PAIR_SLACK = 1e-9
 #: A piece of length l, n points and noise sigma is split for an overlap only if
 #: l^2 >= _NOISE_SPLIT sigma^2 (n - 1): the halves of a noisier one would overlap again.
 _NOISE_SPLIT = 32.0
@@ -124,66 +128,9 @@ _TINY = 1e-12
 Points = Union[Sequence[float], np.ndarray]
 
 
-def _norm(v: np.ndarray) -> np.ndarray:
-    return np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1])
-
-
-# --- the per-step safety check ----------------------------------------------------------
-
-def _segment_arrays(segments: np.ndarray) -> tuple:
-    """Return (ax, ay, bx, by, 1 / |b|^2) of segments a -> a + b (zero-length: 0)."""
-    segments = np.asarray(segments, dtype=float).reshape(-1, 2, 2)
-    ax, ay = segments[:, 0, 0].copy(), segments[:, 0, 1].copy()
-    bx, by = segments[:, 1, 0] - ax, segments[:, 1, 1] - ay
-    length2 = bx * bx + by * by
-    inv = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > _TINY)
-    return ax, ay, bx, by, inv
-
-
-def _clearance(q: Points, arrays: tuple) -> Union[float, np.ndarray]:
-    """Distance from q (2,) or (..., 2) to the nearest of the prepared segments."""
-    ax, ay, bx, by, inv = arrays
-    q = np.asarray(q, dtype=float)
-    if q.ndim == 1:
-        if ax.size == 0:
-            return float('inf')
-        dx = q[0] - ax
-        dy = q[1] - ay
-        t = dx * bx
-        t += dy * by
-        t *= inv
-        np.clip(t, 0.0, 1.0, out=t)
-        dx -= t * bx
-        dy -= t * by
-        dx *= dx
-        dy *= dy
-        dx += dy
-        return float(np.sqrt(dx.min()))
-    shape = q.shape[:-1]
-    flat = q.reshape(-1, 2)
-    out = np.full(flat.shape[0], np.inf)
-    if ax.size:
-        chunk = max(1, 2 ** 18 // ax.size)
-        for lo in range(0, flat.shape[0], chunk):
-            dx = flat[lo:lo + chunk, 0, None] - ax
-            dy = flat[lo:lo + chunk, 1, None] - ay
-            t = np.clip((dx * bx + dy * by) * inv, 0.0, 1.0)
-            dx -= t * bx
-            dy -= t * by
-            out[lo:lo + chunk] = np.sqrt((dx * dx + dy * dy).min(axis=1))
-    return out.reshape(shape)
-
-
 def segment_clearance(q: Points, segments: np.ndarray) -> Union[float, np.ndarray]:
-    """
-    Return the distance from q to the nearest segment (inf when there is none).
-
-    ``q`` is one point (2,) (returns a float) or an array (..., 2) (returns (...,));
-    ``segments`` is (S, 2, 2), segment i from ``segments[i, 0]`` to ``segments[i, 1]``; a
-    zero-length segment is a point.  For many calls on the same segments use
-    ``ScanObstacles.clearance``, which prepares them once.
-    """
-    return _clearance(q, _segment_arrays(segments))
+    """Return the distance from q (2,) or (..., 2) to the nearest segment (inf: none)."""
+    return nearest_segment_distance(q, segments)
 
 
 @dataclass(frozen=True)
@@ -221,58 +168,22 @@ class ScanObstacles:
     beam_indices: np.ndarray
     overlapping_pairs: int = 0
     robot_covered: bool = False
-    _arrays: tuple = field(init=False, repr=False, compare=False)
+    polyline_count: int = -1
 
-    def __post_init__(self) -> None:
-        """Prepare the segment arrays once, for a fast ``clearance``."""
-        object.__setattr__(self, '_arrays', _segment_arrays(self.segments))
+    @property
+    def polylines(self) -> np.ndarray:
+        """Return the objects' polylines: the segments before the bin rule's covers."""
+        count = len(self.segments) if self.polyline_count < 0 else self.polyline_count
+        return self.segments[:count]
+
+    @property
+    def covers(self) -> np.ndarray:
+        """Return the bin rule's cover segments (none unless the scan was binned)."""
+        return self.segments[len(self.polylines):]
 
     def clearance(self, q: Points) -> Union[float, np.ndarray]:
         """Return the distance from q (2,) or (..., 2) to the nearest segment (inf: none)."""
-        return _clearance(q, self._arrays)
-
-
-# --- rules 1-3: points and objects ------------------------------------------------------
-
-def _scan_points(ranges: np.ndarray, angle_min: float, increment: float, range_min: float,
-                 range_max: float, sensor: np.ndarray, yaw: float, center: np.ndarray,
-                 radius: float) -> tuple:
-    """Rules 1-2: the (N, 2) valid points inside the workspace and their beam indices."""
-    with np.errstate(invalid='ignore'):
-        beams = np.flatnonzero((ranges >= range_min) & (ranges < range_max))
-    theta = (angle_min + yaw) + increment * beams
-    x = sensor[0] + ranges[beams] * np.cos(theta)
-    y = sensor[1] + ranges[beams] * np.sin(theta)
-    dx, dy = x - center[0], y - center[1]
-    inside = dx * dx + dy * dy <= radius * radius
-    return np.column_stack([x[inside], y[inside]]), beams[inside]
-
-
-def _objects(pts: np.ndarray, beams: np.ndarray, join: float, full: bool) -> tuple:
-    """Rule 3: rotate an object across the scan's start to the front; breaks and ring."""
-    m = len(pts)
-    step = pts[1:] - pts[:-1]
-    breaks = ~(step[:, 0] * step[:, 0] + step[:, 1] * step[:, 1] < join * join)
-    closed = False
-    if full and m > 2 and _norm(pts[-1] - pts[0]) < join:
-        if breaks.any():
-            shift = int(np.argmax(breaks)) + 1
-            pts = np.concatenate([pts[shift:], pts[:shift]])
-            beams = np.concatenate([beams[shift:], beams[:shift]])
-            breaks = np.concatenate([breaks[shift:], [False], breaks[:shift - 1]])
-        else:
-            closed = True
-    return pts, beams, breaks, closed
-
-
-def _segments(pts: np.ndarray, breaks: np.ndarray, closed: bool, starts: np.ndarray,
-              counts: np.ndarray) -> np.ndarray:
-    """Rule 3: the polyline of every object as (S, 2, 2) segments."""
-    joined = np.flatnonzero(~breaks)
-    single = starts[counts == 1]
-    a = np.concatenate([joined, [len(pts) - 1] if closed else [], single]).astype(int)
-    b = np.concatenate([joined + 1, [0] if closed else [], single]).astype(int)
-    return np.stack([pts[a], pts[b]], axis=1)
+        return nearest_segment_distance(q, self.segments)
 
 
 # --- rule 5: an object in one circle ----------------------------------------------------
@@ -473,42 +384,23 @@ def _overlapping_pairs(centers: np.ndarray, radii: np.ndarray) -> tuple:
     Return the pairs (i, j) of overlapping circles (gap <= 0) and whether j contains i.
 
     A pair is listed once, as (i, j) with the smaller circle first (ties: the higher index
-    first).
+    first), in the order of (min(i, j), max(i, j)).  The broad phase is world/disks.py's
+    (O(K log K) for K circles whatever their layout), widened by _PAIR_SLACK so that the
+    exact rule below decides every touching pair.
     """
-    k = len(radii)
     none = np.empty(0, dtype=int)
-    if k < 2:
+    finite = np.isfinite(radii) & np.all(np.isfinite(centers), axis=1)
+    if np.count_nonzero(finite) < 2:
         return none, none, np.empty(0, dtype=bool)
-    if k <= _DENSE_PAIRS:                  # few circles: all pairs at once
-        cx, cy = centers[:, 0], centers[:, 1]
-        dx, dy = cx[:, None] - cx, cy[:, None] - cy
-        reach = radii[:, None] + radii
-        a, b = np.nonzero(dx * dx + dy * dy <= reach * reach)
-        upper = a < b
-        a, b = a[upper], b[upper]
-        dist = np.hypot(cx[a] - cx[b], cy[a] - cy[b])
-    else:
-        a, b, dist = _swept_pairs(centers, radii)
+    index = np.flatnonzero(finite)
+    a, b = overlapping_pairs(centers[index], radii[index], _PAIR_SLACK)
+    a, b = index[a], index[b]
+    dist = np.hypot(centers[a, 0] - centers[b, 0], centers[a, 1] - centers[b, 1])
     hit = dist - radii[a] - radii[b] <= 0.0
     a, b, dist = a[hit], b[hit], dist[hit]
     swap = (radii[a] > radii[b]) | ((radii[a] == radii[b]) & (a < b))
     a, b = np.where(swap, b, a), np.where(swap, a, b)
     return a, b, dist + radii[a] <= radii[b]
-
-
-def _swept_pairs(centers: np.ndarray, radii: np.ndarray) -> tuple:
-    """Return the candidate pairs (a, b) whose x-extents overlap, and their distances."""
-    k = len(radii)
-    order = np.argsort(centers[:, 0], kind='stable')
-    x = centers[order, 0]
-    hi = np.searchsorted(x, x + radii[order] + radii.max(), side='right')
-    lo = np.arange(1, k + 1)
-    n = np.maximum(hi - lo, 0)
-    total = int(n.sum())
-    a = np.repeat(np.arange(k), n)
-    b = order[lo[a] + (np.arange(total) - np.repeat(np.cumsum(n) - n, n))]
-    a = order[a]
-    return a, b, _norm(centers[a] - centers[b])
 
 
 def _corners(px: np.ndarray, py: np.ndarray, starts: np.ndarray, ends: np.ndarray,
@@ -558,7 +450,7 @@ def scan_to_obstacles(ranges: Sequence[float], angle_min: float, angle_increment
                       robot_position: Optional[Sequence[float]] = None,
                       max_piece_length: float = 0.8, min_radius: float = 0.05,
                       max_fit_radius: float = 1.0, fit_tolerance: float = 0.03,
-                      max_iterations: int = 8) -> ScanObstacles:
+                      max_iterations: int = 8, max_bins: int = MAX_BINS) -> ScanObstacles:
     """
     Return the obstacles of one scan (rules 1-7 of the module docstring).
 
@@ -575,10 +467,11 @@ def scan_to_obstacles(ranges: Sequence[float], angle_min: float, angle_increment
     robot = sensor if robot_position is None else np.asarray(robot_position, float).reshape(2)
     robot_radius = float(robot_radius)
 
-    pts, beams = _scan_points(r, float(angle_min), increment, float(range_min),
-                              float(range_max), sensor, yaw,
-                              np.asarray(workspace_center, dtype=float).reshape(2),
-                              float(workspace_radius))
+    pts, beams = scan_points(r, float(angle_min), increment, float(range_min),
+                             float(range_max), sensor, yaw,
+                             np.asarray(workspace_center, dtype=float).reshape(2),
+                             float(workspace_radius))
+    pts, beams, covers = bin_points(pts, beams, r, r.size, max_bins)
     m = len(pts)
     if m == 0:
         index = np.empty(0, dtype=int)
@@ -586,12 +479,12 @@ def scan_to_obstacles(ranges: Sequence[float], angle_min: float, angle_increment
                              index, beams)
 
     join = max(float(cluster_tolerance), 2.0 * robot_radius)
-    full = r.size * abs(increment) >= 2.0 * np.pi - 0.5 * abs(increment)
-    pts, beams, breaks, closed = _objects(pts, beams, join, full)
+    full = is_full_scan(r.size, increment)
+    pts, beams, breaks, closed = objects(pts, beams, join, full)
     obj_starts = np.concatenate([[0], np.flatnonzero(breaks) + 1])
     obj_counts = np.diff(np.append(obj_starts, m))
     labels = np.repeat(np.arange(len(obj_starts)), obj_counts)
-    segments = _segments(pts, breaks, closed, obj_starts, obj_counts)
+    segments = polylines(pts, breaks, closed, obj_starts, obj_counts)
 
     # Rule 4: pieces.
     px, py = pts[:, 0].copy(), pts[:, 1].copy()
@@ -615,7 +508,7 @@ def scan_to_obstacles(ranges: Sequence[float], angle_min: float, angle_increment
                                                fit_tolerance)         # rule 5
     part_units = units[part_starts + part_counts - 1] - units[part_starts]
     if closed and len(part_starts) == 1:
-        part_units = part_units + _norm(pts[-1] - pts[0]) / max(local[-1], _TINY)
+        part_units = part_units + norm(pts[-1] - pts[0]) / max(local[-1], _TINY)
     whole_part = round_ | (whole_r <= np.minimum.reduceat(local, part_starts) / np.sqrt(2.0))
     n_pieces = np.where(whole_part, 1, np.maximum(1, np.ceil(part_units))).astype(int)
     index = np.clip(np.floor((units - units[part_starts][part])
@@ -650,7 +543,7 @@ def scan_to_obstacles(ranges: Sequence[float], angle_min: float, angle_increment
         pairs = _overlapping_pairs(centers, radii)
         i, j = pairs[0][~pairs[2]], pairs[1][~pairs[2]]    # one inside another: dropped below
         near = np.logical_or.reduceat(robot_near, starts)
-        robot_bad = (_norm(centers - robot) <= radii + robot_radius) & ~near
+        robot_bad = (norm(centers - robot) <= radii + robot_radius) & ~near
         if (len(i) == 0 and not robot_bad.any()) or round_no == max_iterations:
             break
         # too small, or too noisy, to split for an overlap
@@ -690,15 +583,13 @@ def scan_to_obstacles(ranges: Sequence[float], angle_min: float, angle_increment
     keep[i[inside]] = False
     host = np.arange(len(radii))
     host[i[inside]] = j[inside]
-    while True:                            # follow chains: a inside b inside c
-        deeper = host[host]
-        if np.array_equal(deeper, host):
-            break
-        host = deeper
+    host = jump_to_roots(host)             # follow chains: a inside b inside c
     renumber = np.cumsum(keep) - 1
     circle_of_point = np.empty(m, dtype=int)
     circle_of_point[order] = renumber[host[owner]]
     centers, radii = centers[keep], radii[keep]
-    return ScanObstacles(centers, radii, pts, segments, labels, circle_of_point, beams,
+    return ScanObstacles(centers, radii, pts, np.concatenate([segments, covers]), labels,
+                         circle_of_point, beams,
                          overlapping_pairs=int(np.count_nonzero(~inside)),
-                         robot_covered=bool(robot_bad[keep].any()))
+                         robot_covered=bool(robot_bad[keep].any()),
+                         polyline_count=len(segments))

@@ -304,12 +304,21 @@ def _hook_and_jump(parent: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarr
             break
         i, j, pi, pj = i[unsettled], j[unsettled], pi[unsettled], pj[unsettled]
         parent[np.maximum(pi, pj)] = np.minimum(pi, pj)
-        while True:
-            jumped = parent[parent]
-            if np.array_equal(jumped, parent):
-                break
-            parent = jumped
+        parent = jump_to_roots(parent)
     return parent
+
+
+def jump_to_roots(parent: np.ndarray) -> np.ndarray:
+    """
+    Return the root of every node of the forest ``parent`` (roots: parent[v] = v).
+
+    Pointer jumping: parent <- parent[parent] until nothing changes, O(n log depth).
+    """
+    while True:
+        jumped = parent[parent]
+        if np.array_equal(jumped, parent):
+            return parent
+        parent = jumped
 
 
 def connected_components(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:

@@ -1,0 +1,151 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+A scan's ranges as points and objects: the free-space, workspace, bin and object rules.
+
+* **The free-space rule.**  A beam gives a point only if ``range_min <= range < range_max``:
+  NaN, inf and ranges outside that interval are free space; a reading *exactly at*
+  ``range_max`` is free too (many drivers report ``range_max`` for "no return").  Beam ``i``
+  points along ``yaw + angle_min + i * angle_increment`` from the sensor.
+* **The workspace rule.**  Points outside the workspace disk are dropped one by one: a wall
+  that crosses the workspace boundary keeps its inside part.
+* **The bin rule** (bounded cost per scan whatever its size).  A scan of more than
+  ``max_bins`` (default MAX_BINS) beams is cut into ``ceil(n / g)`` bins of
+  ``g = ceil(n / max_bins)`` consecutive beams (a fixed angular resolution of
+  ``g * angle_increment``); of every bin only the nearest point goes on (conservative: in
+  every direction of the bin the nearest return stays, nothing nearer is invented).  The
+  other points of a bin (behind the nearest one, within the bin's width) must stay covered
+  by the safety check (world/free_space.py: a segment ``s`` blocks the robot's centre within
+  ``|s| / 2 + robot_radius`` of it): the bin's points, sorted by range, are cut into at most
+  MAX_LAYERS *layers* at their largest range gaps (a pillar's edge in front of a far wall:
+  two layers), and each layer gets one *cover segment* from its nearest to its farthest
+  point, lengthened at both ends until every point of the layer lies within half its length
+  of it.  So every valid point inside the workspace lies within ``|s| / 2`` of some segment
+  (exactly: a point of the polylines is an end of one), with at most
+  ``MAX_LAYERS * max_bins`` cover segments.  The price, only for scans denser than the bins:
+  a layer whose points spread far in range (pure noise) gets a long segment, whose half
+  length blocks free space around it -- conservative, never unsafe.
+* **The object rule.**  Consecutive points (in beam order) belong to one object when they
+  are closer than ``join``; beams dropped between them do not break an object by
+  themselves.  In a full scan (``is_full_scan``) the last point and the first are
+  consecutive too; if every consecutive pair is joined, the object is a closed ring.  The
+  polyline of every object joins its consecutive points (a ring closed; an isolated point is
+  a zero-length segment).
+
+Cost: O(n) memory and O(n log n) time in the n beams (one sort, for the bin rule), then
+O(B) with B <= max_bins points for everything after it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..world.geometry import norm, point_segment_distance
+
+#: The bin rule's largest number of bins per scan: 2048 bins over a full turn are 0.18
+#: degrees wide (3.7 cm at 12 m), finer than the robot and than the 360-2000 beams of common
+#: lidars (which therefore pass unchanged); the planning rules after it cost O(B log B).
+MAX_BINS = 2048
+
+#: The bin rule's largest number of range layers per bin (each with one cover segment): a
+#: bin is rarely crossed by more than a few surfaces (an edge in front of a wall, a mixed
+#: return between them); more layers would only tighten the covers of pure noise.
+MAX_LAYERS = 4
+
+#: Relative slack of a cover segment's half length over its farthest point (rounding).
+_COVER_SLACK = 1e-9
+
+
+def scan_points(ranges: np.ndarray, angle_min: float, increment: float, range_min: float,
+                range_max: float, sensor: np.ndarray, yaw: float, center: np.ndarray,
+                radius: float) -> tuple:
+    """The free-space and workspace rules: the (N, 2) valid points and their beam indices."""
+    with np.errstate(invalid='ignore'):
+        beams = np.flatnonzero((ranges >= range_min) & (ranges < range_max))
+    theta = (angle_min + yaw) + increment * beams
+    x = sensor[0] + ranges[beams] * np.cos(theta)
+    y = sensor[1] + ranges[beams] * np.sin(theta)
+    dx, dy = x - center[0], y - center[1]
+    inside = dx * dx + dy * dy <= radius * radius
+    return np.column_stack([x[inside], y[inside]]), beams[inside]
+
+
+def bin_points(pts: np.ndarray, beams: np.ndarray, ranges: np.ndarray, n_beams: int,
+               max_bins: int = MAX_BINS) -> tuple:
+    """
+    The bin rule: return (points, beams, cover segments (C, 2, 2)) of the nearest points.
+
+    ``pts``, ``beams`` are the valid points and their beam indices (ascending), ``ranges``
+    the scan's ranges, ``n_beams`` its beam count.  With at most ``max_bins`` beams the
+    points pass unchanged, with no cover segment.
+    """
+    if max_bins < 1:
+        raise ValueError(f'max_bins must be at least 1, got {max_bins}')
+    group = -(-int(n_beams) // int(max_bins))
+    if group <= 1 or len(beams) == 0:
+        return pts, beams, np.empty((0, 2, 2))
+    bins = beams // group
+    distance = ranges[beams]
+    order = np.lexsort((distance, bins))        # by bin, then range (ties: beam order)
+    bins, distance = bins[order], distance[order]
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = bins[1:] != bins[:-1]
+    kept = order[first]
+    return pts[kept], beams[kept], _covers(pts[order], bins, distance, first)
+
+
+def _covers(pts: np.ndarray, bins: np.ndarray, distance: np.ndarray,
+            first: np.ndarray) -> np.ndarray:
+    """Cover segments of the layers of every bin (points sorted by bin, then range)."""
+    m = len(pts)
+    gap = np.diff(distance)
+    inner = np.flatnonzero(~first[1:] & (gap > 0.0))   # cut candidates: i | i + 1
+    # the MAX_LAYERS - 1 widest gaps of every bin cut it: rank the gaps within their bin
+    by_gap = inner[np.lexsort((-gap[inner], bins[inner]))]
+    new_bin = np.ones(len(by_gap), dtype=bool)
+    new_bin[1:] = bins[by_gap][1:] != bins[by_gap][:-1]
+    start = np.flatnonzero(new_bin)
+    rank = np.arange(len(by_gap)) - np.repeat(start, np.diff(np.append(start, len(by_gap))))
+    cut = first.copy()
+    cut[by_gap[rank < MAX_LAYERS - 1] + 1] = True
+    starts = np.flatnonzero(cut)
+    ends = np.append(starts[1:], m)
+    layer = np.repeat(np.arange(len(starts)), ends - starts)
+    a, b = pts[starts], pts[ends - 1]
+    need = np.maximum.reduceat(point_segment_distance(pts, a[layer], b[layer]), starts)
+    chord = b - a
+    length = np.hypot(chord[:, 0], chord[:, 1])
+    extra = np.maximum(need * (1.0 + _COVER_SLACK) - 0.5 * length, 0.0)
+    unit = chord / np.maximum(length, np.finfo(float).tiny)[:, None]
+    unit[length == 0.0] = (1.0, 0.0)
+    # a layer of one point that is its bin's kept point is in the polylines already
+    lone = (ends - starts == 1) & first[starts]
+    a, b, extra, unit = a[~lone], b[~lone], extra[~lone], unit[~lone]
+    return np.stack([a - extra[:, None] * unit, b + extra[:, None] * unit], axis=1)
+
+
+def objects(pts: np.ndarray, beams: np.ndarray, join: float, full: bool) -> tuple:
+    """The object rule: rotate an object across the scan's start to the front; breaks, ring."""
+    m = len(pts)
+    step = pts[1:] - pts[:-1]
+    breaks = ~(step[:, 0] * step[:, 0] + step[:, 1] * step[:, 1] < join * join)
+    closed = False
+    if full and m > 2 and norm(pts[-1] - pts[0]) < join:
+        if breaks.any():
+            shift = int(np.argmax(breaks)) + 1
+            pts = np.concatenate([pts[shift:], pts[:shift]])
+            beams = np.concatenate([beams[shift:], beams[:shift]])
+            breaks = np.concatenate([breaks[shift:], [False], breaks[:shift - 1]])
+        else:
+            closed = True
+    return pts, beams, breaks, closed
+
+
+def polylines(pts: np.ndarray, breaks: np.ndarray, closed: bool, starts: np.ndarray,
+              counts: np.ndarray) -> np.ndarray:
+    """The object rule: the polyline of every object as (S, 2, 2) segments."""
+    joined = np.flatnonzero(~breaks)
+    single = starts[counts == 1]
+    a = np.concatenate([joined, [len(pts) - 1] if closed else [], single]).astype(int)
+    b = np.concatenate([joined + 1, [0] if closed else [], single]).astype(int)
+    return np.stack([pts[a], pts[b]], axis=1)
