@@ -95,7 +95,7 @@ def test_a_wall_behind_an_edge_gets_tight_covers_not_one_long_one():
     assert np.array_equal(kept, pts[:1])
     assert 1 <= len(covers) <= MAX_LAYERS
     assert np.all(np.hypot(*(covers[:, 1] - covers[:, 0]).T) < 0.05)
-    assert np.all(outside_segments(pts, covers) <= TOL)
+    assert np.all(outside_segments(pts[1:], covers) <= TOL)    # the kept one: a polyline
 
 
 def test_a_bin_has_at_most_max_layers_covers():
