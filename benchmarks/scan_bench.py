@@ -5,13 +5,16 @@ The cost of turning a lidar scan into obstacles (apf_planner.perception.scan_obs
 
     python -m benchmarks.scan_bench [--scans 20] [--repeats 10]
 
-A realistic room: a 10 m x 10 m square room with 5 pillars (radius 0.15-0.4 m) and 2 boxes,
-a robot of radius 0.2 m at seeded random free poses, a full-turn lidar with 1 cm range noise,
-360 and 2000 beams.  Prints, per beam count, the mean time of ``scan_to_obstacles`` over all
-calls, over the fastest of 5 batches per scan (less disturbed by other processes) and for
-the slowest scan, the time of ``ScanObstacles.clearance`` at one point (fastest batch), the
-mean circle count and how many scans kept overlapping circles.  Nothing here asserts;
-tests never time.
+Clean scans: a 10 m x 10 m square room with 5 pillars (radius 0.15-0.4 m) and 2 boxes, a
+robot of radius 0.2 m at seeded random free poses, a full-turn lidar with 1 cm range noise,
+360 and 2000 beams.  Noisy scans (the worst case: about one object per beam): every range
+uniform in [0, 1.2 range_max), 2000 and 10^4 beams (the bin rule of scan_points.py keeps
+the 10^4 beams' nearest return per bin).  Prints, per case, the mean time of
+``scan_to_obstacles`` over all calls, over the fastest of 5 batches per scan (less disturbed
+by other processes) and for the slowest scan, the time of the safety check
+(``FreeSpace.clearance`` with the scan's segments, world/free_space.py) at the sensor
+(fastest batch), the mean circle and segment counts and how many scans kept overlapping
+circles.  Nothing here asserts; tests never time.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import numpy as np
 
 from apf_planner.perception.scan_obstacles import scan_to_obstacles
 from apf_planner.sim.scan_simulation import simulate_scan
+from apf_planner.world.free_space import FreeSpace
 
 HALF_SIZE = 5.0
 PILLARS = [(2.0, 1.5, 0.3), (-1.5, 2.5, 0.2), (1.0, -2.5, 0.4), (-3.0, -1.0, 0.15),
@@ -58,13 +62,24 @@ def _times(function, repeats: int, batches: int = 5) -> tuple:
     return float(np.mean(batch)), float(np.min(batch))
 
 
-def run(n_beams: int, scans: int, repeats: int) -> dict:
-    """Time ``scan_to_obstacles`` (and the clearance check) on ``scans`` scans."""
-    means, bests, checks, circles, overlaps = [], [], [], [], 0
+#: The cases: (beam count, noisy).
+CASES = ((360, False), (2000, False), (2000, True), (10 ** 4, True))
+
+
+def ranges_of(pose: tuple, n_beams: int, noisy: bool, seed: int) -> np.ndarray:
+    """Return a clean room scan from ``pose``, or uniform random ranges when ``noisy``."""
+    if noisy:
+        return np.random.default_rng(seed).uniform(0.0, 1.2 * RANGE_MAX, n_beams)
+    return simulate_scan(pose, PILLARS, BOXES, HALF_SIZE, n_beams, RANGE_MIN, RANGE_MAX,
+                         noise=0.01, seed=seed)
+
+
+def run(n_beams: int, scans: int, repeats: int, noisy: bool = False) -> dict:
+    """Time ``scan_to_obstacles`` (and the safety check) on ``scans`` scans."""
+    means, bests, checks, circles, segments, overlaps = [], [], [], [], [], 0
     increment = 2.0 * np.pi / n_beams
     for k, pose in enumerate(free_poses(scans)):
-        ranges = simulate_scan(pose, PILLARS, BOXES, HALF_SIZE, n_beams, RANGE_MIN, RANGE_MAX,
-                               noise=0.01, seed=k)
+        ranges = ranges_of(pose, n_beams, noisy, k)
 
         def convert():
             return scan_to_obstacles(ranges, -np.pi, increment, RANGE_MIN, RANGE_MAX, pose,
@@ -74,13 +89,16 @@ def run(n_beams: int, scans: int, repeats: int) -> dict:
         means.append(mean)
         bests.append(best)
         obstacles = convert()
-        q = np.array(pose[:2])
-        checks.append(_times(lambda: obstacles.clearance(q), 20 * repeats)[1])
+        free = FreeSpace((0.0, 0.0), 7.5, robot_radius=ROBOT_RADIUS,
+                         segments=obstacles.segments)
+        checks.append(_times(lambda: free.clearance(pose[0], pose[1]), 20 * repeats)[1])
         circles.append(len(obstacles.radii))
+        segments.append(len(obstacles.segments))
         overlaps += obstacles.overlapping_pairs > 0
-    return {'beams': n_beams, 'mean_ms': 1e3 * float(np.mean(means)),
+    return {'beams': n_beams, 'noisy': noisy, 'mean_ms': 1e3 * float(np.mean(means)),
             'best_ms': 1e3 * float(np.mean(bests)), 'worst_ms': 1e3 * float(np.max(means)),
             'clearance_us': 1e6 * float(np.mean(checks)), 'circles': float(np.mean(circles)),
+            'segments': float(np.mean(segments)),
             'scans_with_overlaps': int(overlaps), 'scans': scans}
 
 
@@ -90,13 +108,14 @@ def main(argv=None) -> None:
     parser.add_argument('--scans', type=int, default=20)
     parser.add_argument('--repeats', type=int, default=10)
     args = parser.parse_args(argv)
-    print('| beams | mean (ms) | mean of the fastest batches (ms) | slowest scan (ms) '
-          '| clearance(q) (us) | circles | scans with overlaps |')
-    print('|---|---|---|---|---|---|---|')
-    for n_beams in (360, 2000):
-        r = run(n_beams, args.scans, args.repeats)
-        print(f"| {r['beams']} | {r['mean_ms']:.3f} | {r['best_ms']:.3f} | "
-              f"{r['worst_ms']:.3f} | {r['clearance_us']:.1f} | {r['circles']:.1f} | "
+    print('| beams | scan | mean (ms) | mean of the fastest batches (ms) | slowest scan (ms) '
+          '| safety check (us) | circles | segments | scans with overlaps |')
+    print('|---|---|---|---|---|---|---|---|---|')
+    for n_beams, noisy in CASES:
+        r = run(n_beams, args.scans, args.repeats, noisy)
+        print(f"| {r['beams']} | {'noisy' if noisy else 'clean'} | {r['mean_ms']:.3f} | "
+              f"{r['best_ms']:.3f} | {r['worst_ms']:.3f} | {r['clearance_us']:.1f} | "
+              f"{r['circles']:.1f} | {r['segments']:.0f} | "
               f"{r['scans_with_overlaps']}/{r['scans']} |")
 
 
