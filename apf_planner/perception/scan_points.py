@@ -59,7 +59,7 @@ _COVER_SLACK = 1e-9
 def scan_points(ranges: np.ndarray, angle_min: float, increment: float, range_min: float,
                 range_max: float, sensor: np.ndarray, yaw: float, center: np.ndarray,
                 radius: float) -> tuple:
-    """The free-space and workspace rules: the (N, 2) valid points and their beam indices."""
+    """Return the valid points (N, 2) and their beam indices (free-space, workspace rules)."""
     with np.errstate(invalid='ignore'):
         beams = np.flatnonzero((ranges >= range_min) & (ranges < range_max))
     theta = (angle_min + yaw) + increment * beams
@@ -73,7 +73,7 @@ def scan_points(ranges: np.ndarray, angle_min: float, increment: float, range_mi
 def bin_points(pts: np.ndarray, beams: np.ndarray, ranges: np.ndarray, n_beams: int,
                max_bins: int = MAX_BINS) -> tuple:
     """
-    The bin rule: return (points, beams, cover segments (C, 2, 2)) of the nearest points.
+    Return (points, beams, cover segments (C, 2, 2)) of the bin rule.
 
     ``pts``, ``beams`` are the valid points and their beam indices (ascending), ``ranges``
     the scan's ranges, ``n_beams`` its beam count.  With at most ``max_bins`` beams the
@@ -125,7 +125,7 @@ def _covers(pts: np.ndarray, bins: np.ndarray, distance: np.ndarray,
 
 
 def objects(pts: np.ndarray, beams: np.ndarray, join: float, full: bool) -> tuple:
-    """The object rule: rotate an object across the scan's start to the front; breaks, ring."""
+    """Return the object rule's points (an object across the start rotated), breaks, ring."""
     m = len(pts)
     step = pts[1:] - pts[:-1]
     breaks = ~(step[:, 0] * step[:, 0] + step[:, 1] * step[:, 1] < join * join)
@@ -143,7 +143,7 @@ def objects(pts: np.ndarray, beams: np.ndarray, join: float, full: bool) -> tupl
 
 def polylines(pts: np.ndarray, breaks: np.ndarray, closed: bool, starts: np.ndarray,
               counts: np.ndarray) -> np.ndarray:
-    """The object rule: the polyline of every object as (S, 2, 2) segments."""
+    """Return the polyline of every object as (S, 2, 2) segments (the object rule)."""
     joined = np.flatnonzero(~breaks)
     single = starts[counts == 1]
     a = np.concatenate([joined, [len(pts) - 1] if closed else [], single]).astype(int)
