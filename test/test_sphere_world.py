@@ -12,8 +12,8 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from apf_planner.world.builder import (build_sphere_world, enclosing_circle, GROW_MARGIN,
-                                       SphereWorld)
+from apf_planner.world.builder import build_sphere_world, GROW_MARGIN, SphereWorld
+from apf_planner.world.enclosing import enclosing_circle
 from apf_planner.world.world import InvalidWorldError, World
 
 SETTINGS = settings(derandomize=True, max_examples=120, deadline=None)

@@ -7,15 +7,16 @@ The lidar sees a group in parts from some places (a U's arm edge-on from beside 
 tip and the rest are two objects with a gap the robot cannot pass).  Remembered, the group
 stays one obstacle for the planner, so that the navigation function does not lead into the
 gap.  Planning only: every step is still checked against the real shapes (free_space.py).
-Rules (numpy over the remembered circles, no rclpy):
+The memory rule, in three parts (numpy over the remembered circles, no rclpy):
 
-1. **What is remembered** (``remember``): a planning obstacle merged (sphere_world.py rule 2)
-   from two or more circles of the newest scan and nothing else (no marker or obstacles.*
-   circle: markers are complete sets; no remembered circle: memory never feeds itself), or
-   the enclosing circle of a pocket (rule 2d) of scan circles only.  A new circle inside a
+1. **The remember rule** (``remember``): a planning obstacle merged by the merge rule
+   (world/builder.py) from two or more circles of the newest scan and nothing else (no
+   marker or obstacles.* circle: markers are complete sets; no remembered circle: memory
+   never feeds itself), or the enclosing circle of a pocket (the pocket rule,
+   world/pockets.py) of scan circles only.  A new circle inside a
    remembered one is not kept, a remembered one inside a new one is replaced; at most
    MAX_REMEMBERED, the oldest forgotten first.
-2. **The newest scan wins** (``forget_unseen``): a remembered circle is forgotten at once
+2. **The newest-scan rule** (``forget_unseen``): a remembered circle is forgotten at once
    unless (i) some point of the newest scan lies inside it, and (ii) the newest scan sees no
    free way through it as wide as the robot: no run of consecutive beams, spanning at least
    2 robot_radius at the circle's centre distance (one beam for a point robot), each of which
@@ -23,9 +24,10 @@ Rules (numpy over the remembered circles, no rclpy):
    not at all); in a full scan a run may cross its seam.  Beams ending
    inside the circle (into a U's pocket, at its base) see no way through; a gap narrower than
    the robot between a group's boxes is not one either.
-3. **Where it is used** (``added_to``): a remembered circle that holds the robot, the goal or
+3. **The use rule** (``added_to``): a remembered circle that holds the robot, the goal or
    the differential plan's head deeper than COVER_DEPTH (grown by the robot radius) is left
-   out: there the rules of the sphere world (2b-2d) decide from what is seen now.
+   out: there the shrink, clear and pocket rules of world/builder.py decide from what is
+   seen now.
 4. The Navigator clears the memory with every new goal (or none).
 """
 
@@ -36,8 +38,9 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..world.builder import COVER_DEPTH, SphereWorld
+from ..world.geometry import is_full_scan, ray_disk
 
-#: Scan groups remembered per goal (rule 1); the oldest is forgotten first.
+#: Scan groups remembered per goal (the remember rule); the oldest is forgotten first.
 MAX_REMEMBERED = 16
 
 
@@ -58,7 +61,7 @@ class ScanMemory:
 
     def added_to(self, centers: np.ndarray, radii: np.ndarray,
                  keep_free: Sequence[Sequence[float]], robot_radius: float) -> tuple:
-        """Return (centres, radii) with the remembered circles that may be used (rule 3)."""
+        """Return (centres, radii) with the remembered circles that may be used (the use rule)."""
         if self.radii.size == 0:
             return centers, radii
         c, r = self.centers, self.radii
@@ -70,7 +73,7 @@ class ScanMemory:
 
     def remember(self, built: SphereWorld, first_scan: int, scan_count: int) -> None:
         """
-        Remember the scan groups of a new planning world (rule 1).
+        Remember the scan groups of a new planning world (the remember rule).
 
         The circles given to build_sphere_world from index ``first_scan`` on, ``scan_count``
         of them, are the newest scan's.
@@ -106,11 +109,11 @@ class ScanMemory:
     def forget_unseen(self, points: Optional[np.ndarray], beams: Optional[tuple],
                       robot_radius: float) -> None:
         """
-        Keep only the remembered circles that the newest scan is consistent with (rule 2).
+        Keep the remembered circles that the newest scan agrees with (the newest-scan rule).
 
         ``points`` (N, 2) are the newest scan's points (None: no scan); ``beams`` is (sensor
         (2,), beam angles (B,), ranges (B,), inf for no return), or None (a scan given as
-        obstacles only: rule 2 (i) alone).
+        obstacles only: the newest-scan rule's (i) alone).
         """
         if self.radii.size == 0:
             return
@@ -124,15 +127,14 @@ class ScanMemory:
             sensor, angles, ranges = beams
             fx, fy = sensor[0] - c[:, 0], sensor[1] - c[:, 1]             # (M,)
             ux, uy = np.cos(angles), np.sin(angles)                       # (B,)
-            b = ux[None] * fx[:, None] + uy[None] * fy[:, None]           # (M, B)
-            miss2 = (fx * fx + fy * fy)[:, None] - b * b                  # squared offset
-            exit_ = -b + np.sqrt(np.maximum((r * r)[:, None] - miss2, 0.0))
-            through = ((miss2 <= (0.25 * r * r)[:, None]) & (-b > 0.0)
-                       & (ranges[None] > exit_))
+            hit = ray_disk(fx[:, None], fy[:, None], ux[None], uy[None], r[:, None])  # (M, B)
+            miss2 = (fx * fx + fy * fy)[:, None] - hit.b * hit.b          # squared offset
+            through = ((miss2 <= (0.25 * r * r)[:, None]) & (-hit.b > 0.0)
+                       & (ranges[None] > hit.exit))
             # longest run of consecutive crossing beams, per circle (around the seam of a
             # full scan too: the beams are laid out twice, the run capped at all of them)
             step = abs(float(angles[1] - angles[0])) if angles.size > 1 else 0.0
-            if angles.size > 1 and step * angles.size >= 2.0 * np.pi - 0.5 * step:
+            if angles.size > 1 and is_full_scan(angles.size, step):
                 through = np.concatenate([through, through], axis=1)
             index = np.arange(through.shape[1])
             last_gap = np.maximum.accumulate(np.where(through, -1, index[None]), axis=1)

@@ -22,6 +22,8 @@ from typing import Optional, Sequence, Union
 
 import numpy as np
 
+from ..world.geometry import ray_disk
+
 Box = Union[Sequence[float], np.ndarray]
 
 
@@ -74,13 +76,10 @@ def simulate_scan(pose: Sequence[float], circles: Sequence[Sequence[float]] = ()
 
     disks = np.asarray(circles, dtype=float).reshape(-1, 3)
     if len(disks):
-        fx, fy = x - disks[:, 0], y - disks[:, 1]
-        b = ux[:, None] * fx + uy[:, None] * fy                     # (B, M)
-        c = fx * fx + fy * fy - disks[:, 2] ** 2                    # (M,)
-        disc = b * b - c
-        root = np.sqrt(np.maximum(disc, 0.0))
-        t = np.where(c > 0.0, -b - root, -b + root)                 # outside: entry; inside: exit
-        t = np.where((disc >= 0.0) & (t > 0.0), t, np.inf)
+        hit = ray_disk(x - disks[:, 0], y - disks[:, 1], ux[:, None], uy[:, None],
+                       disks[:, 2])                                 # (B, M)
+        t = np.where(hit.k > 0.0, hit.entry, hit.exit)              # outside: entry; inside: exit
+        t = np.where((hit.disc >= 0.0) & (t > 0.0), t, np.inf)
         best = np.minimum(best, t.min(axis=1))
 
     edges = np.concatenate([box_edges(boxes), room_edges(room)])

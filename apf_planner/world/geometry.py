@@ -22,7 +22,7 @@ Plane geometry used by several layers, one function per piece (vectorised numpy)
 
 from __future__ import annotations
 
-from typing import Union
+from typing import NamedTuple, Union
 
 import numpy as np
 
@@ -38,20 +38,29 @@ def norm(v: np.ndarray) -> np.ndarray:
     return np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1])
 
 
-def ray_disk(fx, fy, ux, uy, radius) -> tuple:
+class RayDisk(NamedTuple):
+    """Where rays meet circles (``ray_disk``); arrays of the broadcast shape."""
+
+    entry: np.ndarray          # -b - sqrt(max(disc, 0))
+    exit: np.ndarray           # -b + sqrt(max(disc, 0))
+    b: np.ndarray              # u . (p - c): -b is the ray parameter nearest the centre
+    disc: np.ndarray           # b^2 - k: < 0 when the line misses the circle
+    k: np.ndarray              # |p - c|^2 - r^2: < 0 when the origin is inside
+
+
+def ray_disk(fx, fy, ux, uy, radius) -> RayDisk:
     """
-    Return (entry, exit, disc, k) of rays against circles (arrays broadcast together).
+    Return where the rays ``p + t u`` meet the circles ``|x - c| = radius`` (broadcast).
 
     ``(fx, fy)`` is the ray's origin minus the circle's centre, ``(ux, uy)`` its unit
-    direction; ``entry = -b - sqrt(max(disc, 0))``, ``exit = -b + sqrt(max(disc, 0))``,
-    ``disc = b^2 - k`` (< 0: the line misses the circle), ``k = |f|^2 - r^2`` (< 0: the
-    origin is inside).
+    direction; see ``RayDisk`` for the fields (entry and exit are meaningful where
+    ``disc >= 0``).
     """
     b = ux * fx + uy * fy
     k = fx * fx + fy * fy - radius ** 2
     disc = b * b - k
     root = np.sqrt(np.maximum(disc, 0.0))
-    return -b - root, -b + root, disc, k
+    return RayDisk(-b - root, -b + root, b, disc, k)
 
 
 def point_segment_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
