@@ -166,23 +166,21 @@ def parts_and_noise(px: np.ndarray, py: np.ndarray, labels: np.ndarray,
     return new, noise2
 
 
-def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
-                 starts: np.ndarray, ends: np.ndarray, owner: np.ndarray, part: np.ndarray,
-                 obj: np.ndarray, sensor: np.ndarray, closed: bool, slack: float) -> tuple:
+def _piece_axes(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
+                starts: np.ndarray, ends: np.ndarray, owner: np.ndarray,
+                sensor: np.ndarray) -> tuple:
     """
-    Return the slab-rule circles of the pieces: centres (K, 2), radii and half-chords.
+    Return the pieces' chord middles, half-chords, axes and normals away from the sensor.
 
-    ``px, py`` are the points, ``tx, ty`` their smoothed tangents (along order); pieces are
-    ``[starts, ends)``, ``owner`` the piece of every point, ``part`` and ``obj`` the part and
-    object of every piece.
+    The axis is the direction of the piece's least-squares line; for a piece of few points
+    the mean smoothed tangent (the line through a few noisy points can point anywhere); it
+    runs from the piece's first point towards its last.  Returns (mx, my, half, ax, ay, nx,
+    ny, flip), ``flip`` the sign that turns (-ay, ax) into the normal.
     """
-    k = len(starts)
     counts = ends - starts
     fx, fy, lx, ly = px[starts], py[starts], px[ends - 1], py[ends - 1]
     mx, my = 0.5 * (fx + lx), 0.5 * (fy + ly)
     half = 0.5 * np.hypot(lx - fx, ly - fy)
-    # the axis: the direction of the piece's least-squares line; for a piece of few points
-    # the mean smoothed tangent (the line through a few noisy points can point anywhere)
     ux = px - (np.add.reduceat(px, starts) / counts)[owner]
     uy = py - (np.add.reduceat(py, starts) / counts)[owner]
     ax, ay = principal_axis(np.add.reduceat(ux * uy, starts),
@@ -195,7 +193,25 @@ def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     flip = np.where((lx - fx) * ax + (ly - fy) * ay < 0.0, -1.0, 1.0)
     ax, ay = ax * flip, ay * flip
     flip = np.where(ax * (my - sensor[1]) - ay * (mx - sensor[0]) < 0.0, -1.0, 1.0)
-    nx, ny = -ay * flip, ax * flip               # the normal, away from the sensor
+    return mx, my, half, ax, ay, -ay * flip, ax * flip, flip
+
+
+def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
+                 starts: np.ndarray, ends: np.ndarray, owner: np.ndarray, part: np.ndarray,
+                 obj: np.ndarray, sensor: np.ndarray, closed: bool, slack: float) -> tuple:
+    """
+    Return the slab-rule circles of the pieces: centres (K, 2), radii and half-chords.
+
+    ``px, py`` are the points, ``tx, ty`` their smoothed tangents (along order); pieces are
+    ``[starts, ends)``, ``owner`` the piece of every point, ``part`` and ``obj`` the part and
+    object of every piece.  (One function of ~65 lines: the slab and the circle in it are one
+    computation on the same per-piece arrays.)
+    """
+    k = len(starts)
+    counts = ends - starts
+    fx, fy, lx, ly = px[starts], py[starts], px[ends - 1], py[ends - 1]
+    mx, my, half, ax, ay, nx, ny, flip = _piece_axes(px, py, tx, ty, starts, ends, owner,
+                                                     sensor)
 
     # junction between piece p and the next one: the middle of the gap.  The two circles
     # stay on their sides of the line through it across the mean of the two axes when each
@@ -214,7 +230,8 @@ def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     linked = neighbour & (part[nxt] == part) & (cos_a > _LINK_COS)
     # a free end gets ``slack`` beyond its last point; if another part of the object
     # follows, a quarter of the gap to it at most
-    end_slack = np.where(neighbour & (obj[nxt] == obj), np.minimum(slack, _END_SHARE * gap), slack)
+    end_slack = np.where(neighbour & (obj[nxt] == obj), np.minimum(slack, _END_SHARE * gap),
+                         slack)
 
     rx, ry = px - mx[owner], py - my[owner]
     axo, ayo = ax[owner], ay[owner]

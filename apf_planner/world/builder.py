@@ -229,7 +229,8 @@ def build_sphere_world(center: Sequence[float], radius: float, centers: np.ndarr
     the circles, ``keep_free`` (K, 2) points such as the robot and the goal whose covering
     planning obstacle, if any, is reported in ``covered``; ``route = (robot, goal)``
     asks for the robot's pocket (the pocket rule).  Raises InvalidWorldError for a bad workspace or
-    robot radius and ValueError for mismatched shapes.
+    robot radius and ValueError for mismatched shapes.  (One function of ~70 lines: the rules'
+    driver, each rule a few lines in the order of the module docstring.)
     """
     real = World(center, radius, np.zeros((0, 2)), np.zeros(0), robot_radius)
     c0, big_r, rho = real.center, real.radius, real.robot_radius
@@ -296,7 +297,8 @@ def _merge(centers: np.ndarray, radii: np.ndarray, margin: float,
     rounds, the number of inputs shrunk and the merges given up with the robot (``route[0]``)
     deeper than COVER_DEPTH inside (the pocket rule: (centre, radius, input indices) each).  After
     the first round only pairs with a circle made in the round before can touch: the others
-    were apart then and have not changed.
+    were apart then and have not changed.  (One function of ~70 lines: the round's state -
+    circles, owners, frozen and fresh flags - is updated in one place.)
     """
     owner = np.arange(radii.size, dtype=np.intp)
     frozen = np.zeros(radii.size, dtype=bool)
