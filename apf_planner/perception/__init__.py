@@ -3,6 +3,7 @@
 """
 Perception: what the sensors say about obstacles, as circles the world can take.
 
-A LaserScan's ranges to conservative circles and segments, and the scan groups remembered
-for the current goal.  Imports ``config`` and ``world``.
+A LaserScan's ranges to conservative circles and segments (scan_obstacles.py, the
+pipeline, composed of scan_points.py, pieces.py, fitting.py and conflicts.py), and the scan
+groups remembered for the current goal (scan_memory.py).  Imports ``config`` and ``world``.
 """
