@@ -3,7 +3,7 @@
 """
 The real free space: what every step is checked against, whatever the planner's world.
 
-The planner descends its fields in a valid sphere world (sphere_world.py), which encloses the
+The planner descends its fields in a valid sphere world (builder.py), which encloses the
 real obstacles: merged circles, a workspace grown over straddling obstacles.  The safety check
 of each step uses the real shapes of the newest data instead:
 

@@ -205,7 +205,7 @@ class Pocket:
     Attributes
     ----------
     center, radius:
-        The enclosing circle (m) of the group that rule 2b did not merge.
+        The enclosing circle (m) of the group that the shrink rule did not merge.
     exit:
         (2,) the way out: a point on the circle of radius ``radius + 2 robot_radius`` about
         ``center``, in straight sight of the robot past the group's grown circles.
