@@ -37,7 +37,7 @@ def find_pocket(world: World, real_r: float, robot: np.ndarray, goal: np.ndarray
     Return the pocket rule's pocket: the smallest given-up merge that holds the robot.
 
     ``given_up`` lists (C, R, members) with members indexing ``centers``/``radii`` (the
-    circles as merged, rule 1 applied), ``index`` maps them to the caller's input indices;
+    circles as merged, the ignore rule applied), ``index`` maps them to the caller's input indices;
     the exit must be free in ``world`` and inside the real workspace (radius ``real_r``).
     """
     rho = world.robot_radius
