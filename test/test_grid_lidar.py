@@ -5,8 +5,8 @@
 import numpy as np
 import pytest
 
-from apf_planner.grid_lidar import REFLECT_MIN, simulate_grid_scan
-from apf_planner.occupancy import OCCUPIED, OccupancyGrid, UNKNOWN
+from apf_planner.sim.grid_lidar import REFLECT_MIN, simulate_grid_scan
+from apf_planner.world.occupancy import OCCUPIED, OccupancyGrid, UNKNOWN
 
 RES = 0.05
 

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
 
-from apf_planner.grid_paths import (_tangent_graph_path, DiscGraph, grid_shortest_path_length,
-                                    reachable_pairs, true_clearance)
-from apf_planner.map_worlds import rooms_and_doorways
-from apf_planner.occupancy import OCCUPIED, OccupancyGrid, UNKNOWN
+from apf_planner.sim.grid_paths import (_tangent_graph_path, DiscGraph, grid_shortest_path_length,
+                                        reachable_pairs, true_clearance)
+from apf_planner.sim.map_worlds import rooms_and_doorways
+from apf_planner.world.occupancy import OCCUPIED, OccupancyGrid, UNKNOWN
 
 
 def grid_with(boxes, size=(10.0, 10.0), res=0.05, value=OCCUPIED):

@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from apf_planner.map_file import load_map, MapFileError, read_pnm
-from apf_planner.occupancy import FREE, OCCUPIED, UNKNOWN
+from apf_planner.world.map_file import load_map, MapFileError, read_pnm
+from apf_planner.world.occupancy import FREE, OCCUPIED, UNKNOWN
 
 MAPS = '/work/shared/maps'
 shared = pytest.mark.skipif(not os.path.isdir(MAPS), reason='the shared maps are not here')

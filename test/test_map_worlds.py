@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from apf_planner.grid_paths import DiscGraph, reachable_pairs
-from apf_planner.map_worlds import (GeneratedWorld, long_corridor, rack_between,
-                                    rooms_and_doorways, u_traps)
-from apf_planner.occupancy import FREE, OCCUPIED, UNKNOWN
+from apf_planner.sim.grid_paths import DiscGraph, reachable_pairs
+from apf_planner.sim.map_worlds import (GeneratedWorld, long_corridor, rack_between,
+                                        rooms_and_doorways, u_traps)
+from apf_planner.world.occupancy import FREE, OCCUPIED, UNKNOWN
 
 GENERATORS = (rooms_and_doorways, long_corridor, rack_between, u_traps)
 SEEDS = range(4)

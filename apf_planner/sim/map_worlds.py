@@ -34,7 +34,7 @@ from typing import List, Tuple
 import numpy as np
 from scipy import ndimage
 
-from .occupancy import FREE, OCCUPIED, OccupancyGrid, UNKNOWN
+from ..world.occupancy import FREE, OCCUPIED, OccupancyGrid, UNKNOWN
 
 Box = Tuple[float, float, float, float]
 

@@ -30,7 +30,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .occupancy import OccupancyGrid
+from ..world.occupancy import OccupancyGrid
 
 LDS01_BEAMS = 360            # the LDS-01: one beam a degree
 LDS01_RANGE_MIN = 0.12       # m, the LDS-01's datasheet minimum

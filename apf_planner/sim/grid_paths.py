@@ -37,7 +37,7 @@ from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from .occupancy import OccupancyGrid
+from ..world.occupancy import OccupancyGrid
 
 OBSTACLE_MIN = 50       # a cell at least this likely occupied (of 100) is an obstacle: half way
 # Dijkstra's moves (row, col), one of each +/- pair: 16-connectivity (knight moves included).
