@@ -206,6 +206,13 @@ SPECS: tuple = (
     ParameterSpec('scan.cluster_tolerance', DOUBLE, 0.3,
                   'Scan points closer than this (m), or than the robot diameter, are one object',
                   0.0, 100.0, True, node_only=True),
+    ParameterSpec('scan.time_source', STRING, 'stamp',
+                  'Time of a scan and of an odometry pose, to place the scan where it was '
+                  'taken: stamp (header.stamp: the sensor clock must be the ROS clock; a stamp '
+                  'outside the pose history or in the future is refused) or receive (when the '
+                  'node receives it, for a sensor clock that is not the ROS clock: the latency '
+                  'is ignored, so a scan is placed up to max_speed x latency (m) off)',
+                  choices=('stamp', 'receive'), read_only=True, node_only=True),
     ParameterSpec('max_obstacles', INTEGER, 1000,
                   'Obstacle messages with more markers are rejected', 0, 1000000,
                   node_only=True),
