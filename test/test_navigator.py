@@ -23,13 +23,16 @@ from apf_planner.config.enums import State
 from apf_planner.world.free_space import FreeSpace
 from apf_planner.planner.hybrid import Mode
 from apf_planner.navigation.navigator import Navigator
+from apf_planner.navigation.pose_history import STAMP_TOLERANCE, StampError
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.config.parameters import ParameterError
 from apf_planner.config.params_file import load_params_file
 from apf_planner.robot.plant import Pose2D, SimulatedPlant
+from apf_planner.sim.scan_simulation import simulate_scan
 from apf_planner.world.world import InvalidWorldError
-from scenarios import GOAL_FAR, LOCAL_MINIMUM
+from scenarios import CONFIG_DIR, GOAL_FAR, LOCAL_MINIMUM
 
+LIDAR = CONFIG_DIR / 'lidar.yaml'
 PERIOD = 0.05  # s: the control period of the paper's params files (20 Hz)
 #: The states before robot_covered in the module's stop order.
 EARLIER_STOPS = {State.IDLE, State.INVALID, State.NO_ODOMETRY, State.OBSTACLES_STALE}
@@ -273,6 +276,110 @@ def test_the_reason_names_a_new_goal():
     run(nav, 3)
     nav.set_goal([-3.0, -3.0])
     assert nav.tick(1.0).reason == 'moving towards (-3.000, -3.000)'
+
+
+# ------------------------------------------------------------------ the stamp rule
+PILLAR = (0.0, 0.0, 0.4)  # x, y, radius (m): on the straight line from the start to the goal
+
+
+def pillar_drive(lag: float, time_source: str = 'stamp', seconds: float = 30.0) -> tuple:
+    """
+    Drive past a pillar seen by a 10 Hz lidar whose stamps are ``lag`` s old (20 Hz ticks).
+
+    Return (last output, smallest body clearance from the real pillar, last scan refusal).
+    """
+    values = load_params_file(str(LIDAR))
+    values.update({'start': [-3.5, -0.2], 'control_rate': 20.0, 'max_speed': 1.0,
+                   'scan.time_source': time_source})
+    config, values, world = check_node_parameters(values)
+    nav = Navigator(config, values, world)
+    nav.set_goal([3.5, 0.2])
+    worst, refused = math.inf, None
+    for i in range(int(seconds / PERIOD)):
+        now = 1000.0 + i * PERIOD
+        if i % 2 == 0:
+            pose = nav.pose
+            ranges = simulate_scan((pose.x, pose.y, pose.yaw), [PILLAR], (), 5.0, 360, 0.1,
+                                   12.0)
+            refused = nav.take_scan(ranges, -math.pi, 2 * math.pi / 360, 0.1, 12.0,
+                                    now - lag, now) or refused
+        out = nav.tick(now)
+        body = math.dist(nav.pose.position, PILLAR[:2]) - PILLAR[2] - config.robot_radius
+        worst = min(worst, body)
+        if out.state.final:
+            break
+    return out, worst, refused
+
+
+def test_a_scan_stamped_before_the_pose_history_is_refused_and_the_robot_waits():
+    """The stamp rule: placed at the oldest pose, the pillar would be metres off (-0.5 m)."""
+    out, worst, refused = pillar_drive(30.0)
+    assert refused.startswith('scan: stamped 30.000 s before now, before the pose history')
+    assert (out.state, out.reason) == (State.OBSTACLES_STALE, 'waiting for the first scan')
+    assert worst > 0.0
+
+
+def test_with_correct_stamps_or_the_receive_time_the_robot_passes_the_pillar():
+    for lag, source in ((0.0, 'stamp'), (30.0, 'receive')):
+        out, worst, refused = pillar_drive(lag, source)
+        assert out.state is State.REACHED and refused is None
+        assert worst > 0.0
+
+
+def test_a_scan_refused_after_good_ones_stops_the_robot_after_obstacle_timeout():
+    nav = navigator(obstacle_sources=['scan'], obstacle_timeout=0.2)
+    assert nav.take_scan([], 0.0, 0.01, 0.1, 10.0, 0.0, 0.0) is None
+    assert nav.tick(0.05).state is State.MOVING
+    refused = nav.take_scan([], 0.0, 0.01, 0.1, 10.0, 0.3, 0.1)  # 0.2 s in the future
+    assert refused == 'scan: stamped 0.200 s after now (the future): scan unused'
+    assert nav.tick(0.2).state is State.MOVING
+    out = nav.tick(0.25)
+    assert (out.state, out.reason) == (State.OBSTACLES_STALE,
+                                       'no scan for more than obstacle_timeout = 0.2 s')
+
+
+def test_a_scan_within_the_stamp_tolerance_of_now_or_the_history_is_placed():
+    nav = navigator(obstacle_sources=['scan'])
+    nav.tick(10.0)
+    assert nav.take_scan([], 0.0, 0.01, 0.1, 10.0, 10.0 + STAMP_TOLERANCE, 10.0) is None
+    assert nav.take_scan([], 0.0, 0.01, 0.1, 10.0, 10.0 - STAMP_TOLERANCE, 10.0) is None
+    assert nav.take_scan([], 0.0, 0.01, 0.1, 10.0, 10.0 - 2 * STAMP_TOLERANCE, 10.0)
+
+
+def test_a_scan_is_placed_at_the_odometry_pose_of_its_stamp():
+    nav = navigator(obstacle_sources=['scan'], robot__source='odometry')
+    for i in range(11):
+        assert nav.set_odometry(Pose2D(0.1 * i, 0.0), 0.1 * i + 0.01, 0.1 * i) is None
+    pose = nav.pose_at(0.55, 1.02)
+    assert (pose.x, pose.y) == pytest.approx((0.55, 0.0))
+    with pytest.raises(StampError, match='before the pose history'):
+        nav.pose_at(-0.1, 1.02)
+
+
+def test_odometry_stamped_by_another_clock_places_no_scan():
+    """The odometry stamp rule: its stamp keys the pose history, which places the scans."""
+    nav = navigator(obstacle_sources=['scan'], robot__source='odometry', odom_timeout=0.5)
+    assert nav.set_odometry(Pose2D(2.0, 8.0), 100.0, 99.9) is None
+    why = nav.set_odometry(Pose2D(2.0, 8.0), 100.1, 30.0)  # a clock since boot
+    assert why.startswith('odom: stamped 70.100 s (more than odom_timeout = 0.5 s) before')
+    assert nav.take_scan([], 0.0, 0.01, 0.1, 10.0, 100.1, 100.1).endswith(
+        'no pose is kept yet: scan unused')
+    assert nav.tick(100.1).state is State.OBSTACLES_STALE  # the robot itself keeps its pose
+    assert 'after its receipt' in nav.set_odometry(Pose2D(2.0, 8.0), 100.2, 101.0)
+
+
+def test_odometry_of_another_clock_with_the_receive_time_places_scans():
+    nav = navigator(obstacle_sources=['scan'], robot__source='odometry',
+                    scan__time_source='receive')
+    assert nav.set_odometry(Pose2D(2.0, 8.0), 100.0, 30.0) is None
+    assert nav.take_scan([], 0.0, 0.01, 0.1, 10.0, 5.0, 100.0) is None
+    assert nav.tick(100.0).state is State.MOVING
+
+
+def test_without_the_scan_source_odometry_stamps_are_not_judged():
+    nav = navigator(robot__source='odometry')
+    assert nav.set_odometry(Pose2D(2.0, 8.0), 100.0, 30.0) is None
+    assert nav.tick(100.0).state is State.MOVING
 
 
 # ------------------------------------------------------------------ parameter changes

@@ -10,14 +10,16 @@ must reach its goals without the robot's body (robot_radius 0.2) touching a real
 """
 
 import math
+import re
 
+from builtin_interfaces.msg import Time
 import numpy as np
 import pytest
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 
 from apf_planner.sim.scan_simulation import box_edges, room_edges, simulate_scan
-from ros_harness import NodeProcess, Probe, write_params
+from ros_harness import NodeProcess, norm, Probe, write_params
 
 ROBOT_RADIUS = 0.2
 ROOM = 5.0  # the walls of [-5, 5]^2 reach into the workspace disk of radius 6
@@ -35,9 +37,9 @@ pytestmark = pytest.mark.usefixtures('ros_context')
 class Lidar:
     """Ray-cast the world from the newest odom pose; publish a LaserScan at 10 Hz."""
 
-    def __init__(self, probe: Probe, world: dict):
-        """Publish best effort on scan, in base_scan."""
-        self.world, self.probe = world, probe
+    def __init__(self, probe: Probe, world: dict, lag: int = 0):
+        """Publish best effort on scan, in base_scan, stamped ``lag`` s before the odom."""
+        self.world, self.probe, self.lag = world, probe, lag
         self.publisher = probe.node.create_publisher(LaserScan, probe.prefix + 'scan',
                                                      qos_profile_sensor_data)
         probe.node.create_timer(0.1, self._tick)
@@ -54,7 +56,8 @@ class Lidar:
                             angle_increment=2.0 * math.pi / BEAMS, range_min=RANGE_MIN,
                             range_max=RANGE_MAX)
         message.header.frame_id = 'base_scan'
-        message.header.stamp = odom.header.stamp  # the scan is taken at the pose of odom
+        stamp = odom.header.stamp  # the scan is taken at the pose of odom
+        message.header.stamp = Time(sec=stamp.sec - self.lag, nanosec=stamp.nanosec)
         message.ranges = [float(r) for r in ranges]
         self.publisher.publish(message)
 
@@ -83,16 +86,16 @@ def wait_reached(node, probe, timeout):
                              f'\n{node.output()[-3000:]}') from None
 
 
-def lidar_node(tmp_path, world: dict, start, kinematics='holonomic'):
+def lidar_node(tmp_path, world: dict, start, kinematics='holonomic', lag=0, **values):
     params = write_params(tmp_path, 'lidar.yaml', obstacle_sources='[scan]',
                           robot_radius=str(ROBOT_RADIUS), workspace__radius='6.0',
                           obstacles__x='[]', obstacles__y='[]', obstacles__radius='[]',
                           start=f'[{start[0]}, {start[1]}]', control_rate='50.0',
                           max_speed='1.5', obstacle_timeout='0.5',
-                          robot__kinematics=kinematics, visualization_rate='5.0')
+                          robot__kinematics=kinematics, visualization_rate='5.0', **values)
     node = NodeProcess(['--params-file', params])
     probe = Probe()
-    Lidar(probe, world)
+    Lidar(probe, world, lag)
     return node, probe
 
 
@@ -155,6 +158,41 @@ def test_a_lidar_that_stops_publishing_stops_the_robot(tmp_path):
             probe.node.destroy_timer(timer)
         probe.wait_state('obstacles_stale', timeout=3.0)
         node.wait_for_output(r'no scan for more than obstacle_timeout = 0.5 s')
+    finally:
+        node.stop()
+        probe.destroy()
+
+
+def test_a_scan_stamped_30_s_old_is_refused_and_the_robot_never_moves(tmp_path):
+    """The stamp rule: placed at the oldest kept pose, the pillars would be metres off."""
+    node, probe = lidar_node(tmp_path, CLUTTER, (-3.5, -3.5), lag=30)
+    try:
+        probe.wait_state('idle')
+        probe.send_goal(3.5, 3.0)
+        probe.wait_state('obstacles_stale')
+        refused = re.compile(r'scan: stamped 30\.\d{3} s before now, before the pose history '
+                             r'\(its oldest pose: \d+\.\d{3} s before now\): scan unused')
+        probe.spin_until(lambda: refused.search(node.output()), what='the stamp warning')
+        probe.spin_until(lambda: len(probe.cmd_vel) >= 50, what='50 cmd_vel')
+        assert all(norm(twist) == 0.0 and twist.angular.z == 0.0 for twist in probe.cmd_vel)
+        assert probe.states[-1] == 'obstacles_stale' and 'moving' not in probe.states
+        node.wait_for_output('waiting for the first scan')
+    finally:
+        node.stop()
+        probe.destroy()
+
+
+def test_with_the_receive_time_a_lidar_of_another_clock_reaches_the_goal(tmp_path):
+    node, probe = lidar_node(tmp_path, CLUTTER, (-3.5, -3.5), lag=30,
+                             scan__time_source='receive')
+    try:
+        probe.wait_state('idle')
+        probe.send_goal(3.5, 3.0)
+        wait_reached(node, probe, 60)
+        points = np.array([[o.pose.pose.position.x, o.pose.pose.position.y]
+                           for o in probe.odom])
+        assert true_clearance(points, CLUTTER) > 0.0
+        assert 'scan unused' not in node.output()
     finally:
         node.stop()
         probe.destroy()

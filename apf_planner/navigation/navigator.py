@@ -33,7 +33,6 @@ cause does: the plan goes on to the same goal.
 
 from __future__ import annotations
 
-import collections
 from dataclasses import dataclass
 import math
 from typing import Mapping, Optional
@@ -43,18 +42,18 @@ import numpy as np
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..world.free_space import FreeSpace
 from ..config.parameters import PlannerConfig
-from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP, wrap_angle
+from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP
 from ..robot.rollout import Rollout
 from ..perception.scan_obstacles import scan_to_obstacles
 from ..perception.scan_memory import ScanMemory
 from ..world.builder import build_sphere_world
 from ..world.world import InvalidWorldError, World
+from .numbers import number
+from .pose_history import PoseHistory, STAMP_TOLERANCE, StampError
 
 #: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
 #: circle is an estimate, and the planner's descent hugs its surface.
 SCAN_MARGIN = 0.05
-#: Robot poses kept to place a scan where it was taken (at 1 kHz: the last 0.5 s).
-HISTORY = 500
 #: Parameters whose change restarts the plan from where the robot is (the method's own state).
 REPLAN_PARAMETERS = {'method'}
 #: Parameters that only the node's outputs use: they never touch the plan.
@@ -91,8 +90,8 @@ class Navigator:
         self._scan = None
         self._scan_time: Optional[float] = None
         self._refused: Optional[str] = None
-        #: (time, pose) of the last HISTORY poses, to place a scan at the pose it was taken at.
-        self._history: collections.deque = collections.deque(maxlen=HISTORY)
+        #: The recent poses, to place a scan at the pose it was taken at (pose_history.py).
+        self._history = PoseHistory()
         self.goal: Optional[np.ndarray] = None
         self._goal_refused: Optional[str] = None
         self.rollout: Optional[Rollout] = None
@@ -231,15 +230,20 @@ class Navigator:
         self._rebuild()
 
     def take_scan(self, ranges, angle_min: float, angle_increment: float, range_min: float,
-                  range_max: float, stamp: float, now: float) -> None:
+                  range_max: float, stamp: float, now: float) -> Optional[str]:
         """
         Replace the scan obstacles by those of a LaserScan taken at time ``stamp``.
 
         The points are placed with the robot's pose at the scan (pose_at(stamp)) composed with
         ``scan.offset`` [x, y, yaw], the mounting in the base frame:
-        s = q + R(yaw) o_xy, yaw_s = yaw + o_yaw.
+        s = q + R(yaw) o_xy, yaw_s = yaw + o_yaw.  With ``scan.time_source`` receive the
+        scan's time is ``now`` (its receipt).  Return why the scan is refused (the stamp rule
+        of pose_history.py: the obstacles are kept as they were, and go stale), or None.
         """
-        pose = self.pose_at(stamp)
+        try:
+            pose = self.pose_at(stamp, now)
+        except StampError as error:
+            return f'scan: {error}: scan unused'
         ox, oy, oyaw = (float(v) for v in self.values['scan.offset'])
         cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
         sensor = (pose.x + cos_yaw * ox - sin_yaw * oy, pose.y + sin_yaw * ox + cos_yaw * oy,
@@ -257,28 +261,47 @@ class Navigator:
             config.workspace_center, config.workspace_radius, config.robot_radius,
             self.values['scan.cluster_tolerance'], robot_position=self.pose.position), now,
             beams)
+        return None
 
-    def pose_at(self, stamp: float) -> Pose2D:
+    def pose_at(self, stamp: float, now: float) -> Pose2D:
         """
         Return the robot's pose at time ``stamp`` (s), interpolated in the recent history.
 
-        Before the history (or for an unset stamp, 0): the oldest pose kept; after it: the
-        newest pose.
+        Raise StampError unless the history knows that time (the stamp rule of
+        pose_history.py).  The simulated robot's history starts at the first clock reading.
         """
-        history = self._history
-        if not history or stamp <= 0.0 or stamp >= history[-1][0]:
-            return self.pose
-        for (t0, p0), (t1, p1) in zip(reversed(list(history)[:-1]), reversed(history)):
-            if t0 <= stamp:
-                u = (stamp - t0) / (t1 - t0) if t1 > t0 else 1.0
-                return Pose2D(p0.x + u * (p1.x - p0.x), p0.y + u * (p1.y - p0.y),
-                              p0.yaw + u * wrap_angle(p1.yaw - p0.yaw))
-        return history[0][1]
+        if self.values['scan.time_source'] == 'receive':
+            stamp = now
+        if self.plant is not None and not len(self._history):
+            self._history.add(now, self.plant.pose)
+        return self._history.pose_at(stamp, now, self.pose)
 
-    def set_odometry(self, pose: Pose2D, now: float, stamp: float = 0.0) -> None:
-        """Take the robot's pose from odometry (robot.source odometry), stamped ``stamp``."""
+    def set_odometry(self, pose: Pose2D, now: float,
+                     stamp: Optional[float] = None) -> Optional[str]:
+        """
+        Take the robot's pose from odometry (robot.source odometry), stamped ``stamp``.
+
+        The pose is the robot's now (odom_timeout counts from ``now``, its receipt).  Its
+        time in the pose history is ``stamp`` (``now`` if None or with ``scan.time_source``
+        receive), by the odometry stamp rule: a stamp more than STAMP_TOLERANCE after ``now``
+        or more than odom_timeout before it is not the ROS clock's; the history then restarts
+        (no scan is placed among poses of another clock).  Return why, when scans use the
+        history (the scan source), else None.
+        """
         self.odometry, self._odometry_time = pose, now
-        self._history.append((stamp if stamp > 0.0 else now, pose))
+        if stamp is None or self.values['scan.time_source'] == 'receive':
+            stamp = now
+        timeout = self.values['odom_timeout']
+        if now - timeout <= stamp <= now + STAMP_TOLERANCE:
+            self._history.add(stamp, pose)
+            return None
+        self._history.clear()
+        if ObstacleSource.SCAN not in set(self.values['obstacle_sources']):
+            return None
+        when = (f'{number(stamp - now)} s after' if stamp > now else
+                f'{number(now - stamp)} s (more than odom_timeout = {timeout:g} s) before')
+        return (f'odom: stamped {when} its receipt: not the ROS clock, pose not kept for '
+                'placing scans (scan.time_source receive uses the receipt time)')
 
     def teleport(self, pose: Pose2D) -> None:
         """Move the simulated robot (initialpose); raise InvalidWorldError if refused."""
@@ -355,6 +378,13 @@ class Navigator:
     # ----------------------------------------------------------------- the control loop
     def tick(self, now: float) -> Output:
         """One control period: the stop rules of the module, else one rollout step."""
+        output = self._step(now)
+        if self.plant is not None:  # the simulated robot's pose at every tick, for scans
+            self._history.add(now, self.plant.pose)
+        return output
+
+    def _step(self, now: float) -> Output:
+        """Return the stop of the module's rules, else step the rollout once."""
         stop = self._stop_reason(now)
         if stop is not None:
             return self._hold(*stop)
@@ -371,7 +401,6 @@ class Navigator:
         ended = tick.state.final
         if self.plant is not None and not ended:
             self.plant.apply(tick.twist, self.config.period)
-            self._history.append((now, self.plant.pose))
         same = tick.state is self.state and not new_plan  # else the reason names the new goal
         reason = tick.event or (self.reason if same else
                                 f'{tick.state.value} towards ({self.goal[0]:.3f}, '

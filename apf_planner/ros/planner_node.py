@@ -346,8 +346,10 @@ class PlannerNode(LifecycleNode):
         if why is not None:
             return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
         stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
-        navigator.take_scan(message.ranges, message.angle_min, message.angle_increment,
-                            message.range_min, message.range_max, stamp, now)
+        why = navigator.take_scan(message.ranges, message.angle_min, message.angle_increment,
+                                  message.range_min, message.range_max, stamp, now)
+        if why is not None:
+            self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
 
     def _on_odometry(self, message: Odometry) -> None:
         """Take the robot's pose from odom (robot.source odometry)."""
@@ -358,7 +360,9 @@ class PlannerNode(LifecycleNode):
                                              'odometry frame to plan in it)',
                                              throttle_duration_sec=THROTTLE)
         stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
-        self._navigator.set_odometry(pose, self._now(), stamp)
+        why = self._navigator.set_odometry(pose, self._now(), stamp)
+        if why is not None:
+            self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
 
     def _on_initial_pose(self, message: PoseWithCovarianceStamped) -> None:
         """Teleport the simulated robot (RViz's 2D Pose Estimate)."""
