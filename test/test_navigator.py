@@ -278,6 +278,15 @@ def test_the_reason_names_a_new_goal():
     assert nav.tick(1.0).reason == 'moving towards (-3.000, -3.000)'
 
 
+def test_a_reason_prints_a_huge_odometry_coordinate_readably():
+    nav = navigator(robot__source='odometry')
+    nav.set_odometry(Pose2D(1e300, 2.0), 0.0)
+    out = nav.tick(0.0)
+    assert out.state is State.ROBOT_COVERED
+    assert out.reason.startswith('the robot (1e+300, 2.000) is outside the workspace')
+    assert len(out.reason) < 120
+
+
 # ------------------------------------------------------------------ the stamp rule
 PILLAR = (0.0, 0.0, 0.4)  # x, y, radius (m): on the straight line from the start to the goal
 

@@ -4,31 +4,20 @@
 The node's core: the newest data about the goal, the robot and every obstacle, and one rollout.
 
 No rclpy here: the node converts each message into one of these calls and passes the time of
-its clock (s), so every rule below is tested without ROS.
+its clock (s), so every rule is tested without ROS.  The jobs are split:
 
-The world.  The obstacle circles are those of the ``obstacles.*`` parameters until a markers
-message arrives (then the latest of the two wins), plus those of the newest scan; they are made
-into a valid sphere world for the planner (sphere_world.py: overlapping circles merged into an
-enclosing one, the workspace grown over straddling ones, circles outside ignored), while every
-step is checked against the real shapes (free_space.py).  Each input replaces only what came
-from the same source: the newest data about each obstacle always wins.  The planning world
-(never the safety check) also holds the scan groups remembered for the current goal, so that
-a U seen whole stays one obstacle where the lidar sees it in parts: a planning obstacle
-merged from two or more circles of the newest scan and nothing else (never from markers,
-which are complete sets, nor from a remembered circle), or a pocket of scan circles
-(scan_memory.py); the newest scan keeps only those it is consistent with, those holding one
-of its points through which it sees no way as wide as the robot.  The
-robot's pocket, if any, goes to the planner (sphere_world.py rule 2d, hybrid.py rule 4b).
+* world_model.py: the obstacle inputs made into the planning world and the real free space
+  (the newest-data rule, the scan memory);
+* pose_history.py: the robot's recent poses, to place a scan where it was taken (the stamp
+  rule; here also the odometry stamp rule, which keeps odometry of another clock out of it);
+* stop_rules.py: when the robot must not move (the goal, odometry, stale, covered and
+  enclosed rules, in that order), pure functions of the state;
+* this module: the inputs, and the tick: the stop rules, else one step of the rollout, and
+  the simulated plant moves.
 
-Each ``tick(now)`` stops the robot (a zero command, a state and its reason), in this order:
-no goal (idle, or invalid after a refused goal); odometry missing, older than odom_timeout or
-unusable (no_odometry); the newest obstacle message unusable, obstacle data older than
-obstacle_timeout, or no scan yet with the scan source (obstacles_stale); an obstacle on the
-robot, over more than half its radius (robot_covered: a shallower contact is left to the
-safety check of the rollout, which lets the robot move only to a larger clearance); an
-obstacle on the goal (goal_covered); the plan ended (reached, stuck).
-Otherwise it steps the rollout, and the simulated plant moves.  A stop ends by itself when its
-cause does: the plan goes on to the same goal.
+A stop holds the robot (a zero command, a state and its reason); it ends by itself when its
+cause does: the plan goes on to the same goal.  The enclosed rule's world was built for where
+the robot or the goal was then: the tick (not the rule) rebuilds it once and asks again.
 """
 
 from __future__ import annotations
@@ -39,27 +28,27 @@ from typing import Mapping, Optional
 
 import numpy as np
 
+from . import stop_rules
+from .numbers import number, point as point_text
+from .pose_history import PoseHistory, STAMP_TOLERANCE, StampError
+from .world_model import WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State
-from ..world.free_space import FreeSpace
 from ..config.parameters import PlannerConfig
+from ..perception.scan_obstacles import scan_to_obstacles
 from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP
 from ..robot.rollout import Rollout
-from ..perception.scan_obstacles import scan_to_obstacles
-from ..perception.scan_memory import ScanMemory
-from ..world.builder import build_sphere_world
 from ..world.world import InvalidWorldError, World
-from .numbers import number
-from .pose_history import PoseHistory, STAMP_TOLERANCE, StampError
 
-#: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
-#: circle is an estimate, and the planner's descent hugs its surface.
-SCAN_MARGIN = 0.05
 #: Parameters whose change restarts the plan from where the robot is (the method's own state).
 REPLAN_PARAMETERS = {'method'}
 #: Parameters that only the node's outputs use: they never touch the plan.
 OUTPUT_PARAMETERS = {'path_max_poses', 'visualization_rate', 'max_obstacles',
                      'odom_timeout', 'obstacle_timeout', 'scan.offset',
                      'scan.cluster_tolerance'}
+#: Parameters whose change moves an obstacle, the robot's size or the workspace: the robot
+#: and the goal are checked against the real free space after it.
+SPACE_PARAMETERS = {'obstacles.x', 'obstacles.y', 'obstacles.radius', 'robot_radius',
+                    'workspace.center', 'workspace.radius'}
 
 
 @dataclass(frozen=True)
@@ -84,10 +73,8 @@ class Navigator:
             if self.source is RobotSource.SIMULATED else None
         self.odometry: Optional[Pose2D] = None
         self._odometry_time: Optional[float] = None
-        self._param_world = param_world
-        self._markers: Optional[tuple] = None
+        self.model = WorldModel(config, param_world)
         self._markers_time: Optional[float] = None
-        self._scan = None
         self._scan_time: Optional[float] = None
         self._refused: Optional[str] = None
         #: The recent poses, to place a scan at the pose it was taken at (pose_history.py).
@@ -95,11 +82,8 @@ class Navigator:
         self.goal: Optional[np.ndarray] = None
         self._goal_refused: Optional[str] = None
         self.rollout: Optional[Rollout] = None
-        #: The scan groups remembered for this goal (scan_memory.py), planning only.
-        self.memory = ScanMemory()
         self.state, self.reason = State.IDLE, 'no goal'
         self._end_reason = ''  # why the plan ended (kept through later stops)
-        self.world_version = 0
         self._rebuild()
 
     # ----------------------------------------------------------------- what is known
@@ -111,20 +95,36 @@ class Navigator:
     @property
     def scan(self):
         """Return the newest scan's obstacles (scan_obstacles.py), or None."""
-        return self._scan
+        return self.model.scan
 
-    def _marker_circles(self) -> tuple:
-        """Return (centres, radii) of the newest markers (or the obstacles.* circles)."""
-        return self._markers or (self._param_world.obstacle_centers,
-                                 self._param_world.obstacle_radii)
+    @property
+    def memory(self):
+        """Return the scan groups remembered for this goal (scan_memory.py)."""
+        return self.model.memory
+
+    @property
+    def world(self) -> World:
+        """Return the world the planner plans in (world_model.py)."""
+        return self.model.world
+
+    @property
+    def sphere_world(self):
+        """Return the built sphere world of the planning world (its pocket included)."""
+        return self.model.sphere_world
+
+    @property
+    def free_space(self):
+        """Return the real free space (world_model.py)."""
+        return self.model.free_space
+
+    @property
+    def world_version(self) -> int:
+        """Return how many times the worlds were built (a new number: a new world)."""
+        return self.model.version
 
     def circles(self) -> tuple:
         """Return (centres, radii) of every obstacle circle, all sources (scan included)."""
-        centers, radii = self._marker_circles()
-        if self._scan is not None:
-            centers = np.vstack([centers, self._scan.centers])
-            radii = np.concatenate([radii, self._scan.radii + SCAN_MARGIN])
-        return centers, radii
+        return self.model.circles()
 
     def _head(self) -> Optional[tuple]:
         """Return the differential plan's head (rollout.py) if it is not the robot, or None."""
@@ -134,45 +134,14 @@ class Navigator:
         head = rollout.target
         return head if math.hypot(head[0] - self.pose.x, head[1] - self.pose.y) > 0.0 else None
 
-    def _scan_span(self) -> tuple:
-        """Return (first input index, count) of the newest scan's circles in circles()."""
-        if self._scan is None:
-            return 0, 0
-        return self._marker_circles()[1].size, self._scan.radii.size
-
     def _rebuild(self, remember: bool = True) -> None:
-        """
-        Make the planning world and the real free space of the newest data.
-
-        ``remember``: the new world's scan groups go to the memory (not when a new goal has
-        just cleared it: the memory of a goal starts with its first scan).
-        """
-        config = self.config
-        centers, radii = self.circles()
-        keep = [point for point in (self.pose.position if self.pose else None, self.goal)
-                if point is not None]
-        route = (self.pose.position, self.goal) if len(keep) == 2 else None
-        head = self._head()
-        if head is not None:
-            keep.append(head)  # the differential plan's head plans from there (rollout.py)
-        if route is not None:
-            centers, radii = self.memory.added_to(centers, radii, keep, config.robot_radius)
-        built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
-                                   radii, config.robot_radius, keep_free=keep,
-                                   clear_keep_free=True, route=route)
-        self.sphere_world = built
-        self.world = built.world
-        if remember and self.goal is not None:
-            self.memory.remember(built, *self._scan_span())
-        # The real shapes: the circles as received, and what the lidar saw (its polylines;
-        # its circles are the planner's conservative belief, not observed geometry).
-        marker_centers, marker_radii = self._marker_circles()
-        self.free_space = FreeSpace(config.workspace_center, config.workspace_radius,
-                                    marker_centers, marker_radii, config.robot_radius,
-                                    self._scan.segments if self._scan is not None else None)
-        self.world_version += 1
+        """Rebuild the worlds of the newest data (world_model.py); the rollout takes them."""
+        model = self.model
+        model.build(self.pose.position if self.pose else None, self.goal, self._head(),
+                    remember)
         if self.rollout is not None:
-            self.rollout.reconfigure(config, self.world, self.free_space, built.pocket)
+            self.rollout.reconfigure(self.config, model.world, model.free_space,
+                                     model.sphere_world.pocket)
 
     # ----------------------------------------------------------------- inputs
     def set_goal(self, goal, name: str = 'goal') -> None:
@@ -197,20 +166,16 @@ class Navigator:
             self.memory.clear()
             self._rebuild()
 
-    def set_markers(self, centers, radii, now: float) -> None:
-        """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""
-        markers = (np.asarray(centers, float).reshape(-1, 2),
-                   np.asarray(radii, float).reshape(-1))
-        same = self._markers is not None and all(
-            np.array_equal(a, b) for a, b in zip(markers, self._markers))
-        self._markers, self._markers_time, self._refused = markers, now, None
-        if not same:  # a re-sent, unchanged set costs nothing but its time stamp
-            self._rebuild()
-
     def refuse_goal(self, reason: str) -> None:
         """Note a refused goal message: with no goal to keep, the state is invalid (``reason``)."""
         if self.goal is None:
             self.rollout, self._goal_refused = None, reason
+
+    def set_markers(self, centers, radii, now: float) -> None:
+        """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""
+        self._markers_time, self._refused = now, None
+        if self.model.set_markers(centers, radii):  # a re-sent, unchanged set costs nothing
+            self._rebuild()
 
     def refuse_obstacles(self, reason: str, now: float) -> None:
         """Stop until a usable obstacle message arrives (the newest was unusable)."""
@@ -223,7 +188,7 @@ class Navigator:
         ``beams`` (sensor position, beam angles, ranges with inf for no return) lets the
         scan forget the remembered groups it sees through (ScanMemory.forget_unseen).
         """
-        self._scan, self._scan_time = scan, now
+        self.model.scan, self._scan_time = scan, now
         if len(self.memory):
             self.memory.forget_unseen(scan.points if scan is not None else None, beams,
                                       self.config.robot_radius)
@@ -316,29 +281,24 @@ class Navigator:
             else:
                 self.rollout.restart()
 
+    # ----------------------------------------------------------------- parameters
     def check_change(self, config: PlannerConfig, values: Mapping, param_world: World,
                      changed: set) -> None:
         """Raise InvalidWorldError if a parameter change would put the robot or goal in it."""
-        if changed & {'obstacles.x', 'obstacles.y', 'obstacles.radius', 'robot_radius',
-                      'workspace.center', 'workspace.radius'}:
-            centers = param_world.obstacle_centers if self._markers is None or changed & {
-                'obstacles.x', 'obstacles.y', 'obstacles.radius'} else self._markers[0]
-            radii = param_world.obstacle_radii if centers is param_world.obstacle_centers \
-                else self._markers[1]
-            free = FreeSpace(config.workspace_center, config.workspace_radius, centers, radii,
-                             config.robot_radius)
-            for name, point in (('robot position', self.pose and self.pose.position),
-                                ('current goal', self.goal)):
-                if point is not None and not free.is_free(point[0], point[1]):
-                    raise InvalidWorldError(f'{name} ({point[0]:g}, {point[1]:g}) would be '
-                                            'inside an obstacle or outside the workspace')
+        if not changed & SPACE_PARAMETERS:
+            return
+        free = self.model.changed_free_space(config, param_world, changed)
+        for name, point in (('robot position', self.pose and self.pose.position),
+                            ('current goal', self.goal)):
+            if point is not None and not free.is_free(point[0], point[1]):
+                raise InvalidWorldError(f'{name} ({point[0]:g}, {point[1]:g}) would be '
+                                        'inside an obstacle or outside the workspace')
 
     def reconfigure(self, config: PlannerConfig, values: Mapping, param_world: World,
                     changed: set) -> None:
         """Apply an accepted parameter change; restart the plan only if it needs it."""
-        self.config, self.values, self._param_world = config, dict(values), param_world
-        if changed & {'obstacles.x', 'obstacles.y', 'obstacles.radius'}:
-            self._markers = None  # the latest of markers and obstacles.* wins
+        self.config, self.values = config, dict(values)
+        self.model.reconfigure(config, param_world, changed)
         if changed - OUTPUT_PARAMETERS:
             self._rebuild()  # first: a goal of the same change is checked in the new world
         if 'goal' in changed:
@@ -359,33 +319,20 @@ class Navigator:
         clearance = self.free_space.clearance(point[0], point[1])
         if clearance <= 0.0:
             raise InvalidWorldError(f'{name} ({point[0]:g}, {point[1]:g}) is '
-                                    f'{self._where(point)}')
+                                    f'{self.model.where(point)}')
         return point
-
-    def _where(self, point) -> str:
-        """Say why ``point`` is not free: which obstacle covers it, or the workspace."""
-        index = self.free_space.covering(point[0], point[1])
-        if index is not None:
-            centers, radii = self._marker_circles()
-            return (f'inside obstacle {index} (x={centers[index, 0]:g}, '
-                    f'y={centers[index, 1]:g}, radius={radii[index]:g})')
-        if self.free_space.boundary_clearance(point[0], point[1]) <= 0.0:
-            config = self.config
-            return (f'outside the workspace (centre {list(config.workspace_center)}, radius '
-                    f'{config.workspace_radius:g}, robot_radius {config.robot_radius:g})')
-        return 'within robot_radius of a scan point'
 
     # ----------------------------------------------------------------- the control loop
     def tick(self, now: float) -> Output:
-        """One control period: the stop rules of the module, else one rollout step."""
+        """One control period: the stop rules, else one rollout step."""
         output = self._step(now)
         if self.plant is not None:  # the simulated robot's pose at every tick, for scans
             self._history.add(now, self.plant.pose)
         return output
 
     def _step(self, now: float) -> Output:
-        """Return the stop of the module's rules, else step the rollout once."""
-        stop = self._stop_reason(now)
+        """Return the stop of the first stop rule that holds, else step the rollout once."""
+        stop = self._stop(now)
         if stop is not None:
             return self._hold(*stop)
         pose = self.pose
@@ -403,75 +350,53 @@ class Navigator:
             self.plant.apply(tick.twist, self.config.period)
         same = tick.state is self.state and not new_plan  # else the reason names the new goal
         reason = tick.event or (self.reason if same else
-                                f'{tick.state.value} towards ({self.goal[0]:.3f}, '
-                                f'{self.goal[1]:.3f})')
+                                f'{tick.state.value} towards {point_text(self.goal)}')
         if ended:
             self._end_reason = reason
         self.state, self.reason = tick.state, reason
         return Output(tick.twist, tick.state, reason, tick.event, ended)
 
     def hold(self) -> None:
-        """Stop the robot from outside (deactivated): the next command starts from rest."""
+        """Stop the robot (deactivated, or a stop rule): the next command starts from rest."""
         if self.rollout is not None:
             self.rollout.hold()
         if self.plant is not None:
             self.plant.twist = STOP
 
     def _hold(self, state: State, reason: str) -> Output:
-        """Stop the robot with a state and its reason."""
-        if self.rollout is not None:
-            self.rollout.hold()
-        if self.plant is not None:
-            self.plant.twist = STOP
+        """Hold the robot with a state and its reason."""
+        self.hold()
         self.state, self.reason = state, reason
         return Output(STOP, state, reason)
 
-    def _stop_reason(self, now: float) -> Optional[tuple]:
-        """Return (state, reason) when the robot must not move this tick (module's order)."""
-        if self.goal is None:
-            if self._goal_refused:
-                return State.INVALID, self._goal_refused
-            return State.IDLE, 'no goal'
+    def _stop(self, now: float) -> Optional[tuple]:
+        """
+        Return (state, reason) of the first stop rule that holds (stop_rules.py), or None.
+
+        Part of the tick, not a query: when the enclosed rule holds for the robot or the
+        goal, the worlds are rebuilt once (for where they are now) and the rule asked again.
+        """
         values = self.values
-        if self.plant is None:
-            if self.odometry is None:
-                return State.NO_ODOMETRY, 'waiting for the first odometry message'
-            if now - self._odometry_time > values['odom_timeout']:
-                return State.NO_ODOMETRY, (f'no odometry for more than odom_timeout = '
-                                           f"{values['odom_timeout']:g} s")
-        if self._refused:
-            return State.OBSTACLES_STALE, self._refused
-        stale = self._stale_source(now)
-        if stale:
-            return State.OBSTACLES_STALE, stale
-        pose = self.pose
-        contact = -0.5 * self.config.robot_radius  # covered: over half the body overlapped
-        for name, point, state, limit in (('robot', pose.position, State.ROBOT_COVERED, contact),
-                                          ('goal', self.goal, State.GOAL_COVERED, 0.0)):
-            clearance = self.free_space.clearance(point[0], point[1])
-            if clearance < limit or (clearance <= 0.0 and limit == 0.0):
-                return state, (f'the {name} ({point[0]:.3f}, {point[1]:.3f}) is '
-                               f'{self._where(point)}')
+        stop = (stop_rules.goal_rule(self.goal, self._goal_refused)
+                or stop_rules.odometry_rule(self.plant is not None, self._odometry_time, now,
+                                            values['odom_timeout'])
+                or stop_rules.stale_rule(self._refused, values['obstacle_sources'],
+                                         self._scan_time, self._markers_time, now,
+                                         values['obstacle_timeout']))
+        if stop is not None:
+            return stop
+        for name, point, state in (('robot', self.pose.position, State.ROBOT_COVERED),
+                                   ('goal', self.goal, State.GOAL_COVERED)):
+            stop = stop_rules.covered_rule(name, point, state, self.free_space,
+                                           self.config.robot_radius, self.model.where)
+            if stop is not None:
+                return stop
             # The planner starts from this point (the holonomic robot, the goal): it must be
             # free in the planner's world too.  A differential robot's plan starts at its head.
-            planned_from = name == 'goal' or self.rollout is None or self.rollout.target is None
-            if planned_from and self.world.clearance(np.asarray(point)) <= 0.0:
-                self._rebuild()  # the world was built for where the robot or goal was then
-            if planned_from and self.world.clearance(np.asarray(point)) <= 0.0:
-                return state, (f'the {name} ({point[0]:.3f}, {point[1]:.3f}) is inside the '
-                               'enclosing circle of overlapping obstacles')
-        return None
-
-    def _stale_source(self, now: float) -> Optional[str]:
-        """Return why the obstacle data is too old to drive on, or None."""
-        timeout = self.values['obstacle_timeout']
-        sources = set(self.values['obstacle_sources'])
-        if ObstacleSource.SCAN in sources:
-            if self._scan_time is None:
-                return 'waiting for the first scan'
-            if timeout > 0.0 and now - self._scan_time > timeout:
-                return f'no scan for more than obstacle_timeout = {timeout:g} s'
-        if (ObstacleSource.MARKERS in sources and timeout > 0.0
-                and self._markers_time is not None and now - self._markers_time > timeout):
-            return f'no obstacles message for more than obstacle_timeout = {timeout:g} s'
+            if name == 'goal' or self.rollout is None or self.rollout.target is None:
+                if stop_rules.enclosed_rule(name, point, state, self.world) is not None:
+                    self._rebuild()
+                    stop = stop_rules.enclosed_rule(name, point, state, self.world)
+                    if stop is not None:
+                        return stop
         return None

@@ -1,0 +1,148 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The world model: the newest obstacle inputs made into the planning world and the real space.
+
+The newest-data rule.  The obstacle circles are those of the ``obstacles.*`` parameters until
+a markers message arrives (then the latest of the two wins), plus those of the newest scan;
+each input replaces only what came from the same source, so the newest data about each
+obstacle always wins.
+
+The planning world.  The circles are made into a valid sphere world for the planner
+(sphere_world.py: overlapping circles merged into an enclosing one, the workspace grown over
+straddling ones, circles outside ignored), the robot, the goal and the differential plan's
+head kept free.  A scan circle is grown by SCAN_MARGIN.  The planning world (never the
+safety check) also holds the scan groups remembered for the current goal, so that a U seen
+whole stays one obstacle where the lidar sees it in parts: a planning obstacle merged from two
+or more circles of the newest scan and nothing else (never from markers, which are complete
+sets, nor from a remembered circle), or a pocket of scan circles (scan_memory.py); the newest
+scan keeps only those it is consistent with, those holding one of its points through which it
+sees no way as wide as the robot.  The robot's pocket, if any, goes to the planner
+(sphere_world.py rule 2d, hybrid.py rule 4b).
+
+The real free space.  Every step is checked against the real shapes (free_space.py): the
+circles as received, and what the lidar saw (its polylines; its circles are the planner's
+conservative belief, not observed geometry).
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from ..config.parameters import PlannerConfig
+from ..perception.scan_memory import ScanMemory
+from ..world.builder import build_sphere_world
+from ..world.free_space import FreeSpace
+from ..world.world import World
+
+#: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
+#: circle is an estimate, and the planner's descent hugs its surface.
+SCAN_MARGIN = 0.05
+#: The parameters whose change replaces the markers by the obstacles.* circles (newest wins).
+OBSTACLE_PARAMETERS = {'obstacles.x', 'obstacles.y', 'obstacles.radius'}
+
+
+class WorldModel:
+    """The newest markers and scan; the planning world and real free space they make."""
+
+    def __init__(self, config: PlannerConfig, param_world: World) -> None:
+        """Start with the obstacles.* circles and no scan (build() makes the worlds)."""
+        self.config, self.param_world = config, param_world
+        self.markers: Optional[tuple] = None
+        #: The newest scan's obstacles (scan_obstacles.ScanObstacles), or None.
+        self.scan = None
+        #: The scan groups remembered for this goal (scan_memory.py), planning only.
+        self.memory = ScanMemory()
+        self.sphere_world = self.world = self.free_space = None
+        self.version = 0
+
+    # ----------------------------------------------------------------- the circles
+    def marker_circles(self) -> tuple:
+        """Return (centres, radii) of the newest markers (or the obstacles.* circles)."""
+        return self.markers or (self.param_world.obstacle_centers,
+                                self.param_world.obstacle_radii)
+
+    def circles(self) -> tuple:
+        """Return (centres, radii) of every obstacle circle, all sources (scan included)."""
+        centers, radii = self.marker_circles()
+        if self.scan is not None:
+            centers = np.vstack([centers, self.scan.centers])
+            radii = np.concatenate([radii, self.scan.radii + SCAN_MARGIN])
+        return centers, radii
+
+    def scan_span(self) -> tuple:
+        """Return (first input index, count) of the newest scan's circles in circles()."""
+        if self.scan is None:
+            return 0, 0
+        return self.marker_circles()[1].size, self.scan.radii.size
+
+    # ----------------------------------------------------------------- inputs
+    def set_markers(self, centers, radii) -> bool:
+        """Replace the markers by the newest message; return whether the circles changed."""
+        markers = (np.asarray(centers, float).reshape(-1, 2),
+                   np.asarray(radii, float).reshape(-1))
+        same = self.markers is not None and all(
+            np.array_equal(a, b) for a, b in zip(markers, self.markers))
+        self.markers = markers
+        return not same
+
+    def reconfigure(self, config: PlannerConfig, param_world: World, changed: set) -> None:
+        """Take a parameter change (an obstacles.* change replaces the markers)."""
+        self.config, self.param_world = config, param_world
+        if changed & OBSTACLE_PARAMETERS:
+            self.markers = None  # the latest of markers and obstacles.* wins
+
+    # ----------------------------------------------------------------- the worlds
+    def build(self, position, goal, head, remember: bool = True) -> None:
+        """
+        Make the planning world and the real free space of the newest data.
+
+        ``position`` (the robot's, or None), ``goal`` (or None) and ``head`` (the
+        differential plan's, or None) are kept free.  ``remember``: the new world's scan
+        groups go to the memory when there is a goal (not when a new goal has just cleared
+        it: the memory of a goal starts with its first scan).
+        """
+        config = self.config
+        centers, radii = self.circles()
+        keep = [point for point in (position, goal) if point is not None]
+        route = (position, goal) if len(keep) == 2 else None
+        if head is not None:
+            keep.append(head)  # the differential plan's head plans from there (rollout.py)
+        if route is not None:
+            centers, radii = self.memory.added_to(centers, radii, keep, config.robot_radius)
+        built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
+                                   radii, config.robot_radius, keep_free=keep,
+                                   clear_keep_free=True, route=route)
+        self.sphere_world, self.world = built, built.world
+        if remember and goal is not None:
+            self.memory.remember(built, *self.scan_span())
+        marker_centers, marker_radii = self.marker_circles()
+        self.free_space = FreeSpace(config.workspace_center, config.workspace_radius,
+                                    marker_centers, marker_radii, config.robot_radius,
+                                    self.scan.segments if self.scan is not None else None)
+        self.version += 1
+
+    def changed_free_space(self, config: PlannerConfig, param_world: World,
+                           changed: set) -> FreeSpace:
+        """Return the real free space of the markers (or obstacles.*) after a change."""
+        if self.markers is None or changed & OBSTACLE_PARAMETERS:
+            centers, radii = param_world.obstacle_centers, param_world.obstacle_radii
+        else:
+            centers, radii = self.markers
+        return FreeSpace(config.workspace_center, config.workspace_radius, centers, radii,
+                         config.robot_radius)
+
+    def where(self, point) -> str:
+        """Say why ``point`` is not free: which obstacle covers it, or the workspace."""
+        index = self.free_space.covering(point[0], point[1])
+        if index is not None:
+            centers, radii = self.marker_circles()
+            return (f'inside obstacle {index} (x={centers[index, 0]:g}, '
+                    f'y={centers[index, 1]:g}, radius={radii[index]:g})')
+        if self.free_space.boundary_clearance(point[0], point[1]) <= 0.0:
+            config = self.config
+            return (f'outside the workspace (centre {list(config.workspace_center)}, radius '
+                    f'{config.workspace_radius:g}, robot_radius {config.robot_radius:g})')
+        return 'within robot_radius of a scan point'
