@@ -215,3 +215,27 @@ def test_discs_written_as_cdr_decode_to_the_markers_they_stand_for(frame, ns, be
         expected += [disc_marker(frame, ns, i + 3, *xyr, 0.5, (0.45, 0.45, 0.45, 1.0))
                      for i, xyr in enumerate(zip(x, y, r))]
     assert deserialize_message(writer.data(), MarkerArray) == normalized(expected)
+
+
+def with_nul(serialized: bytes, text: bytes) -> bytes:
+    """Return ``serialized`` with the 4th byte of every ``text`` made a NUL."""
+    data = bytearray(serialized)
+    start = data.find(text)
+    while start >= 0:
+        data[start + 3] = 0
+        start = data.find(text, start + 1)
+    return bytes(data)
+
+
+@pytest.mark.parametrize('count', [3, 40])  # walked marker by marker, and read as columns
+def test_a_string_is_cut_at_an_embedded_nul_as_rclpy_cuts_it(count):
+    markers = [marker(i, -i, ns=('obsXjunk', 'obsXmore')[i % 2], marker_id=i % 3,
+                      frame=('mapXtail', 'mapYtail')[i % 2]) for i in range(count)]
+    serialized = serialize_message(MarkerArray(markers=markers))
+    for text in (b'obsXjunk', b'obsXmore', b'mapXtail'):
+        serialized = with_nul(serialized, text)
+    expected = decoded_rows(serialized)
+    assert {row[0] for row in expected} == {'map', 'mapYtail'}
+    assert {row[1] for row in expected} == {'obs'}
+    assert cdr.marker_rows(serialized) == expected
+    assert cdr.marker_columns(serialized).rows() == expected

@@ -12,6 +12,10 @@ Hand-written CDR, read: what an obstacle needs of a MarkerArray (numpy; no rclpy
   marker with numpy, and the fields are read as columns.  Any other message is walked marker
   by marker (``marker_rows``): the same fields, the same errors.
 
+Strings are read as rclpy reads them (the string rule): up to the first NUL (rclpy builds a
+C string), UTF-8 with invalid bytes replaced; so the frame check and the (ns, id) rule see the
+keys that deserialize_message gives.
+
 Plain CDR (XCDR1), either byte order; alignment is counted from the end of the 4-byte
 encapsulation header, as the ROS 2 middlewares do.  The writing side is cdr_writer.py.
 """
@@ -42,6 +46,11 @@ MIN_MARKER_BYTES = 100
 #: Markers with a longer frame_id or ns are walked one by one (the columns' gather would take
 #: memory many times the message's).
 MAX_COLUMN_STRING = 256
+
+
+def _text(raw: bytes) -> str:
+    """Return a CDR string's bytes as rclpy reads them (the string rule of the module)."""
+    return raw.split(b'\0', 1)[0].decode('utf-8', 'replace')
 
 
 def marker_count(serialized: bytes) -> int:
@@ -153,7 +162,7 @@ class _Walker:
             chars = size - 1 if size and raw[-1:] == b'\0' else size
             text = self._strings.get(raw[:chars])
             if text is None:
-                text = self._strings[raw[:chars]] = raw[:chars].decode('utf-8', 'replace')
+                text = self._strings[raw[:chars]] = _text(raw[:chars])
             return text, (pos - start, chars, size), pos + size
 
         def skip_string(pos: int) -> int:
@@ -307,11 +316,11 @@ def _codes(rows: list, group: np.ndarray) -> Tuple[np.ndarray, List[str]]:
         width = block.shape[1]
         if not width or np.array_equal(block, np.broadcast_to(block[0], block.shape)):
             # the usual case: one namespace, one frame
-            text = bytes(block[0]).decode('utf-8', 'replace')
+            text = _text(bytes(block[0]))
             codes[group == g] = texts.setdefault(text, len(texts))
             continue
         unique, inverse = np.unique(block.view(f'V{width}').reshape(-1), return_inverse=True)
-        names = [bytes(u)[:width].decode('utf-8', 'replace') for u in unique]
+        names = [_text(bytes(u)[:width]) for u in unique]
         lookup = np.array([texts.setdefault(name, len(texts)) for name in names], np.int64)
         codes[group == g] = lookup[inverse.reshape(-1)]
     return codes, list(texts)
