@@ -27,7 +27,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'planner_node = apf_planner.ros.planner_node:main',
+            'planner_node = apf_planner.ros.main:main',
             'plan_path = apf_planner.offline.plan_path:main',
         ],
     },

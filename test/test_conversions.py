@@ -23,7 +23,7 @@ from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray, MeshFile, UVCoordinate
 
 from apf_planner.ros import cdr_reader as cdr
-from apf_planner.ros import conversions
+from apf_planner.ros import conversions, marker_obstacles
 from apf_planner.ros.conversions import MessageError
 from apf_planner.robot.plant import Pose2D, wrap_angle
 
@@ -165,7 +165,7 @@ def model(markers) -> tuple:
 @SETTINGS
 @given(st.lists(ANY, max_size=8))
 def test_every_marker_is_judged_by_the_rules_and_nothing_else_escapes(markers):
-    result = conversions.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
+    result = marker_obstacles.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
     expected, named, duplicates = model(markers)
     assert circles(result) == expected
     assert len(result.problems) == len(named)
@@ -183,7 +183,7 @@ def test_a_bad_marker_is_dropped_alone_and_named(goods, bad, data):
         m.ns, m.id = 'good', i  # no repeats among the good ones
     index = data.draw(st.integers(0, len(goods)))
     markers = goods[:index] + [bad] + goods[index:]
-    result = conversions.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
+    result = marker_obstacles.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
     assert circles(result) == [(m.pose.position.x, m.pose.position.y,
                                 max(m.scale.x, m.scale.y) / 2) for m in goods]
     assert len(result.problems) == 1
@@ -195,7 +195,7 @@ def test_a_bad_marker_is_dropped_alone_and_named(goods, bad, data):
 @given(COORDINATE, COORDINATE, DIAMETER, DIAMETER,
        st.floats(0.0, 2 * math.pi, exclude_max=True))
 def test_the_circle_of_an_ellipse_covers_it(x, y, sx, sy, angle):
-    result = conversions.obstacles_from_markers(
+    result = marker_obstacles.obstacles_from_markers(
         MarkerArray(markers=[marker(x=x, y=y, sx=sx, sy=sy)]), FRAME)
     (cx, cy), r = result.centers[0], result.radii[0]
     assert (cx, cy, r) == (x, y, max(sx, sy) / 2)
@@ -203,7 +203,7 @@ def test_the_circle_of_an_ellipse_covers_it(x, y, sx, sy, angle):
 
 
 def test_a_zero_scale_y_is_a_circle_of_scale_x():
-    result = conversions.obstacles_from_markers(
+    result = marker_obstacles.obstacles_from_markers(
         MarkerArray(markers=[marker(sx=2.0, sy=0.0)]), FRAME)
     assert circles(result) == [(0.0, 0.0, 1.0)]
 
@@ -213,7 +213,7 @@ def test_a_zero_scale_y_is_a_circle_of_scale_x():
 def test_the_last_marker_of_a_repeated_ns_and_id_wins(markers):
     for m in markers:
         m.ns, m.id = 'same', 7
-    result = conversions.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
+    result = marker_obstacles.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
     last = markers[-1]
     assert circles(result) == [(last.pose.position.x, last.pose.position.y,
                                 max(last.scale.x, last.scale.y) / 2)]
@@ -222,7 +222,7 @@ def test_the_last_marker_of_a_repeated_ns_and_id_wins(markers):
 
 def test_a_repeated_marker_takes_the_place_of_the_last_one_in_the_order():
     markers = [marker(ns='a', x=1.0), marker(ns='b', x=2.0), marker(ns='a', x=3.0)]
-    result = conversions.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
+    result = marker_obstacles.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
     assert [x for x, _, _ in circles(result)] == [2.0, 3.0]
 
 
@@ -232,18 +232,18 @@ def test_deleteall_clears_the_markers_before_it(before, after):
     for i, m in enumerate(after):
         m.ns, m.id = 'after', i
     markers = before + [marker(action=Marker.DELETEALL, marker_type=-5, frame='x')] + after
-    result = conversions.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
+    result = marker_obstacles.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
     assert len(result.radii) == len(after) and not result.problems
 
 
 def test_delete_markers_are_ignored():
     markers = [marker(ns='a'), marker(ns='a', action=Marker.DELETE, x=math.nan)]
-    result = conversions.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
+    result = marker_obstacles.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
     assert len(result.radii) == 1 and not result.problems
 
 
 def test_an_empty_array_has_no_obstacles():
-    result = conversions.obstacles_from_markers(MarkerArray(), FRAME)
+    result = marker_obstacles.obstacles_from_markers(MarkerArray(), FRAME)
     assert result.centers.shape == (0, 2) and result.radii.shape == (0,)
 
 
@@ -272,9 +272,9 @@ def test_the_cdr_reader_agrees_with_the_decoded_message(markers, more):
     for m, fields in zip(markers, more):
         marker_with(m, fields)
     serialized = serialize_message(MarkerArray(markers=markers))
-    fast = conversions.obstacles_from_serialized(
+    fast = marker_obstacles.obstacles_from_serialized(
         serialized, FRAME, lambda data: deserialize_message(data, MarkerArray))
-    slow = conversions.obstacles_from_markers(
+    slow = marker_obstacles.obstacles_from_markers(
         deserialize_message(serialized, MarkerArray), FRAME)
     np.testing.assert_array_equal(fast.centers, slow.centers)
     np.testing.assert_array_equal(fast.radii, slow.radii)
@@ -302,7 +302,7 @@ def test_a_truncated_or_corrupted_array_raises_only_message_error(markers, more,
 
     try:
         count = cdr.marker_count(bytes(serialized))
-        result = conversions.obstacles_from_serialized(bytes(serialized), FRAME, refuse)
+        result = marker_obstacles.obstacles_from_serialized(bytes(serialized), FRAME, refuse)
     except MessageError as error:
         assert str(error).startswith('obstacles: ')
     else:
@@ -408,3 +408,21 @@ def test_a_scan_whose_geometry_is_broken_is_refused_not_taken_for_free_space():
         bad.header.frame_id = 'base_scan'
         setattr(bad, field, value)
         assert 'do not describe a scan' in conversions.scan_problem(bad, 'base_scan'), field
+
+
+def test_the_scan_size_rule_keeps_every_scan_of_max_beams_and_refuses_one_more():
+    from array import array
+
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import LaserScan
+    full = LaserScan(ranges=array('f', bytes(4 * conversions.MAX_BEAMS)),
+                     intensities=array('f', bytes(4 * conversions.MAX_BEAMS)))
+    full.header.frame_id = 'f' * 3000
+    assert conversions.scan_size_problem(len(serialize_message(full))) is None
+    assert conversions.beams_problem(full) is None
+    full.ranges.append(1.0)
+    assert conversions.beams_problem(full) == (
+        f'scan: {conversions.MAX_BEAMS + 1} beams, more than {conversions.MAX_BEAMS}: '
+        'scan unused')
+    assert 'refused before decoding' in conversions.scan_size_problem(
+        conversions.MAX_SCAN_BYTES + 1)

@@ -19,7 +19,7 @@ import pytest
 from rcl_interfaces.msg import ParameterType
 from visualization_msgs.msg import Marker, MarkerArray
 
-from apf_planner.ros.conversions import obstacles_from_markers
+from apf_planner.ros.marker_obstacles import obstacles_from_markers
 from apf_planner.ros.visualization import MAX_DRAWN
 from apf_planner.offline.plan_path import main as plan_path
 from ros_harness import (FAST, FrozenSubscriber, log_lines, marker_array_bytes, norm,

@@ -9,6 +9,7 @@ lidar drivers do.  The node, with ``obstacle_sources: [scan]`` and no other obst
 must reach its goals without the robot's body (robot_radius 0.2) touching a real shape.
 """
 
+from array import array
 import math
 import re
 
@@ -193,6 +194,33 @@ def test_with_the_receive_time_a_lidar_of_another_clock_reaches_the_goal(tmp_pat
                            for o in probe.odom])
         assert true_clearance(points, CLUTTER) > 0.0
         assert 'scan unused' not in node.output()
+    finally:
+        node.stop()
+        probe.destroy()
+
+
+def test_a_scan_of_a_million_beams_is_refused_undecoded_and_the_node_keeps_ticking(tmp_path):
+    """The scan size rule: refused from its length; the robot stops as for stale data."""
+    node, probe = lidar_node(tmp_path, CLUTTER, (-3.5, -3.5))
+    huge = LaserScan(angle_min=-math.pi, angle_increment=2.0 * math.pi / 10 ** 6,
+                     range_min=RANGE_MIN, range_max=RANGE_MAX)
+    huge.header.frame_id = 'base_scan'
+    huge.ranges = array('f', bytes(4 * 10 ** 6))
+    try:
+        probe.wait_state('idle')
+        probe.send_goal(3.5, 3.0)
+        probe.wait_state('moving')
+        for timer in list(probe.node.timers):  # the lidar now sends only huge scans
+            probe.node.destroy_timer(timer)
+        scan_pub = probe.node.create_publisher(LaserScan, 'scan', qos_profile_sensor_data)
+        probe.node.create_timer(0.2, lambda: scan_pub.publish(huge))
+        probe.spin_until(lambda: 'more than 804096 (at most 100000 beams): refused before '
+                         'decoding, scan unused' in node.output(), what='the size warning')
+        probe.wait_state('obstacles_stale', timeout=5.0)
+        ticks = len(probe.cmd_vel)
+        probe.spin_until(lambda: len(probe.cmd_vel) >= ticks + 20, what='20 more cmd_vel')
+        assert all(norm(t) == 0.0 for t in probe.cmd_vel[ticks:])
+        assert node.process.poll() is None and 'Traceback' not in node.output()
     finally:
         node.stop()
         probe.destroy()

@@ -6,13 +6,17 @@ The ROS 2 node ``apf_planner`` (executable ``planner_node``): a thin shell over 
 It converts messages into calls of the Navigator (navigator.py: the newest goal, pose and
 obstacles, one rollout, the stop rules), owns the parameters, the timer and the publishers,
 and each tick publishes what the Navigator commands.  A managed (lifecycle) node; with
-``autostart`` (default) it configures and activates itself.  See README.md for the topics,
-QoS and parameters.
+``autostart`` (default) it configures and activates itself (main.py runs it).  See README.md
+for the topics, QoS and parameters.
+
+The newest-message rule: of the obstacle messages and scans that come within one control
+period, only the newest is decoded, by the next tick, so the control rate holds under any
+flood; both come serialized, and one too large is refused from its length, undecoded (the
+marker count against max_obstacles; the scan size rule of conversions.py).
 """
 
 from __future__ import annotations
 
-import signal
 import time
 from typing import Optional
 
@@ -22,7 +26,6 @@ from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.lifecycle.publisher import LifecyclePublisher
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data, QoSProfile,
@@ -30,7 +33,6 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data,
 from rclpy.parameter import Parameter
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.serialization import deserialize_message
-from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header, String
@@ -40,11 +42,13 @@ from . import cdr_reader as cdr
 from . import conversions
 from . import visualization as markers
 from .conversions import MessageError
+from .marker_obstacles import obstacles_from_serialized
+from .node_parameters import (check_node_parameters, declare_parameters, parameter_values,
+                              plain, StartupError)
 from ..config.enums import ObstacleSource, RobotSource, State
-from ..navigation.navigator import Navigator
-from .node_parameters import (check_node_parameters as check_parameters, declare_parameters,
-                              parameter_values, plain, StartupError)
 from ..config.parameters import NODE_NAME, ParameterError, SPEC_BY_NAME
+from ..navigation.navigator import Navigator
+from ..navigation.numbers import point as point_text
 from ..robot.plant import Pose2D, STOP
 from ..world.world import InvalidWorldError
 
@@ -72,7 +76,7 @@ class PlannerNode(LifecycleNode):
         self._guard_change_state()
         declare_parameters(self)
         try:
-            self._config, self._values, self._param_world = check_parameters(
+            self._config, self._values, self._param_world = check_node_parameters(
                 parameter_values(self))
         except (ParameterError, InvalidWorldError) as error:
             raise StartupError(str(error)) from error
@@ -121,7 +125,7 @@ class PlannerNode(LifecycleNode):
             return SetParametersResult(successful=False, reason=reason)
         values.update({p.name: plain(p.value) for p in parameters if p.name in SPEC_BY_NAME})
         try:
-            config, node_values, param_world = check_parameters(values, start=False)
+            config, node_values, param_world = check_node_parameters(values, start=False)
             if self._navigator is not None:
                 self._navigator.check_change(config, node_values, param_world, changed)
         except (ParameterError, InvalidWorldError) as error:
@@ -135,7 +139,7 @@ class PlannerNode(LifecycleNode):
         changed = {p.name for p in parameters if p.name in SPEC_BY_NAME}
         if not changed:
             return
-        self._config, self._values, self._param_world = check_parameters(
+        self._config, self._values, self._param_world = check_node_parameters(
             parameter_values(self), start=False)
         names = ', '.join(sorted(changed))
         logger = self.get_logger()
@@ -186,7 +190,7 @@ class PlannerNode(LifecycleNode):
                 qos_overriding_options=QoSOverridingOptions.with_default_policies()))
         if ObstacleSource.SCAN in sources:
             self._entities.append(subscribe(LaserScan, 'scan', self._on_scan,
-                                            qos_profile_sensor_data))
+                                            qos_profile_sensor_data, raw=True))
         if not simulated:
             self._entities.append(subscribe(Odometry, 'odom', self._on_odometry, COMMANDS))
             self.get_logger().info('robot.source odometry: the pose comes from odom; the '
@@ -267,12 +271,12 @@ class PlannerNode(LifecycleNode):
         except InvalidWorldError as error:
             return self._refuse_goal(str(error))
         self._goal_started = time.monotonic()
-        self.get_logger().debug(f'{origin}: goal ({goal[0]:.3f}, {goal[1]:.3f})')
+        self.get_logger().debug(f'{origin}: goal {point_text(goal)}')
 
     def _refuse_goal(self, text: str) -> None:
         goal = self._navigator.goal
         kept = '; no valid goal' if goal is None else \
-            f'; current goal ({goal[0]:.3f}, {goal[1]:.3f}) kept'
+            f'; current goal {point_text(goal)} kept'
         self.get_logger().warning(f'goal rejected: {text}{kept}', throttle_duration_sec=THROTTLE)
         self._navigator.refuse_goal(f'goal rejected: {text}')
 
@@ -280,9 +284,9 @@ class PlannerNode(LifecycleNode):
         """Keep the newest obstacle message (and when it came) for the next tick."""
         self._pending_obstacles = (serialized, self._now())
 
-    def _on_scan(self, message: LaserScan) -> None:
-        """Keep the newest scan (and when it came) for the next tick."""
-        self._pending_scan = (message, self._now())
+    def _on_scan(self, serialized: bytes) -> None:
+        """Keep the newest scan, serialized (and when it came), for the next tick."""
+        self._pending_scan = (serialized, self._now())
 
     def _take_pending(self) -> None:
         """
@@ -298,8 +302,8 @@ class PlannerNode(LifecycleNode):
             (serialized, received), self._pending_obstacles = self._pending_obstacles, None
             self._take_obstacles(serialized, received)
         if self._pending_scan is not None:
-            (message, received), self._pending_scan = self._pending_scan, None
-            self._take_scan(message, received)
+            (serialized, received), self._pending_scan = self._pending_scan, None
+            self._take_scan(serialized, received)
 
     def _take_obstacles(self, serialized: bytes, now: float) -> None:
         """
@@ -316,7 +320,7 @@ class PlannerNode(LifecycleNode):
                 raise MessageError(f'obstacles: {count} markers, more than max_obstacles = '
                                    f'{limit}: message refused, robot stopped until a usable '
                                    'one arrives')
-            result = conversions.obstacles_from_serialized(
+            result = obstacles_from_serialized(
                 serialized, self._config.frame_id,
                 lambda data: deserialize_message(data, MarkerArray))
         except MessageError as error:
@@ -335,12 +339,25 @@ class PlannerNode(LifecycleNode):
         self._obstacle_count = count
         log(f'obstacles: {count[0]} received ({count[1]} in the planning world)')
 
-    def _take_scan(self, message: LaserScan, now: float) -> None:
-        """Take a scan's obstacles (placed with the robot's pose at its stamp and the offset)."""
+    def _take_scan(self, serialized: bytes, now: float) -> None:
+        """
+        Take a scan's obstacles (placed with the robot's pose at its stamp and the offset).
+
+        A scan too large (the scan size rule) is dropped with a warning, never decoded: the
+        obstacles go stale after obstacle_timeout, as when the lidar stops.
+        """
+        why = conversions.scan_size_problem(len(serialized))
+        if why is not None:
+            return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
+        try:
+            message = deserialize_message(serialized, LaserScan)
+        except Exception as error:  # noqa: B902 - rmw's errors on a corrupt message
+            return self.get_logger().warning(f'scan: message cannot be decoded ({error}): '
+                                             'scan unused', throttle_duration_sec=THROTTLE)
         navigator = self._navigator
         expected = self._values['scan.frame_id']
         pose = navigator.pose
-        why = conversions.scan_problem(message, expected)
+        why = conversions.beams_problem(message) or conversions.scan_problem(message, expected)
         if why is None and pose is None:
             why = 'scan: no robot pose yet: scan unused'
         if why is not None:
@@ -373,10 +390,10 @@ class PlannerNode(LifecycleNode):
             self._navigator.teleport(Pose2D(float(x), float(y), yaw))
         except (MessageError, InvalidWorldError) as error:
             pose = self._navigator.pose
-            kept = f', robot kept at ({pose.x:.3f}, {pose.y:.3f})' if pose is not None else ''
+            kept = f', robot kept at {point_text(pose.position)}' if pose is not None else ''
             return self.get_logger().warning(f'teleport rejected{kept}: {error}',
                                              throttle_duration_sec=THROTTLE)
-        self.get_logger().info(f'robot teleported to ({x:.3f}, {y:.3f})')
+        self.get_logger().info(f'robot teleported to {point_text((x, y))}')
 
     # ----------------------------------------------------------------- control
     def _now(self) -> float:
@@ -403,7 +420,7 @@ class PlannerNode(LifecycleNode):
         goal, planner = rollout.goal, rollout.planner
         elapsed = time.monotonic() - self._goal_started
         self.get_logger().info(
-            f'goal ({goal[0]:.3f}, {goal[1]:.3f}) {output.state.value}: {rollout.steps} steps, '
+            f'goal {point_text(goal)} {output.state.value}: {rollout.steps} steps, '
             f'path length {rollout.length:.3f} m, {planner.switches} switches, '
             f'k = {planner.k:g}, {elapsed:.3f} s ({rollout.ticks / max(elapsed, 1e-9):.1f} '
             'ticks/s)')
@@ -454,87 +471,6 @@ class PlannerNode(LifecycleNode):
         return True
 
 
-class StopRequest:
-    """
-    Ctrl-C and SIGTERM: a flag that the spin loop polls.
-
-    The handler never raises, so a signal cannot interrupt a callback half-way (a tick, a
-    parameter change, a lifecycle transition) nor the stop itself: a second signal while the
-    node is stopping only sets the flag again.
-    """
-
-    def __init__(self) -> None:
-        """Install the handler for SIGINT and SIGTERM."""
-        self.signal: Optional[int] = None
-        for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, self._handle)
-
-    def _handle(self, signum, frame) -> None:
-        if self.signal is None:
-            self.signal = signum
-
-    @property
-    def requested(self) -> bool:
-        """Return True once a stop signal arrived."""
-        return self.signal is not None
-
-
-#: The executor wakes at least this often (s), so that a signal is seen within it even when no
-#: timer runs (with SignalHandlerOptions.NO, Python handles a signal only when rclpy returns).
-WAKE_PERIOD = 0.1
-#: At exit, the longest wait (s) for the zero cmd_vel to be acknowledged.
-EXIT_DELIVERY = 0.3
-
-
-def spin(node: 'PlannerNode', stop: Optional[StopRequest] = None) -> None:
-    """
-    Spin until the lifecycle shutdown transition completes ``node.finished`` or a stop signal.
-
-    A plain spin_once loop: rclpy 7.1.6's spin_until_future_complete adds a done-callback to
-    the future on every iteration, an unbounded leak for a future that completes only at exit.
-    """
-    executor = rclpy.get_global_executor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok() and not node.finished.done() and not (stop and stop.requested):
-            executor.spin_once(timeout_sec=WAKE_PERIOD)
-    finally:
-        executor.remove_node(node)
-
-
-def main(args=None) -> int:
-    """Run the node until Ctrl-C, SIGTERM or the lifecycle shutdown transition."""
-    # rclpy's own SIGINT handler would shut the context down before a zero cmd_vel can be
-    # sent; with these handlers the node stops the robot first, then shuts down.
-    stop = StopRequest()
-    logger = rclpy.logging.get_logger(NODE_NAME)
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except Exception as error:  # noqa: B902 - rcl's argument and params-file errors
-        logger.fatal(f'refusing to start: {str(error).splitlines()[0]}')
-        return 1
-    node = None
-    status = 0
-    try:
-        node = PlannerNode()
-        if node.get_parameter('autostart').value and not stop.requested:
-            node.trigger_configure()
-            node.trigger_activate()
-        spin(node, stop)
-    except StartupError as error:
-        logger.fatal(f'refusing to start: {error}')
-        status = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        # Never blocks: one zero cmd_vel, then the node and the context go (no waiting for
-        # acknowledgements, so a subscriber that stopped reading cannot hold the exit).
-        if node is not None:
-            node.stop_robot(deliver_within=EXIT_DELIVERY)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
-
-
-if __name__ == '__main__':
+if __name__ == '__main__':  # python -m apf_planner.ros.planner_node
+    from .main import main
     raise SystemExit(main())
