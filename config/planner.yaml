@@ -59,6 +59,7 @@ apf_planner:
       frame_id: base_scan
       offset: [0.0, 0.0, 0.0]      # x, y, yaw of the scan frame in the base frame
       cluster_tolerance: 0.3       # m
+      time_source: stamp           # or receive: a sensor clock that is not the ROS clock
     max_obstacles: 1000
     path_max_poses: 1000
     visualization_rate: 10.0
