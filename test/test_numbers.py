@@ -7,7 +7,7 @@ import math
 from hypothesis import given, strategies as st
 import pytest
 
-from apf_planner.navigation.numbers import number, NUMBER_BOUND, point
+from apf_planner.config.numbers import number, NUMBER_BOUND, point
 
 
 def test_a_coordinate_prints_to_the_millimetre_and_a_huge_one_with_three_digits():

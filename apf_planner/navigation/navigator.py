@@ -29,7 +29,7 @@ from typing import Mapping, Optional
 import numpy as np
 
 from . import stop_rules
-from .numbers import number, point as point_text
+from ..config.numbers import number, point as point_text
 from .pose_history import PoseHistory, STAMP_TOLERANCE, StampError
 from .world_model import WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State

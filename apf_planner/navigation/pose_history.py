@@ -27,7 +27,7 @@ import collections
 
 import numpy as np
 
-from .numbers import number
+from ..config.numbers import number
 from ..robot.plant import Pose2D, wrap_angle
 
 #: Poses kept (at 20 Hz, the last 25 s; at 1 kHz, the last 0.5 s).

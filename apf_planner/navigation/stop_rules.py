@@ -31,7 +31,7 @@ import numpy as np
 from ..config.enums import ObstacleSource, State
 from ..world.free_space import FreeSpace
 from ..world.world import World
-from .numbers import point as point_text
+from ..config.numbers import point as point_text
 
 #: Covered: an obstacle overlaps more than this fraction of the robot's radius (a shallower
 #: contact is one the rollout's safety check can leave, moving only to a larger clearance).

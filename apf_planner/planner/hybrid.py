@@ -62,6 +62,7 @@ from typing import Optional
 
 import numpy as np
 
+from ..config.numbers import number, point as point_text
 from ..config.enums import Method, State
 from ..fields.kernels import FieldKernel
 from .progress import ProgressMonitor
@@ -206,7 +207,7 @@ class HybridPlanner:
         x, y = float(q[0]), float(q[1])
         distance = math.hypot(self._goal_x - x, self._goal_y - y)
         if distance <= self.config.goal_tolerance:
-            return self._finish(State.REACHED, f'goal reached ({distance:.3f} m away)')
+            return self._finish(State.REACHED, f'goal reached ({number(distance)} m away)')
         if self.steps >= self.config.max_steps:
             return self._finish(State.STUCK, f'step budget max_steps={self.config.max_steps} '
                                              'used up')
@@ -219,7 +220,7 @@ class HybridPlanner:
         if self.mode is Mode.APF:
             direction, clearance, trap = self._apf_direction(x, y, trap)
             if trap is not None and self.method != Method.HYBRID:
-                return self._finish(State.STUCK, f'trapped at ({x:.3f}, {y:.3f}): {trap}')
+                return self._finish(State.STUCK, f'trapped at {point_text((x, y))}: {trap}')
             if trap is not None:
                 events.append(self._enter_navigation_function(x, y, distance, trap))
                 events.append(self._update_exit(x, y))
@@ -287,7 +288,7 @@ class HybridPlanner:
         self.status = State.MOVING
         self._monitor = self._apf_monitor
         self._monitor.reset()
-        return f'APF descends again at ({x:.3f}, {y:.3f}): back to the improved APF'
+        return f'APF descends again at {point_text((x, y))}: back to the improved APF'
 
     def _target_distance(self, x: float, y: float, distance: float) -> float:
         """Return the distance to what the robot heads for: the pocket exit, else the goal."""
@@ -313,8 +314,8 @@ class HybridPlanner:
             if not started:
                 return None
             self._monitor.reset()
-            return (f'({x:.3f}, {y:.3f}) is in a pocket of {len(pocket.members)} obstacles: '
-                    f'leaving it by ({self.exit[0]:.3f}, {self.exit[1]:.3f})')
+            return (f'{point_text((x, y))} is in a pocket of {len(pocket.members)} obstacles: '
+                    f'leaving it by {point_text((self.exit[0], self.exit[1]))}')
         if self.exit is None:
             return None
         ex, ey = float(self.exit[0]), float(self.exit[1])
@@ -323,7 +324,7 @@ class HybridPlanner:
             return None
         self.exit = self._exit_kernel = None
         self._monitor.reset()
-        return f'out of the pocket at ({x:.3f}, {y:.3f}): on to the goal'
+        return f'out of the pocket at {point_text((x, y))}: on to the goal'
 
     def _kick_side(self, x: float, y: float) -> float:
         """
@@ -384,7 +385,7 @@ class HybridPlanner:
             for px, py in self.switch_points[:-1])
         self._latched = (near_earlier_trap
                          or self.switches >= self.config.navigation_max_switches)
-        return (f'APF trap at ({x:.3f}, {y:.3f}): {trap}; escaping along the '
+        return (f'APF trap at {point_text((x, y))}: {trap}; escaping along the '
                 f'navigation function (k = {self.k:g}, switch {self.switches})')
 
     def _release_direction(self, x: float, y: float, distance: float,

@@ -22,6 +22,8 @@ from typing import Optional
 
 import numpy as np
 
+from ..config.numbers import number
+
 
 class ProgressMonitor:
     """Detect that the robot makes no progress towards the goal."""
@@ -57,14 +59,14 @@ class ProgressMonitor:
             self._since_best += 1
             if self._since_best >= self._patience:
                 return (f'no progress towards the goal for {self._since_best} steps '
-                        f'(best distance {self._best:.3f} m)')
+                        f'(best distance {number(self._best)} m)')
         if len(self._window) == self._window.maxlen:
             (x0, y0, d0), (x1, y1, d1) = self._window[0], self._window[-1]
             moved = math.hypot(x1 - x0, y1 - y0)
             steps = self._window.maxlen - 1
             if moved < self._min_displacement:
-                return f'moved {moved:.3f} m in {steps} steps (< {self._min_displacement:g} m)'
+                return f'moved {number(moved)} m in {steps} steps (< {self._min_displacement:g} m)'
             if self._min_progress > 0.0 and d0 - d1 < self._min_progress:
-                return (f'a detour: {d0 - d1:.3f} m closer to the goal in {steps} steps '
+                return (f'a detour: {number(d0 - d1)} m closer to the goal in {steps} steps '
                         f'(< {self._min_progress:g} m)')
         return None

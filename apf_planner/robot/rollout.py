@@ -46,6 +46,7 @@ from typing import Optional
 
 import numpy as np
 
+from ..config.numbers import number, point as point_text
 from .drive import make_drive
 from .head import PlanHead, point_along
 from .plant import BodyTwist, Pose2D, predict, STOP
@@ -192,7 +193,7 @@ class Rollout:
         config = self.config
         distance = math.hypot(pose.x - self.goal[0], pose.y - self.goal[1])
         if distance <= config.goal_tolerance:
-            return self._finish(State.REACHED, f'goal reached ({distance:.3f} m away)')
+            return self._finish(State.REACHED, f'goal reached ({number(distance)} m away)')
         head = self.head
         if head.pass_points(pose.position, self._catch):
             self._lag = 0
@@ -209,7 +210,7 @@ class Rollout:
         if self._lag > self._lag_limit:
             x, y = head.points[0]
             return self._finish(State.STUCK, f'the robot did not reach the plan\'s next point '
-                                             f'({x:.3f}, {y:.3f}) for {self._lag} steps')
+                                             f'{point_text((x, y))} for {self._lag} steps')
         if self._differential:
             return self._pursue(pose, event)
         target, along = point_along(pose.position, head.points, config.drive_step)

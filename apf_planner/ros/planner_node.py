@@ -48,7 +48,7 @@ from .node_parameters import (check_node_parameters, declare_parameters, paramet
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..config.table import NODE_NAME, ParameterError, SPEC_BY_NAME
 from ..navigation.navigator import Navigator
-from ..navigation.numbers import point as point_text
+from ..config.numbers import point as point_text
 from ..robot.plant import Pose2D, STOP
 from ..world.world import InvalidWorldError
 
