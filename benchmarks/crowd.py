@@ -34,8 +34,10 @@ import time
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from apf_planner.sim import crowd
+from apf_planner.sim.crowd_policy import ApfCrowdPolicy
 
-POLICIES = {'orca': crowd.OrcaRobotPolicy, 'straight': crowd.StraightLinePolicy}
+POLICIES = {'orca': crowd.OrcaRobotPolicy, 'straight': crowd.StraightLinePolicy,
+            'apf': ApfCrowdPolicy}
 # Chen et al. 2019 ("Crowd-Robot Interaction"), Table I, invisible robot, circle crossing:
 # (success rate, collision rate, navigation time in s).
 PUBLISHED = {('orca', 'circle'): (0.43, 0.57, 10.86)}

@@ -51,6 +51,16 @@ a speed, so that every rule below is the same at any speed and control rate):
   that line: the side of the last kick, so that the kicks off a saddle add up), and the
   descent goes on.  A stall at k_max is ``stuck``.
 - the step budget rule: max_steps steps end the plan as ``stuck``.
+- the moving-obstacle rule (only with moving obstacles, ``set_moving``): in either mode the
+  step direction n (the mode's unit descent) is bent by the dynamic repulsion U_dyn
+  (fields/dynamic_repulsive.py) to n - grad U_dyn / |grad U|, normalised, with grad U the
+  APF's own gradient there: in APF mode this is exactly the descent of U + U_dyn, and the
+  navigation function's escape is bent by the same weight.  The robot's velocity in U_dyn is
+  the plan's: max_speed along the previous step's direction (zero at the start).  Where
+  U_dyn acts (its gradient is not zero) the trap and stall rules are suspended: a hold or a
+  detour for an obstacle that passes is not a trap of the static field (the detector
+  keeps counting, and judges again once the crowd is out of reach).  The release rule
+  sees the static fields only.  Without moving obstacles nothing of this runs.
 """
 
 from __future__ import annotations
@@ -63,9 +73,11 @@ from typing import Optional
 import numpy as np
 
 from ..config.enums import Method, State
+from ..fields import dynamic_repulsive
 from ..fields.kernels import FieldKernel
 from .progress import ProgressMonitor
 from ..config.parameters import PlannerConfig
+from ..world.moving import MovingObstacles
 from ..world.world import Pocket, World
 
 #: A navigation-function stall is a window in which the robot stayed within this many moving
@@ -142,6 +154,18 @@ class HybridPlanner:
         #: The pocket exit the navigation function heads for (the pocket-exit rule), and its field.
         self.exit: Optional[np.ndarray] = None
         self._exit_kernel: Optional[FieldKernel] = None
+        self.moving: Optional[MovingObstacles] = None
+        self._moving_rows: Optional[tuple] = None  # the lead rule's copies, grown radii
+
+    def set_moving(self, moving: Optional[MovingObstacles]) -> None:
+        """Plan among ``moving`` from now on (the moving-obstacle rule); None or empty: none."""
+        self.moving = moving if moving is not None and len(moving) else None
+        if self.moving is None:
+            self._moving_rows = None
+            return
+        centers, velocities, radii = dynamic_repulsive.lead_rows(
+            moving.centers, moving.velocities, moving.radii)
+        self._moving_rows = (centers, velocities, radii + self.world.robot_radius)
 
     def _build_monitors(self) -> None:
         """Create the trap detectors of the APF and the navigation function (trap, stall rules)."""
@@ -183,6 +207,7 @@ class HybridPlanner:
                     'control_rate')
         if any(getattr(old, name) != getattr(config, name) for name in detector):
             self._build_monitors()
+        self.set_moving(self.moving)  # the new world's robot radius
 
     def restart(self) -> None:
         """Forget the progress history (after the robot was teleported)."""
@@ -215,6 +240,9 @@ class HybridPlanner:
         if self.mode is Mode.NAVIGATION_FUNCTION:
             events.append(self._update_exit(x, y))
         trap = self._monitor.update((x, y), self._target_distance(x, y, distance))
+        dynamic = self._dynamic_gradient(x, y) if self._moving_rows is not None else None
+        if dynamic is not None:
+            trap = None  # the moving-obstacle rule: the crowd's hold or detour is no trap
         direction = clearance = None
         if self.mode is Mode.APF:
             direction, clearance, trap = self._apf_direction(x, y, trap)
@@ -236,6 +264,8 @@ class HybridPlanner:
             if release is not None:
                 direction = release
                 events.append(self._release(x, y))
+        if dynamic is not None:
+            direction = self._bend(x, y, direction, dynamic)
         direction = self._damp_zigzag(direction)
         ahead = distance if self.mode is Mode.APF else self._target_distance(x, y, distance)
         step = self._safe_step(x, y, direction, min(self.config.step_length, ahead), clearance)
@@ -254,6 +284,27 @@ class HybridPlanner:
             trap = trap or f'the APF force vanished (|grad U| = {norm:.3g})'
         direction = None if trap is not None else (-gx / norm, -gy / norm)
         return direction, clearance, trap
+
+    def _dynamic_gradient(self, x: float, y: float) -> Optional[tuple]:
+        """Return grad U_dyn at (x, y) (the moving-obstacle rule), None where it is zero."""
+        centers, velocities, radii = self._moving_rows
+        previous = self._previous_direction or (0.0, 0.0)
+        speed, gains = self.config.max_speed, self._gains
+        gx, gy = dynamic_repulsive.dynamic_gradient(
+            (x, y), self.goal, (speed * previous[0], speed * previous[1]), centers,
+            velocities, radii, gains.repulsive_gain, dynamic_repulsive.DYNAMIC_INFLUENCE,
+            dynamic_repulsive.DYNAMIC_EXPONENT)
+        return None if gx == 0.0 and gy == 0.0 else (float(gx), float(gy))
+
+    def _bend(self, x: float, y: float, direction: tuple, dynamic: tuple) -> tuple:
+        """Return ``direction`` bent by grad U_dyn, weighed against grad U (the same rule)."""
+        ax, ay, _ = self._kernel.apf_gradient(x, y)
+        scale = math.hypot(ax, ay)
+        if not scale > 0.0:
+            return direction
+        bx, by = direction[0] - dynamic[0] / scale, direction[1] - dynamic[1] / scale
+        norm = math.hypot(bx, by)
+        return (bx / norm, by / norm) if norm > 0.0 else direction
 
     def _stall(self, x: float, y: float, trap: str) -> str:
         """

@@ -32,6 +32,15 @@ Each ``step(pose)``:
    already in contact may only move to a larger clearance.  A holonomic command that the
    check shortened re-anchors the plan at the robot (the anchor rule): the planner goes on
    from where the robot really is, and its trap detector sees it held.
+6. with moving obstacles (``set_moving``; world/moving.py), the predictive safety check
+   (robot/moving_safety.py) after the static one, on every command, standing still too: the
+   step must leave the robot able to stop or keep clear of the obstacles' predicted motion
+   over SAFETY_HORIZON.  A holonomic command that is not safe is replaced by the evasion
+   rule's velocity (the closest safe one whose step is also free in the real free space, or
+   the one whose contact comes latest); a differential one is halved (as 5) and finally
+   stopped, turning in place allowed.  A replaced command re-anchors the plan (the anchor
+   rule).  The planner is given the same obstacles (its moving-obstacle rule).  Without
+   moving obstacles none of this runs.
 
 So a step never ends inside an obstacle or outside the workspace, whatever the planner's mode
 and the kinematics, and the node's path equals plan_path's by construction.
@@ -47,11 +56,13 @@ import numpy as np
 
 from .drive import make_drive
 from .head import PlanHead, point_along
+from . import moving_safety
 from .plant import BodyTwist, Pose2D, predict, STOP
 from ..config.enums import Kinematics, State
 from ..config.parameters import PlannerConfig
 from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
 from ..world.free_space import FreeSpace
+from ..world.moving import MovingObstacles
 from ..world.world import Pocket, World
 
 #: Differential drive: the plan's head keeps this many planner steps (or periods of travel)
@@ -116,7 +127,13 @@ class Rollout:
         self.ticks = 0
         self.steps = 0  # commands sent (ticks that did not end the plan)
         self.state = self.planner.status
+        self.moving: Optional[MovingObstacles] = None
         self._configure(config, world, free_space)
+
+    def set_moving(self, moving: Optional[MovingObstacles]) -> None:
+        """Plan and check the next steps among ``moving`` (observed now); None: no motion."""
+        self.moving = moving if moving is not None and len(moving) else None
+        self.planner.set_moving(self.moving)
 
     @property
     def done(self) -> bool:
@@ -244,7 +261,45 @@ class Rollout:
         return Tick(STOP, state, event)
 
     def _guard(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
-        """The safety check: shorten the command until the motion it drives ends in free space."""
+        """Apply the safety checks: the static one (5), then the predictive one (6) if set."""
+        twist = self._guard_static(pose, twist)
+        if self.moving is None:
+            return twist
+        return self._guard_moving(pose, twist)
+
+    def _guard_moving(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
+        """Return the command if the predictive check (6) finds it safe, else evade or stop."""
+        cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+        config, moving = self.config, self.moving
+        if self._differential:
+            for _ in range(MAX_STEP_HALVINGS + 1):
+                end = predict(pose, twist, self._period)
+                velocity = ((end.x - pose.x) / self._period, (end.y - pose.y) / self._period)
+                if np.isinf(moving_safety.contact_times(
+                        pose.position, velocity, self._period, moving,
+                        config.robot_radius)[0]):
+                    return twist
+                twist = BodyTwist(0.5 * twist.linear_x, 0.0, twist.angular_z)
+            return BodyTwist(0.0, 0.0, twist.angular_z)
+        vx, vy = twist.linear_x, twist.linear_y
+        command = (cos_yaw * vx - sin_yaw * vy, sin_yaw * vx + cos_yaw * vy)
+        here = self.free_space.clearance(pose.x, pose.y)
+
+        def free(velocity) -> bool:
+            there = self.free_space.clearance(pose.x + velocity[0] * self._period,
+                                              pose.y + velocity[1] * self._period)
+            return there > 0.0 or (here <= 0.0 and there > here)
+
+        velocity, _ = moving_safety.evade(pose.position, command, self._period, moving,
+                                          config.robot_radius, config.max_speed, free)
+        if velocity[0] == command[0] and velocity[1] == command[1]:
+            return twist
+        wx, wy = float(velocity[0]), float(velocity[1])
+        return BodyTwist(cos_yaw * wx + sin_yaw * wy, -sin_yaw * wx + cos_yaw * wy,
+                         twist.angular_z)
+
+    def _guard_static(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
+        """Shorten the command until the motion it drives ends in free space (check 5)."""
         vx, vy, w = twist.linear_x, twist.linear_y, twist.angular_z
         if (vx == 0.0 and vy == 0.0) or not self._guarded:
             return twist

@@ -1,0 +1,144 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The predictive safety check: a step among moving obstacles, with their motion predicted.
+
+One job: decide whether one control period at a velocity v keeps the robot clear of every
+moving obstacle (world/moving.py, each keeping its velocity: the prediction rule) and, if
+not, which velocity does.  A robot and an obstacle of radii r, r_o touch when the distance
+of their centres is at most R = r + r_o + margin; the offset p(t) = q - c + t (v - v_o).
+
+- the contact rule: the first contact of a relative motion p + t u over [0, T] is the
+  smaller root of |p + t u|^2 = R^2 (none when the discriminant is negative or the root lies
+  outside [0, T]).  Already in contact (|p| <= R), the motion is a contact at t = 0 when it
+  approaches (p.u < 0), none when it does not: a robot in contact may move apart.
+- the contingency rule: after the step (v for the period dt) the robot can either stop,
+  at once (the drives' stops are immediate), or keep v.  The step's contact time is the
+  later of the two contingencies' first contacts over the horizon T: keep, the first
+  contact of v over [0, T]; stop, the first contact of v over [0, dt], else dt plus the
+  first contact of the stopped robot (u = -v_o) over [0, T - dt].  The step is safe when
+  it has no contact within T: then the robot can still stop, or keep clear, before any
+  predicted contact, not only end the step in free space.
+- the evasion rule (holonomic): a command that is not safe is replaced by the safe velocity
+  closest to it among SPEED_FRACTIONS x HEADINGS candidates of at most max_speed (headings
+  evenly spaced from the command's, or +x for a standing robot) and standing still; when
+  none is safe, by the one whose contact is latest (closest to the command on a tie): a
+  robot that an obstacle is about to run into gets out of its way if it can, a robot
+  that stands still in a crowd is still hit.  Candidates are tried in that order until the
+  caller's static check (the real free space) passes one; standing still always does.
+
+Only obstacles that can reach the robot within T at the fastest candidate are evaluated, so
+the cost per tick is bounded by the obstacles near the robot (vectorised: candidates x
+obstacles).
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Tuple
+
+import numpy as np
+
+from ..world.moving import MovingObstacles
+
+#: The contingency rule's horizon T (s): two seconds of the crowd benchmark's walking, the
+#: time a human needs to close a 2 m gap on a robot at rest: a robot that can stop or
+#: keep clear for that long has time to evade anything predicted after it.
+SAFETY_HORIZON = 2.0
+#: Added to the sum of radii (m): the humans' velocities change within a step (ORCA
+#: among themselves: up to about 0.4 m/s in 0.25 s on the benchmark, 0.1 m of position),
+#: which the constant-velocity prediction does not see.
+PREDICTION_MARGIN = 0.1
+#: The evasion rule's speeds, as fractions of max_speed.
+SPEED_FRACTIONS = (1.0, 0.75, 0.5, 0.25)
+#: The evasion rule's headings per speed: 15 degrees apart.
+HEADINGS = 24
+
+
+def first_contact(p: np.ndarray, u: np.ndarray, radius, horizon: float) -> np.ndarray:
+    """
+    Return the first time in [0, horizon] at which |p + t u| <= radius (the contact rule).
+
+    Shapes broadcast: p, u (..., 2), radius (...); inf where there is no contact.
+    """
+    a = np.sum(u * u, axis=-1)
+    b = np.sum(p * u, axis=-1)
+    c = np.sum(p * p, axis=-1) - np.asarray(radius, dtype=float) ** 2
+    disc = b * b - a * c
+    hit = (b < 0.0) & (disc >= 0.0)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        root = np.where(hit, (-b - np.sqrt(np.maximum(disc, 0.0))) / np.where(a > 0, a, 1.0),
+                        np.inf)
+    root = np.where(c <= 0.0, np.where(b < 0.0, 0.0, np.inf), root)
+    return np.where(root <= horizon, np.maximum(root, 0.0), np.inf)
+
+
+def contact_times(position, velocities, period: float, obstacles: MovingObstacles,
+                  robot_radius: float, horizon: float = SAFETY_HORIZON,
+                  margin: float = PREDICTION_MARGIN) -> np.ndarray:
+    """
+    Return the contingency rule's contact time of each velocity (C, 2) -> (C,); inf: safe.
+
+    ``position`` is the robot's centre now, the obstacles' state is the same instant.
+    """
+    v = np.asarray(velocities, dtype=float).reshape(-1, 2)
+    if not len(obstacles):
+        return np.full(len(v), np.inf)
+    radius = obstacles.radii + robot_radius + margin
+    p = np.asarray(position, dtype=float).reshape(2) - obstacles.centers  # (M, 2)
+    u = v[:, None, :] - obstacles.velocities[None, :, :]  # (C, M, 2)
+    keep = first_contact(p, u, radius, horizon).min(axis=1)
+    during = first_contact(p, u, radius, period)
+    after = first_contact(p + period * u, -obstacles.velocities, radius,
+                          max(horizon - period, 0.0))
+    stop = np.where(np.isfinite(during), during, period + after).min(axis=1)
+    return np.maximum(keep, stop)
+
+
+def reachable(position, obstacles: MovingObstacles, robot_radius: float, max_speed: float,
+              horizon: float = SAFETY_HORIZON,
+              margin: float = PREDICTION_MARGIN) -> MovingObstacles:
+    """Return the obstacles that can touch the robot within ``horizon`` at any candidate."""
+    if not len(obstacles):
+        return obstacles
+    p = np.asarray(position, dtype=float).reshape(2) - obstacles.centers
+    gap = np.hypot(p[:, 0], p[:, 1]) - obstacles.radii - robot_radius - margin
+    closing = (max_speed + np.hypot(obstacles.velocities[:, 0], obstacles.velocities[:, 1]))
+    keep = gap <= closing * horizon
+    return MovingObstacles(obstacles.centers[keep], obstacles.velocities[keep],
+                           obstacles.radii[keep])
+
+
+def candidates(command, max_speed: float) -> np.ndarray:
+    """Return the evasion rule's candidates, (C, 2): the command, the grid, standing still."""
+    command = np.asarray(command, dtype=float).reshape(2)
+    heading = float(np.arctan2(command[1], command[0])) if np.any(command) else 0.0
+    angles = heading + np.arange(HEADINGS) * (2.0 * np.pi / HEADINGS)
+    speeds = max_speed * np.asarray(SPEED_FRACTIONS)
+    grid = (speeds[:, None, None]
+            * np.stack([np.cos(angles), np.sin(angles)], axis=-1)[None]).reshape(-1, 2)
+    return np.vstack([command, grid, np.zeros(2)])
+
+
+def evade(position, command, period: float, obstacles: MovingObstacles, robot_radius: float,
+          max_speed: float, free: Callable[[np.ndarray], bool],
+          horizon: float = SAFETY_HORIZON,
+          margin: float = PREDICTION_MARGIN) -> Tuple[np.ndarray, bool]:
+    """
+    Return (the velocity to drive, whether it is safe): the command if safe, else evade.
+
+    The evasion rule's choice; ``free(velocity)`` is the caller's static check of the step.
+    """
+    command = np.asarray(command, dtype=float).reshape(2)
+    near = reachable(position, obstacles, robot_radius, max_speed, horizon, margin)
+    if np.isinf(contact_times(position, command, period, near, robot_radius, horizon,
+                              margin)[0]):
+        return command, True
+    options = candidates(command, max_speed)
+    times = contact_times(position, options, period, near, robot_radius, horizon, margin)
+    deviation = np.hypot(*(options - command).T)
+    latest = np.where(np.isinf(times), 2.0 * horizon + 1.0, times)  # safe ones first
+    order = np.lexsort((deviation, -latest))  # then the latest contact, then the closest
+    for index in order:
+        if not np.any(options[index]) or free(options[index]):
+            return options[index], bool(np.isinf(times[index]))
+    return np.zeros(2), False  # not reached: standing still is always in the options
