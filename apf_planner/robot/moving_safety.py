@@ -9,8 +9,8 @@ not, which velocity does.  A robot and an obstacle of radii r, r_o touch when th
 of their centres is at most R = r + r_o + margin; the offset p(t) = q - c + t (v - v_o).
 
 - the contact rule: the first contact of a relative motion p + t u over [0, T] is the
-  smaller root of |p + t u|^2 = R^2 (none when the discriminant is negative or the root lies
-  outside [0, T]).  Already in contact (|p| <= R), the motion is a contact at t = 0 when it
+  smaller root of |p + t u|^2 = R^2 (none when the pair does not approach, p.u >= 0, when
+  the discriminant is negative or when the root lies outside [0, T]).  Already in contact (|p| <= R), the motion is a contact at t = 0 when it
   approaches (p.u < 0), none when it does not: a robot in contact may move apart.
 - the contingency rule: after the step (v for the period dt) the robot can either stop,
   at once (the drives' stops are immediate), or keep v.  The step's contact time is the
@@ -65,9 +65,11 @@ def first_contact(p: np.ndarray, u: np.ndarray, radius, horizon: float) -> np.nd
     c = np.sum(p * p, axis=-1) - np.asarray(radius, dtype=float) ** 2
     disc = b * b - a * c
     hit = (b < 0.0) & (disc >= 0.0)
-    with np.errstate(invalid='ignore', divide='ignore'):
-        root = np.where(hit, (-b - np.sqrt(np.maximum(disc, 0.0))) / np.where(a > 0, a, 1.0),
-                        np.inf)
+    # The smaller root (-b - sqrt(disc)) / a written as c / (-b + sqrt(disc)): no
+    # cancellation, and no division by a vanishing a (a barely moving pair).
+    denominator = np.where(hit, np.sqrt(np.maximum(disc, 0.0)) - b, 1.0)
+    with np.errstate(over='ignore'):
+        root = np.where(hit, c / denominator, np.inf)
     root = np.where(c <= 0.0, np.where(b < 0.0, 0.0, np.inf), root)
     return np.where(root <= horizon, np.maximum(root, 0.0), np.inf)
 

@@ -1,0 +1,141 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""The predictive safety check: the contact, contingency and evasion rules, and the rollout."""
+
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+
+from apf_planner.config.parameters import PlannerConfig
+from apf_planner.robot import moving_safety as ms
+from apf_planner.robot.plant import Pose2D
+from apf_planner.robot.rollout import Rollout
+from apf_planner.world.moving import MovingObstacles
+
+PERIOD, ROBOT_RADIUS = 0.25, 0.3
+coordinate = st.floats(-3.0, 3.0)
+speed = st.floats(-1.5, 1.5)
+SAMPLES = 2001  # brute force: the predicted motion sampled every millisecond or so
+
+
+def _sampled_contact(position, velocity, obstacles, stop_after):
+    """Return True when the sampled predicted motion touches an obstacle (brute force)."""
+    t = np.linspace(0.0, ms.SAFETY_HORIZON, SAMPLES)
+    moved = np.minimum(t, PERIOD) if stop_after else t
+    robot = np.asarray(position) + moved[:, None] * np.asarray(velocity)
+    centers = obstacles.centers[None] + t[:, None, None] * obstacles.velocities[None]
+    gaps = (np.hypot(*(robot[:, None, :] - centers).transpose(2, 0, 1))
+            - obstacles.radii - ROBOT_RADIUS - ms.PREDICTION_MARGIN)
+    return bool(np.any(gaps < -1e-9))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(coordinate, coordinate, speed, speed), min_size=1, max_size=5),
+       st.tuples(speed, speed))
+def test_an_accepted_step_is_clear_of_the_sampled_predicted_motion(obstacles, velocity):
+    """Accepted: the robot can stop, or keep its velocity, without a sampled contact."""
+    obstacles = np.array(obstacles)
+    moving = MovingObstacles(obstacles[:, :2], obstacles[:, 2:], np.full(len(obstacles), 0.3))
+    start = np.zeros(2)
+    here = np.hypot(*(moving.centers - start).T) - 0.6 - ms.PREDICTION_MARGIN
+    accepted = np.isinf(ms.contact_times(start, velocity, PERIOD, moving, ROBOT_RADIUS)[0])
+    if accepted and np.all(here > 0.0):
+        assert not (_sampled_contact(start, velocity, moving, True)
+                    and _sampled_contact(start, velocity, moving, False))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(coordinate, coordinate), st.tuples(speed, speed), st.floats(0.05, 1.0))
+def test_the_first_contact_is_the_first_sampled_contact(p, u, radius):
+    p, u = np.array(p), np.array(u)
+    t = np.linspace(0.0, 2.0, 20001)
+    gaps = np.hypot(*(p + t[:, None] * u).T) - radius
+    first = ms.first_contact(p, u, radius, 2.0)
+    if gaps[0] <= 0.0:
+        return  # the in-contact case: its own test
+    assert not np.any(gaps[t < first] < -1e-9)  # no sampled contact before it
+    if np.isfinite(first):
+        assert np.hypot(*(p + first * u)) == pytest.approx(radius, abs=1e-9)  # a contact
+    else:
+        assert not np.any(gaps < -1e-9)
+
+
+def test_a_step_that_ends_clear_but_cannot_stop_or_keep_clear_is_refused():
+    """The contingency rule: the static end-point check alone would accept this step."""
+    moving = MovingObstacles([(2.0, 0.0)], [(-1.0, 0.0)], [0.3])  # coming straight at us
+    end_gap = 2.0 - 0.25 - 0.25 - 0.6
+    assert end_gap > 0.0
+    assert np.isfinite(ms.contact_times((0.0, 0.0), (1.0, 0.0), PERIOD, moving,
+                                        ROBOT_RADIUS)[0])
+    crossing = MovingObstacles([(2.0, 3.0)], [(0.0, -1.0)], [0.3])  # will cross ahead
+    times = ms.contact_times((0.0, 0.0), [(1.0, 0.0), (0.0, 0.0)], PERIOD, crossing,
+                             ROBOT_RADIUS)
+    assert np.isinf(times[1])  # stopping keeps clear of it
+    assert np.isinf(times[0])  # the step is safe: the robot can still stop before contact
+
+
+def test_a_robot_in_contact_may_move_apart_but_not_closer():
+    """The contact rule in contact: moving apart is no contact, approaching is one at once."""
+    p = np.array([0.5, 0.0])
+    assert np.isinf(ms.first_contact(p, np.array([1.0, 0.0]), 0.6, 2.0))
+    assert ms.first_contact(p, np.array([-1.0, 0.0]), 0.6, 2.0) == 0.0
+
+
+def test_a_robot_that_is_about_to_be_run_into_gets_out_of_the_way():
+    """The evasion rule: standing still is hit, so the robot moves, safely."""
+    moving = MovingObstacles([(-2.0, 0.0)], [(1.0, 0.0)], [0.3])
+    still = np.zeros(2)
+    assert np.isfinite(ms.contact_times(still, still, PERIOD, moving, ROBOT_RADIUS)[0])
+    velocity, safe = ms.evade(still, still, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                              lambda v: True)
+    assert safe and np.any(velocity != 0.0)
+    assert np.isinf(ms.contact_times(still, velocity, PERIOD, moving, ROBOT_RADIUS)[0])
+
+
+def test_the_evasion_takes_the_safe_velocity_closest_to_the_command():
+    moving = MovingObstacles([(1.5, 0.0)], [(0.0, 0.0)], [0.3])  # a resting obstacle ahead
+    command = np.array([1.0, 0.0])
+    velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                              lambda v: True)
+    options = ms.candidates(command, 1.0)
+    times = ms.contact_times((0.0, 0.0), options, PERIOD, moving, ROBOT_RADIUS)
+    best = np.min(np.hypot(*(options[np.isinf(times)] - command).T))
+    assert safe and np.hypot(*(velocity - command)) == pytest.approx(best)
+
+
+def test_the_evasion_respects_the_static_check():
+    moving = MovingObstacles([(-2.0, 0.0)], [(1.0, 0.0)], [0.3])
+    velocity, _ = ms.evade((0.0, 0.0), (0.0, 0.0), PERIOD, moving, ROBOT_RADIUS, 1.0,
+                           lambda v: v[1] < 0.0)  # a wall above the robot
+    assert velocity[1] < 0.0
+
+
+def _rollout():
+    config = PlannerConfig.from_parameters({
+        'control_rate': 4.0, 'max_speed': 1.0, 'robot_radius': 0.3, 'workspace.radius': 12.0,
+        'start': [0.0, 0.0], 'goal': [5.0, 0.0], 'obstacles.x': [], 'obstacles.y': [],
+        'obstacles.radius': []})
+    return Rollout(config, config.world(), (5.0, 0.0), Pose2D(0.0, 0.0))
+
+
+def test_the_rollout_refuses_a_step_into_an_obstacle_s_way_and_re_anchors():
+    rollout = _rollout()
+    moving = MovingObstacles([(2.0, 0.0)], [(-1.0, 0.0)], [0.3])
+    rollout.set_moving(moving)
+    tick = rollout.step(Pose2D(0.0, 0.0))
+    velocity = (tick.twist.linear_x, tick.twist.linear_y)
+    assert velocity != (1.0, 0.0)
+    assert np.isinf(ms.contact_times((0.0, 0.0), velocity, PERIOD, moving, ROBOT_RADIUS)[0])
+    assert rollout.head.head is None or not rollout.head.points  # the anchor rule
+
+
+@pytest.mark.parametrize('moving', [None, MovingObstacles.none()])
+def test_without_moving_obstacles_the_rollout_is_unchanged(moving):
+    plain, fed = _rollout(), _rollout()
+    pose_a = pose_b = Pose2D(0.0, 0.0)
+    for _ in range(30):
+        fed.set_moving(moving)
+        a, b = plain.step(pose_a), fed.step(pose_b)
+        assert a == b
+        pose_a = pose_b = Pose2D(pose_a.x + a.twist.linear_x * 0.25,
+                                 pose_a.y + a.twist.linear_y * 0.25)
