@@ -10,8 +10,9 @@ of their centres is at most R = r + r_o + margin; the offset p(t) = q - c + t (v
 
 - the contact rule: the first contact of a relative motion p + t u over [0, T] is the
   smaller root of |p + t u|^2 = R^2 (none when the pair does not approach, p.u >= 0, when
-  the discriminant is negative or when the root lies outside [0, T]).  Already in contact (|p| <= R), the motion is a contact at t = 0 when it
-  approaches (p.u < 0), none when it does not: a robot in contact may move apart.
+  the discriminant is negative or when the root lies outside [0, T]).  Already in contact
+  (|p| <= R), the motion is a contact at t = 0 when it approaches (p.u < 0), none when it
+  does not: a robot in contact may move apart.
 - the contingency rule: after the step (v for the period dt) the robot can either stop,
   at once (the drives' stops are immediate), or keep v.  The step's contact time is the
   later of the two contingencies' first contacts over the horizon T: keep, the first
