@@ -107,3 +107,38 @@ def test_the_robot_passes_behind_a_crossing_obstacle(obstacle_x):
     state, behind = _crossing_rollout(obstacle_x)
     assert state == 'reached'
     assert behind
+
+
+def _planner(moving):
+    from apf_planner.planner.hybrid import HybridPlanner
+    config = PlannerConfig.from_parameters({
+        'robot_radius': 0.3, 'workspace.radius': 12.0, 'start': [0.0, -4.0],
+        'goal': [0.0, 4.0], 'obstacles.x': [], 'obstacles.y': [], 'obstacles.radius': []})
+    planner = HybridPlanner(config, config.world(), (0.0, 4.0))
+    planner.set_moving(moving)
+    return planner
+
+
+def test_the_planner_bends_its_plan_behind_a_crossing_obstacle():
+    """The moving-obstacle rule: the plan's own steps, before any safety check."""
+    crossing = MovingObstacles([(-2.5, 0.0)], [(1.0, 0.0)], [0.3])  # head-on at (0, 0)
+    for moving, behind in [(None, False), (crossing, True)]:
+        planner, q = _planner(moving), np.array([0.0, -2.5])
+        for k in range(10):  # the obstacle moves on as the plan does, at 1 m/s
+            if moving is not None:
+                planner.set_moving(MovingObstacles(moving.at(k * 0.05), moving.velocities,
+                                                   moving.radii))
+            q = q + planner.step(q).step
+        assert (q[0] < -0.1) == behind  # against the obstacle's motion: behind it
+        assert q[0] <= 0.0
+
+
+def test_a_detour_for_a_passing_obstacle_is_no_trap():
+    """The moving-obstacle rule: no switch to the navigation function for the crowd."""
+    crossing = MovingObstacles([(-2.5, 0.0)], [(1.0, 0.0)], [0.3])
+    planner, q = _planner(crossing), np.array([0.0, -2.5])
+    for tick in range(160):
+        planner.set_moving(MovingObstacles(crossing.at(tick * 0.05), crossing.velocities,
+                                           crossing.radii))
+        q = q + planner.step(q).step
+    assert planner.switches == 0 and planner.status.value == 'reached'

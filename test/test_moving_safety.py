@@ -67,11 +67,18 @@ def test_a_step_that_ends_clear_but_cannot_stop_or_keep_clear_is_refused():
     assert end_gap > 0.0
     assert np.isfinite(ms.contact_times((0.0, 0.0), (1.0, 0.0), PERIOD, moving,
                                         ROBOT_RADIUS)[0])
-    crossing = MovingObstacles([(2.0, 3.0)], [(0.0, -1.0)], [0.3])  # will cross ahead
+
+
+def test_a_step_is_safe_when_the_robot_can_still_stop_before_contact():
+    """The contingency rule: keeping the velocity would touch the crossing obstacle."""
+    crossing = MovingObstacles([(1.0, 1.8)], [(0.0, -1.0)], [0.3])
+    keep = ms.first_contact(np.array([-1.0, -1.8]), np.array([1.0, 1.0]),
+                            0.6 + ms.PREDICTION_MARGIN, ms.SAFETY_HORIZON)
+    assert np.isfinite(keep)
     times = ms.contact_times((0.0, 0.0), [(1.0, 0.0), (0.0, 0.0)], PERIOD, crossing,
                              ROBOT_RADIUS)
     assert np.isinf(times[1])  # stopping keeps clear of it
-    assert np.isinf(times[0])  # the step is safe: the robot can still stop before contact
+    assert np.isinf(times[0])  # the step is safe: the robot can still stop after it
 
 
 def test_a_robot_in_contact_may_move_apart_but_not_closer():
@@ -93,8 +100,10 @@ def test_a_robot_that_is_about_to_be_run_into_gets_out_of_the_way():
 
 
 def test_the_evasion_takes_the_safe_velocity_closest_to_the_command():
-    moving = MovingObstacles([(1.5, 0.0)], [(0.0, 0.0)], [0.3])  # a resting obstacle ahead
+    moving = MovingObstacles([(0.9, 0.0)], [(0.0, 0.0)], [0.3])  # a resting obstacle ahead
     command = np.array([1.0, 0.0])
+    assert np.isfinite(ms.contact_times((0.0, 0.0), command, PERIOD, moving,
+                                        ROBOT_RADIUS)[0])
     velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
                               lambda v: True)
     options = ms.candidates(command, 1.0)

@@ -57,9 +57,10 @@ a speed, so that every rule below is the same at any speed and control rate):
   APF's own gradient there: in APF mode this is exactly the descent of U + U_dyn, and the
   navigation function's escape is bent by the same weight.  The robot's velocity in U_dyn is
   the plan's: max_speed along the previous step's direction (zero at the start).  Where
-  U_dyn acts (its gradient is not zero) the trap and stall rules are suspended: a hold or a
-  detour for an obstacle that passes is not a trap of the static field (the detector
-  keeps counting, and judges again once the crowd is out of reach).  The release rule
+  U_dyn acts (its gradient is not zero), and for a trap window of steps after, the trap and
+  stall rules are suspended: a hold or a detour for an obstacle that passes is not a trap
+  of the static field (the detector keeps counting, and judges again once the crowd is out
+  of reach and out of its window).  The release rule
   sees the static fields only.  Without moving obstacles nothing of this runs.
 """
 
@@ -156,6 +157,7 @@ class HybridPlanner:
         self._exit_kernel: Optional[FieldKernel] = None
         self.moving: Optional[MovingObstacles] = None
         self._moving_rows: Optional[tuple] = None  # the lead rule's copies, grown radii
+        self._dynamic_step = -math.inf  # the last step at which U_dyn acted
 
     def set_moving(self, moving: Optional[MovingObstacles]) -> None:
         """Plan among ``moving`` from now on (the moving-obstacle rule); None or empty: none."""
@@ -242,6 +244,8 @@ class HybridPlanner:
         trap = self._monitor.update((x, y), self._target_distance(x, y, distance))
         dynamic = self._dynamic_gradient(x, y) if self._moving_rows is not None else None
         if dynamic is not None:
+            self._dynamic_step = self.steps
+        if self.steps - self._dynamic_step <= self.config.local_minimum_window_steps:
             trap = None  # the moving-obstacle rule: the crowd's hold or detour is no trap
         direction = clearance = None
         if self.mode is Mode.APF:
