@@ -51,6 +51,17 @@ a speed, so that every rule below is the same at any speed and control rate):
   that line: the side of the last kick, so that the kicks off a saddle add up), and the
   descent goes on.  A stall at k_max is ``stuck``.
 - the step budget rule: max_steps steps end the plan as ``stuck``.
+- the moving-obstacle rule (only with moving obstacles, ``set_moving``): in either mode the
+  step direction n (the mode's unit descent) is bent by the dynamic repulsion U_dyn
+  (fields/dynamic_repulsive.py) to n - grad U_dyn / |grad U|, normalised, with grad U the
+  APF's own gradient there: in APF mode this is exactly the descent of U + U_dyn, and the
+  navigation function's escape is bent by the same weight.  The robot's velocity in U_dyn is
+  the plan's: max_speed along the previous step's direction (zero at the start).  Where
+  U_dyn acts (its gradient is not zero), and for a trap window of steps after, the trap and
+  stall rules are suspended: a hold or a detour for an obstacle that passes is not a trap
+  of the static field (the detector keeps counting, and judges again once the crowd is out
+  of reach and out of its window).  The release rule
+  sees the static fields only.  Without moving obstacles nothing of this runs.
 """
 
 from __future__ import annotations
@@ -65,8 +76,10 @@ import numpy as np
 from ..config.numbers import number, point as point_text
 from ..config.enums import Method, State
 from ..fields.kernels import FieldKernel
+from .moving import bend, MovingRepulsion
 from .progress import ProgressMonitor
 from ..config.planner_config import PlannerConfig
+from ..world.moving import MovingObstacles
 from ..world.world import Pocket, World
 
 #: A navigation-function stall is a window in which the robot stayed within this many moving
@@ -143,6 +156,18 @@ class HybridPlanner:
         #: The pocket exit the navigation function heads for (the pocket-exit rule), and its field.
         self.exit: Optional[np.ndarray] = None
         self._exit_kernel: Optional[FieldKernel] = None
+        self._moving: Optional[MovingRepulsion] = None
+        self._dynamic_step = -math.inf  # the last step at which U_dyn acted
+
+    def set_moving(self, moving: Optional[MovingObstacles]) -> None:
+        """Plan among ``moving`` from now on (the moving-obstacle rule); None or empty: none."""
+        self._moving = MovingRepulsion(moving, self.world.robot_radius) \
+            if moving is not None and len(moving) else None
+
+    @property
+    def moving(self) -> Optional[MovingObstacles]:
+        """Return the moving obstacles the plan avoids, or None."""
+        return self._moving.moving if self._moving is not None else None
 
     def _build_monitors(self) -> None:
         """Create the trap detectors of the APF and the navigation function (trap, stall rules)."""
@@ -184,6 +209,7 @@ class HybridPlanner:
                     'control_rate')
         if any(getattr(old, name) != getattr(config, name) for name in detector):
             self._build_monitors()
+        self.set_moving(self.moving)  # the new world's robot radius
 
     def restart(self) -> None:
         """Forget the progress history (after the robot was teleported)."""
@@ -201,7 +227,7 @@ class HybridPlanner:
         return {'attractive': att, 'repulsive': rep, 'total': att + rep}
 
     def step(self, q) -> StepResult:
-        """Return the planner's next step (m) from position q (the module's rules)."""
+        """Return the planner's next move (m) from position q, by the module's rules."""
         if self.status in (State.REACHED, State.STUCK):
             return StepResult(np.zeros(2), self.status)
         x, y = float(q[0]), float(q[1])
@@ -216,6 +242,11 @@ class HybridPlanner:
         if self.mode is Mode.NAVIGATION_FUNCTION:
             events.append(self._update_exit(x, y))
         trap = self._monitor.update((x, y), self._target_distance(x, y, distance))
+        dynamic = self._dynamic_gradient(x, y) if self._moving is not None else None
+        if dynamic is not None:
+            self._dynamic_step = self.steps
+        if self.steps - self._dynamic_step <= self.config.local_minimum_window_steps:
+            trap = None  # the moving-obstacle rule: the crowd's hold or detour is no trap
         direction = clearance = None
         if self.mode is Mode.APF:
             direction, clearance, trap = self._apf_direction(x, y, trap)
@@ -237,6 +268,8 @@ class HybridPlanner:
             if release is not None:
                 direction = release
                 events.append(self._release(x, y))
+        if dynamic is not None:
+            direction = self._bend(x, y, direction, dynamic)
         direction = self._damp_zigzag(direction)
         ahead = distance if self.mode is Mode.APF else self._target_distance(x, y, distance)
         step = self._safe_step(x, y, direction, min(self.config.step_length, ahead), clearance)
@@ -256,9 +289,21 @@ class HybridPlanner:
         direction = None if trap is not None else (-gx / norm, -gy / norm)
         return direction, clearance, trap
 
+    def _dynamic_gradient(self, x: float, y: float) -> Optional[tuple]:
+        """Return grad U_dyn at (x, y) for the plan's velocity (max_speed along its step)."""
+        previous = self._previous_direction or (0.0, 0.0)
+        speed = self.config.max_speed
+        return self._moving.gradient((x, y), self.goal, (speed * previous[0],
+                                                         speed * previous[1]), self._gains)
+
+    def _bend(self, x: float, y: float, direction: tuple, dynamic: tuple) -> tuple:
+        """Return ``direction`` bent by grad U_dyn (the moving-obstacle rule)."""
+        ax, ay, _ = self._kernel.apf_gradient(x, y)
+        return bend(direction, dynamic, (ax, ay))
+
     def _stall(self, x: float, y: float, trap: str) -> str:
         """
-        The stall rule: raise k (up to k_max, then stuck) and kick across the descent.
+        Raise k (up to k_max, then stuck) and kick across the descent (the stall rule).
 
         Returns the event text; at k_max the status becomes STUCK.
         """
@@ -328,7 +373,7 @@ class HybridPlanner:
 
     def _kick_side(self, x: float, y: float) -> float:
         """
-        The stall rule: the side of the kick (+1: left of the descent direction).
+        Return the side of the stall rule's kick (+1: left of the descent direction).
 
         The kick goes to the robot's side of the line from the nearest planning obstacle's
         centre to the goal, so that the robot goes on around that obstacle the way it is
@@ -405,8 +450,9 @@ class HybridPlanner:
     def _safe_step(self, x: float, y: float, direction: tuple, step: float,
                    clearance: float) -> np.ndarray:
         """
-        Return the step (m) of length ``step`` along ``direction`` into free space (the safe
-        step rule): halved up to MAX_STEP_HALVINGS times, else no step.
+        Return the step (m) of length ``step`` along ``direction`` into free space.
+
+        The safe step rule: halved up to MAX_STEP_HALVINGS times, else no step.
 
         A point whose clearance exceeds the step cannot leave free space in one step, so
         only steps near a surface are checked.
