@@ -112,12 +112,17 @@ def test_path_grows_and_stays_bounded(start_node, tmp_path):
 def test_markers_have_the_expected_namespaces_and_types(start_node, fast_params):
     node, probe = start_node('--params-file', GOAL_FAR, '--params-file', fast_params)
     probe.wait_state('reached')
-    probe.spin_until(lambda: latest_obstacle_ids(probe), what='the world markers')
-    kinds = {(m.ns, m.type) for array in probe.markers for m in array.markers
-             if m.action == Marker.ADD}
-    assert {('obstacles', Marker.CYLINDER), ('influence', Marker.CYLINDER),
-            ('workspace', Marker.LINE_STRIP), ('goal', Marker.SPHERE), ('robot', Marker.SPHERE),
-            ('forces', Marker.ARROW), ('mode', Marker.TEXT_VIEW_FACING)} <= kinds
+    expected = {('obstacles', Marker.CYLINDER), ('influence', Marker.CYLINDER),
+                ('workspace', Marker.LINE_STRIP), ('goal', Marker.SPHERE),
+                ('robot', Marker.SPHERE), ('forces', Marker.ARROW),
+                ('mode', Marker.TEXT_VIEW_FACING)}
+
+    def kinds():
+        return {(m.ns, m.type) for array in probe.markers for m in array.markers
+                if m.action == Marker.ADD}
+    # the world's markers are latched, the moving parts' come at the visualization rate:
+    # a probe that joins after the goal was reached may see the world's first
+    probe.spin_until(lambda: expected <= kinds(), what=f'the markers {sorted(expected)}')
     assert latest_obstacle_ids(probe) == {0, 1, 2}
 
 
@@ -279,8 +284,10 @@ def test_an_obstacle_on_the_robot_stops_it_and_it_resumes_when_free(start_node, 
 
 
 def test_an_obstacle_on_the_goal_stops_the_robot_short(start_node, fast_params):
+    # a TurtleBot's speed: the robot is still far from the goal when a probe that joined
+    # late sends the obstacle (the same plan as at 1 m/s: the planner's step is a length)
     node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params,
-                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=1.0')
+                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=0.25')
     probe.wait_state('moving')
     probe.send_obstacles([(6.5, 2.0, 0.5)])
     probe.wait_state('goal_covered')
