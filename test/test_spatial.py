@@ -232,3 +232,57 @@ def test_world_names_the_first_overlapping_pair_lowest_i_then_lowest_j():
     with pytest.raises(InvalidWorldError, match='obstacle 0 .* overlaps obstacle 2 .* once '
                        'grown by robot_radius 2'):
         World.from_lists([0.0, 0.0], 20.0, [0.0, 9.0, 0.0], [0.0, 0.0, 5.5], [1.0] * 3, 2.0)
+
+
+@contextlib.contextmanager
+def broad_phase(way):
+    """Force the sweep ('sweep') or the grids ('grids') above DENSE_MAX = 0."""
+    kept = spatial.SWEEP_CANDIDATES
+    spatial.SWEEP_CANDIDATES = 10 ** 9 if way == 'sweep' else 0
+    try:
+        with dense_max(0):
+            yield
+    finally:
+        spatial.SWEEP_CANDIDATES = kept
+
+
+@SETTINGS
+@given(st.one_of(LATTICE_DISKS, FLOAT_DISKS), st.sampled_from([0.0, 0.5, 1e-9]),
+       st.sampled_from(['sweep', 'grids']))
+def test_the_sweep_and_the_grids_each_give_the_brute_force_pairs(disks, margin, way):
+    want_i, want_j = brute_pairs(disks[:, :2], disks[:, 2], margin)
+    with broad_phase(way):
+        got_i, got_j = overlapping_pairs(disks[:, :2], disks[:, 2], margin)
+    np.testing.assert_array_equal(got_i, want_i)
+    np.testing.assert_array_equal(got_j, want_j)
+
+
+@SETTINGS
+@given(st.one_of(LATTICE_DISKS, FLOAT_DISKS).flatmap(
+    lambda d: st.tuples(st.just(d), st.lists(st.booleans(), min_size=len(d), max_size=len(d)))),
+    st.sampled_from(['sweep', 'grids']))
+def test_the_sweep_and_the_grids_each_keep_exactly_the_active_pairs(case, way):
+    disks, active = case
+    active = np.array(active, dtype=bool)
+    i, j = brute_pairs(disks[:, :2], disks[:, 2], 0.25)
+    want = sorted((int(a), int(b)) for a, b in zip(i, j) if active[a] or active[b])
+    with broad_phase(way):
+        chunks = list(iter_overlapping_pairs(disks[:, :2], disks[:, 2], 0.25, active))
+    assert sorted((int(a), int(b)) for i, j in chunks for a, b in zip(i, j)) == want
+
+
+def test_disks_stacked_across_the_sweep_go_to_the_grids(monkeypatch):
+    # a cross of tiny disks: along either axis half of them share one coordinate
+    line = np.linspace(-10.0, 10.0, 1000)
+    centers = np.concatenate([np.column_stack([line, np.zeros(1000)]),
+                              np.column_stack([np.full(1000, 0.5), line])])
+    radii = np.full(2000, 0.004)
+    used = []
+    grids = spatial._grid_pairs
+    monkeypatch.setattr(spatial, '_grid_pairs', lambda *a: used.append(1) or grids(*a))
+    assert_same_pairs(centers, radii)
+    assert used
+    used.clear()
+    rng = np.random.default_rng(8)      # scattered disks: the sweep alone
+    assert_same_pairs(rng.uniform(-10, 10, (2000, 2)), rng.uniform(0.0, 0.1, 2000))
+    assert not used

@@ -10,6 +10,14 @@ Broad-phase disk geometry: which disks overlap, and which disks are connected.
 without an O(M^2) distance matrix once M is large (up to DENSE_MAX disks, one dense
 comparison of every pair is faster than building grids: a few numpy calls).
 
+* The sweep (tried first above DENSE_MAX): along the axis of the wider spread of the centres,
+  every disk is the interval [u - r - margin / 2, u + r + margin / 2] of its coordinate u;
+  sorted by their lower ends, disk p's candidates are the disks after it whose lower end
+  lies within its interval (one ``searchsorted``), then the exact rule decides.  It is taken
+  when it tests at most SWEEP_CANDIDATES candidates per disk (counted before any is made):
+  a single pass of a dozen numpy calls, where the grids cost a fixed sequence of calls per
+  radius level.  Many disks stacked across the axis (a long wall along the other one) give
+  too many candidates: then the grids.
 * Radius levels: level k holds the radii in (r_max / 2^(k+1), r_max / 2^k]; all radii below
   r_max / 2^LEVELS (and zero radii) share the last level.
 * One grid per level L, over the disks of L, with cell side s_L = (2 r_top(L) + margin) / 2
@@ -25,8 +33,9 @@ comparison of every pair is faster than building grids: a few numpy calls).
 * ``active`` (optional mask): only the pairs with at least one active disk, e.g. the pairs
   that a few changed disks can make with a set that is known to be pairwise apart.
 
-Cost: O(L M + M log M + K') time for L non-empty levels (L <= LEVELS + 1, usually 3-5) and
-K' candidate pairs, a small multiple (about 3) of the K pairs found; memory O(M + K), and
+Cost: the sweep O(M log M + K') time for K' <= SWEEP_CANDIDATES M candidate pairs; the
+grids O(L M + M log M + K') for L non-empty levels (L <= LEVELS + 1, usually 3-5) and K'
+candidate pairs, a small multiple (about 3) of the K pairs found; memory O(M + K), and
 O(M + CHUNK) for ``iter_overlapping_pairs`` and ``overlap_components``.  K itself is
 Theta(M^2) only when Theta(M^2) pairs overlap.
 
@@ -53,8 +62,16 @@ CHUNK = 1 << 19
 #: grids' fixed cost (benchmarks/run.py, world building).
 DENSE_MAX = 200
 
+#: The sweep is taken while it tests at most this many candidate pairs per disk: on the
+#: 1500 circles of a noisy scan (benchmarks/scan_bench.py) the grids cost as much as a sweep
+#: of about 100 candidates per disk; a wall of tiny circles across the axis gives hundreds.
+SWEEP_CANDIDATES = 96
+
 #: Grid cells per level are this many times finer than the largest reach in the level.
 _CELLS_PER_REACH = 2.0
+
+#: Relative growth of every candidate box, so that rounding never drops a touching pair.
+_SLACK = 1e-9
 
 
 def _as_disks(centers: np.ndarray, radii: np.ndarray, margin: float
@@ -200,6 +217,45 @@ def _dense_pairs(centers: np.ndarray, radii: np.ndarray, margin: float,
         yield i[k], j[k]
 
 
+def _exact(x: np.ndarray, y: np.ndarray, radii: np.ndarray, margin: float, q: np.ndarray,
+           g: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Keep the candidate pairs (q, g) that obey the exact rule, as (min, max)."""
+    dx, dy = x[q] - x[g], y[q] - y[g]
+    reach = (radii[q] + radii[g]) + margin
+    # Cheap squared test with slack first, then the exact hypot rule.
+    keep = np.flatnonzero(dx * dx + dy * dy <= (reach * (1.0 + _SLACK)) ** 2)
+    keep = keep[np.hypot(dx[keep], dy[keep]) <= reach[keep]]
+    q, g = q[keep], g[keep]
+    return np.minimum(q, g), np.maximum(q, g)
+
+
+def _sweep(centers: np.ndarray, radii: np.ndarray, margin: float,
+           active: Optional[np.ndarray]) -> Optional[list]:
+    """Return the sweep's pair chunks, or None when it would test too many candidates."""
+    m = radii.shape[0]
+    spread = np.ptp(centers, axis=0)
+    u = centers[:, 0 if spread[0] >= spread[1] else 1]
+    tiny = 1e-15 * float(np.abs(u).max()) + np.finfo(float).tiny
+    half = (radii + 0.5 * margin) * (1.0 + _SLACK) + tiny
+    order = np.argsort(u - half, kind='stable')
+    low = (u - half)[order]
+    end = np.searchsorted(low, (u + half)[order], side='right')
+    rank = np.arange(1, m + 1)
+    if int(np.sum(end - rank)) > SWEEP_CANDIDATES * m:
+        return None
+    x, y = np.ascontiguousarray(centers[:, 0]), np.ascontiguousarray(centers[:, 1])
+    found = []
+    for q, pos in _chunks(order, rank, end):
+        g = order[pos]
+        if active is not None:
+            keep = active[q] | active[g]
+            q, g = q[keep], g[keep]
+        q, g = _exact(x, y, radii, margin, q, g)
+        if q.size:
+            found.append((q, g))
+    return found
+
+
 def iter_overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float = 0.0,
                            active: Optional[np.ndarray] = None
                            ) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
@@ -219,20 +275,21 @@ def iter_overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float
     if radii.shape[0] <= DENSE_MAX:
         yield from _dense_pairs(centers, radii, margin, active)
         return
+    swept = _sweep(centers, radii, margin, active)
+    if swept is not None:
+        yield from swept
+        return
+    yield from _grid_pairs(centers, radii, margin, active)
+
+
+def _grid_pairs(centers: np.ndarray, radii: np.ndarray, margin: float,
+                active: Optional[np.ndarray]) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
+    """Yield the pairs from one grid per radius level (the module docstring)."""
     x, y = np.ascontiguousarray(centers[:, 0]), np.ascontiguousarray(centers[:, 1])
     # Box half-sides grow a little so that rounding never drops a touching pair.
-    slack = 1e-9
+    slack = _SLACK
     tiny = 1e-15 * float(np.abs(centers).max()) + np.finfo(float).tiny
     level = _levels(radii)
-
-    def near(q: np.ndarray, g: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """Keep the candidate pairs that obey the exact rule."""
-        dx, dy = x[q] - x[g], y[q] - y[g]
-        reach = (radii[q] + radii[g]) + margin
-        # Cheap squared test with slack first, then the exact hypot rule.
-        keep = np.flatnonzero(dx * dx + dy * dy <= (reach * (1.0 + slack)) ** 2)
-        keep = keep[np.hypot(dx[keep], dy[keep]) <= reach[keep]]
-        return q[keep], g[keep]
 
     def search(grid: _Grid, query: np.ndarray, r_top: float, forward: bool = False
                ) -> Iterator[Tuple[np.ndarray, np.ndarray]]:
@@ -273,9 +330,9 @@ def iter_overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float
                                            smaller[~active[smaller]], r_top))
         for chunks in searches:
             for q, g in chunks:
-                q, g = near(q, g)
+                q, g = _exact(x, y, radii, margin, q, g)
                 if q.size:
-                    yield np.minimum(q, g), np.maximum(q, g)
+                    yield q, g
 
 
 def overlapping_pairs(centers: np.ndarray, radii: np.ndarray, margin: float = 0.0
