@@ -11,7 +11,9 @@ robot of radius 0.2 m at seeded random free poses, a full-turn lidar with 1 cm r
 uniform in [0, 1.2 range_max), 2000 and 10^4 beams (the bin rule of scan_points.py keeps
 the 10^4 beams' nearest return per bin).  Prints, per case, the mean time of
 ``scan_to_obstacles`` over all calls, over the fastest of 5 batches per scan (less disturbed
-by other processes) and for the slowest scan, the time of the safety check
+by other processes) and for the slowest scan, the CPU time of the process per call
+(``time.process_time``, fastest batch: what the machine would give if it were quiet, up to
+the caches other processes share), the time of the safety check
 (``FreeSpace.clearance`` with the scan's segments, world/free_space.py) at the sensor
 (fastest batch), the mean circle and segment counts and how many scans kept overlapping
 circles.  Nothing here asserts; tests never time.
@@ -20,6 +22,7 @@ circles.  Nothing here asserts; tests never time.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -51,15 +54,16 @@ def free_poses(count: int, seed: int = 7) -> list:
 
 
 def _times(function, repeats: int, batches: int = 5) -> tuple:
-    """Return the mean time of one call over all calls, and over the fastest batch."""
+    """Return the mean time of one call: over all calls, the fastest batch, its CPU time."""
     function()
-    batch = []
+    batch, cpu = [], []
     for _ in range(batches):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         for _ in range(repeats):
             function()
         batch.append((time.perf_counter() - start) / repeats)
-    return float(np.mean(batch)), float(np.min(batch))
+        cpu.append((time.process_time() - start_cpu) / repeats)
+    return float(np.mean(batch)), float(np.min(batch)), float(np.min(cpu))
 
 
 #: The cases: (beam count, noisy).
@@ -76,7 +80,7 @@ def ranges_of(pose: tuple, n_beams: int, noisy: bool, seed: int) -> np.ndarray:
 
 def run(n_beams: int, scans: int, repeats: int, noisy: bool = False) -> dict:
     """Time ``scan_to_obstacles`` (and the safety check) on ``scans`` scans."""
-    means, bests, checks, circles, segments, overlaps = [], [], [], [], [], 0
+    means, bests, cpus, checks, circles, segments, overlaps = [], [], [], [], [], [], 0
     increment = 2.0 * np.pi / n_beams
     for k, pose in enumerate(free_poses(scans)):
         ranges = ranges_of(pose, n_beams, noisy, k)
@@ -85,9 +89,10 @@ def run(n_beams: int, scans: int, repeats: int, noisy: bool = False) -> dict:
             return scan_to_obstacles(ranges, -np.pi, increment, RANGE_MIN, RANGE_MAX, pose,
                                      (0.0, 0.0), 7.5, ROBOT_RADIUS, 0.1)
 
-        mean, best = _times(convert, repeats)
+        mean, best, cpu = _times(convert, repeats)
         means.append(mean)
         bests.append(best)
+        cpus.append(cpu)
         obstacles = convert()
         free = FreeSpace((0.0, 0.0), 7.5, robot_radius=ROBOT_RADIUS,
                          segments=obstacles.segments)
@@ -96,7 +101,8 @@ def run(n_beams: int, scans: int, repeats: int, noisy: bool = False) -> dict:
         segments.append(len(obstacles.segments))
         overlaps += obstacles.overlapping_pairs > 0
     return {'beams': n_beams, 'noisy': noisy, 'mean_ms': 1e3 * float(np.mean(means)),
-            'best_ms': 1e3 * float(np.mean(bests)), 'worst_ms': 1e3 * float(np.max(means)),
+            'best_ms': 1e3 * float(np.mean(bests)), 'cpu_ms': 1e3 * float(np.mean(cpus)),
+            'worst_ms': 1e3 * float(np.max(means)),
             'clearance_us': 1e6 * float(np.mean(checks)), 'circles': float(np.mean(circles)),
             'segments': float(np.mean(segments)),
             'scans_with_overlaps': int(overlaps), 'scans': scans}
@@ -108,13 +114,15 @@ def main(argv=None) -> None:
     parser.add_argument('--scans', type=int, default=20)
     parser.add_argument('--repeats', type=int, default=10)
     args = parser.parse_args(argv)
-    print('| beams | scan | mean (ms) | mean of the fastest batches (ms) | slowest scan (ms) '
-          '| safety check (us) | circles | segments | scans with overlaps |')
-    print('|---|---|---|---|---|---|---|---|---|')
+    print(f'load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
+    print('| beams | scan | mean (ms) | mean of the fastest batches (ms) | their CPU time (ms) '
+          '| slowest scan (ms) | safety check (us) | circles | segments | scans with overlaps |')
+    print('|---|---|---|---|---|---|---|---|---|---|')
     for n_beams, noisy in CASES:
         r = run(n_beams, args.scans, args.repeats, noisy)
         print(f"| {r['beams']} | {'noisy' if noisy else 'clean'} | {r['mean_ms']:.3f} | "
-              f"{r['best_ms']:.3f} | {r['worst_ms']:.3f} | {r['clearance_us']:.1f} | "
+              f"{r['best_ms']:.3f} | {r['cpu_ms']:.3f} | {r['worst_ms']:.3f} | "
+              f"{r['clearance_us']:.1f} | "
               f"{r['circles']:.1f} | {r['segments']:.0f} | "
               f"{r['scans_with_overlaps']}/{r['scans']} |")
 
