@@ -11,26 +11,31 @@ minimum of the APF.  Rules (numpy and scipy, no rclpy):
    (grid_belief.py: clearance > robot radius) to the goal, by scipy.sparse.csgraph.dijkstra
    over the free cells joined by ``connectivity`` 8 (axis and diagonal moves) or 16 (also
    the knight's moves), a move only where every cell its segment crosses is free.  A move
-   of length L between cells a and b costs
+   of length L costs
 
-       L (1 + (p(a) + p(b)) / 2),   p(c) = gain * max(0, 1 - (c - robot_radius) / D)^2
+       L (1 + max p over its cells),   p(c) = gain * max(0, 1 - (c - robot_radius) / D)^2
 
-   (c a cell's clearance, D = wall_cost_distance): 0 from D beyond contact, ``gain`` at
-   contact, so that the paths keep off walls where there is room and to the middle of a
-   passage.  Each p gets a fixed pseudo-random part below TIE_BREAK: no two paths cost the
-   same, so every boundary between cells has a slope (rule 4 follows it).
+   (its cells: both ends and the cells it crosses; c a cell's clearance, D =
+   wall_cost_distance): p is 0 from D beyond contact and ``gain`` at contact, so that the
+   paths keep off walls where there is room and to the middle of a passage.  With the
+   max, a diagonal (knight's) move never costs less than the axis moves through its cells
+   (sqrt 2 > 1, sqrt 5 > 2), which rule 3 needs.  Each p gets a fixed pseudo-random part
+   below TIE_BREAK: no two paths cost the same, so every boundary between cells has a
+   slope (rule 4 follows it).
 2. **Seeds**: the goal cell must be free (else the goal is unreachable, ``reason`` says
    why).  When the four cells around the goal (its interpolation cell) are free they are
    seeded with |centre - goal| (1 + p), else the goal cell alone.  A goal beyond the grid (a
-   rolling window) seeds the free border cells with their straight-line distance to it.
+   rolling window) seeds the free cells of the sides it lies beyond with their straight-line
+   distance to it (from there the straight line to the goal leaves the grid at once).
    Cells not free or not connected to a seed get V = +inf (not ``reachable``).
 3. **Interpolation** (``value``, ``gradient``): bilinear between cell centres, of F = V
    where finite, else the largest finite V of the 3 x 3 neighbours plus the highest edge
    cost (a cell without any: the largest V plus twice that).  F is finite, so no gradient
    is inf or NaN, and a filled cell is higher than its neighbours, so it pushes the descent
    away.  Bilinear cells have no interior minimum, and every reachable cell but a seed has a
-   lower axis neighbour (its predecessor, or the cell a diagonal or knight's move to it
-   crosses, one move closer), so the only minima are at the seeds.  Beyond the grid the
+   lower axis neighbour (its predecessor; or, that being a diagonal or knight's move away,
+   the crossed cell beside it, which the axis moves reach for less), so the only minima
+   are at the seeds.  Beyond the grid the
    value is that of the nearest border point.
 4. **Descent** (``descent_direction``): -grad F / |grad F|, one-sided on a cell boundary:
    among the cells and boundary segments meeting at the point, the steepest whose descent
@@ -114,11 +119,12 @@ def _graph(free, penalty, resolution, connectivity, seeds, seed_costs) -> csr_ma
     weights = np.empty((height, width, len(moves)))
     for k, (dr, dc, length, crossed) in enumerate(moves):
         allowed = free & _shifted(free, dr, dc, False)
+        worst = np.maximum(penalty, _shifted(penalty, dr, dc, 0.0))
         for cr, cc in crossed:
             allowed &= _shifted(free, cr, cc, False)
+            worst = np.maximum(worst, _shifted(penalty, cr, cc, 0.0))
         neighbours[:, :, k] = np.where(allowed, base + np.int32(dr * width + dc), base)
-        weights[:, :, k] = (resolution * length) * (
-            1.0 + 0.5 * (penalty + _shifted(penalty, dr, dc, 0.0)))
+        weights[:, :, k] = (resolution * length) * (1.0 + worst)
     indptr = np.arange(0, n_cells * len(moves) + 1, len(moves), dtype=np.int64)
     indptr = np.append(indptr, indptr[-1] + len(seeds))
     indices = np.concatenate([neighbours.ravel(), np.asarray(seeds, dtype=np.int32)])
@@ -133,11 +139,13 @@ def _seeds(free, penalty, resolution, origin, goal):
     v = (goal[1] - origin[1]) / resolution - 0.5
     row, col = int(math.floor(v + 0.5)), int(math.floor(u + 0.5))
     if not (0 <= row < height and 0 <= col < width):
-        border = np.zeros_like(free)
-        border[[0, -1], :] = border[:, [0, -1]] = True
+        border = np.zeros_like(free)     # the sides that the goal lies beyond
+        border[0, :], border[-1, :] = v < 0.0, v > height - 1.0
+        border[:, 0] |= u < 0.0
+        border[:, -1] |= u > width - 1.0
         rows, cols = np.nonzero(border & free)
         if rows.size == 0:
-            return [], [], None, 'the goal is beyond the grid and no border cell is free'
+            return [], [], None, 'the goal is beyond the grid, no border cell towards it free'
         return rows * width + cols, resolution * np.hypot(cols - u, rows - v), None, ''
     if not free[row, col]:
         return [], [], None, 'the goal cell is not free'
@@ -179,9 +187,11 @@ class GridNavigationFunction:
     """The cost-to-go of one goal on one grid (rules 1-2) and its interpolation (rules 3-4)."""
 
     def __init__(self, cost_to_go, resolution: float, origin, goal, reason: str = '',
-                 approach_cell: Optional[Tuple[int, int]] = None, edge_cost: float = 1.0):
+                 approach_cell: Optional[Tuple[int, int]] = None, edge_cost: float = 1.0,
+                 seed_cells=()):
         """Keep V (+inf where unreachable) and fill it (rule 3); ``build`` computes V."""
         self.cost_to_go = np.asarray(cost_to_go, dtype=float)
+        self.seed_cells = np.asarray(seed_cells, dtype=np.int64).reshape(-1, 2)  # (row, col)
         if min(self.cost_to_go.shape) < 2:
             raise ValueError(f'the grid must be at least 2 x 2, got {self.cost_to_go.shape}')
         self.resolution = float(resolution)
@@ -194,6 +204,7 @@ class GridNavigationFunction:
         height, width = self.cost_to_go.shape
         self.goal_inside = bool(-0.5 <= self._goal_uv[0] < width - 0.5
                                 and -0.5 <= self._goal_uv[1] < height - 0.5)
+        self._goal_cell = tuple(int(c) for c in np.floor(self._goal_uv + 0.5))  # (col, row)
 
     @property
     def goal_reachable(self) -> bool:
@@ -215,8 +226,9 @@ class GridNavigationFunction:
             graph = _graph(free, penalty, resolution, connectivity, seeds, costs)
             cost_to_go = dijkstra(graph, directed=True, indices=free.size)[:-1]
         edge_cost = resolution * math.sqrt(5.0) * (1.0 + max(wall_cost_gain, 0.0) + TIE_BREAK)
+        seed_cells = np.stack(np.unravel_index(np.asarray(seeds, dtype=np.int64), free.shape), 1)
         return cls(cost_to_go.reshape(free.shape), resolution, origin, goal, reason, approach,
-                   edge_cost)
+                   edge_cost, seed_cells)
 
     def _lattice(self, q):
         """Return (u, v): q (N, 2) in cell-centre units, clamped to the grid, and clamped."""
@@ -262,8 +274,57 @@ class GridNavigationFunction:
         return (inside & np.isfinite(self.cost_to_go[cells])).reshape(np.shape(q)[:-1])
 
     def descent_direction(self, q, lookahead: Optional[float] = None) -> np.ndarray:
-        """Return the unit descent direction (2,) at one point (rule 4); zero at the goal."""
-        return self.descent_directions(np.reshape(q, (1, 2)), lookahead)[0]
+        """
+        Return the unit descent direction (2,) at one point (rule 4); zero at the goal.
+
+        The same as ``descent_directions``, in plain floats for the common case (a point in
+        a cell's interior, the goal in the grid, not in the final approach).
+        """
+        x, y = float(q[0]), float(q[1])
+        look = SLIDE_LOOKAHEAD_CELLS if lookahead is None else lookahead / self.resolution
+        height, width = self.cost_to_go.shape
+        u = (x - self.origin[0]) / self.resolution - 0.5
+        v = (y - self.origin[1]) / self.resolution - 0.5
+        j, i = math.floor(u), math.floor(v)
+        s, t = u - j, v - i
+        near_goal = (math.floor(u + 0.5), math.floor(v + 0.5)) == self._goal_cell
+        if self._approach_cell is not None:
+            i0, j0 = self._approach_cell
+            near_goal |= j0 - 1e-3 <= u <= j0 + 1.001 and i0 - 1e-3 <= v <= i0 + 1.001
+        if (near_goal or not self.goal_reachable or not self.goal_inside or look < 0.0
+                or not (0 <= j < width - 1 and 0 <= i < height - 1)
+                or min(s, t, 1.0 - s, 1.0 - t) < BOUNDARY_EPS):
+            return self.descent_directions(np.array([[x, y]]), lookahead)[0]
+        f = self._f
+        f00, f01, f10, f11 = f[i, j], f[i, j + 1], f[i + 1, j], f[i + 1, j + 1]
+        gx = float((f01 - f00) * (1.0 - t) + (f11 - f10) * t)
+        gy = float((f10 - f00) * (1.0 - s) + (f11 - f01) * s)
+        norm = math.hypot(gx, gy)
+        if norm == 0.0:
+            return np.zeros(2)
+        return np.array(self._slide_one(u, v, i, j, -gx / norm, -gy / norm, look))
+
+    def _slide_one(self, u, v, i, j, dx, dy, look) -> Tuple[float, float]:
+        """Return ``_slide`` of one point in the interior of cell (i, j), in floats."""
+        out = (dx, dy)
+        for axis, f in ((0, self._f), (1, self._f.T)):
+            c, other, d, d_other = (u, v, dx, dy) if axis == 0 else (v, u, dy, dx)
+            ahead = (j if axis == 0 else i) + (1 if d > 0.0 else 0)
+            beyond = ahead if d > 0.0 else ahead - 1
+            if d == 0.0 or (ahead - c) / d > look or not 0 <= beyond <= f.shape[1] - 2:
+                continue
+            at = min(max(other + d_other * (ahead - c) / d, 0.0), f.shape[0] - 1.0)
+            lower = min(int(at), f.shape[0] - 2)
+            w = min(at - lower, 1.0)
+            back = d * float((f[lower, beyond + 1] - f[lower, beyond]) * (1.0 - w)
+                             + (f[lower + 1, beyond + 1] - f[lower + 1, beyond]) * w)
+            slope = float(f[lower + 1, ahead] - f[lower, ahead])
+            if back > 0.0 and slope != 0.0:
+                along, across = -math.copysign(look, slope), ahead - c
+                norm = math.hypot(along, across)
+                out = ((across / norm, along / norm) if axis == 0
+                       else (along / norm, across / norm))
+        return out
 
     def descent_directions(self, points, lookahead: Optional[float] = None) -> np.ndarray:
         """
