@@ -23,9 +23,8 @@ minimum of the APF.  Rules (numpy and scipy, no rclpy):
    below TIE_BREAK: no two paths cost the same, so every boundary between cells has a
    slope (rule 4 follows it).
 2. **Seeds**: the goal cell must be free (else the goal is unreachable, ``reason`` says
-   why).  When the four cells around the goal (its interpolation cell) are free they are
-   seeded with |centre - goal| (1 + p), else the goal cell alone.  A goal beyond the grid (a
-   rolling window) seeds the free cells of the sides it lies beyond with their straight-line
+   why); it is seeded with |centre - goal| (1 + p).  A goal beyond the grid (a rolling
+   window) seeds the free cells of the sides it lies beyond with their straight-line
    distance to it (from there the straight line to the goal leaves the grid at once).
    Cells not free or not connected to a seed get V = +inf (not ``reachable``).
 3. **Interpolation** (``value``, ``gradient``): bilinear between cell centres, of F = V
@@ -35,16 +34,15 @@ minimum of the APF.  Rules (numpy and scipy, no rclpy):
    away.  Bilinear cells have no interior minimum, and every reachable cell but a seed has a
    lower axis neighbour (its predecessor; or, that being a diagonal or knight's move away,
    the crossed cell beside it, which the axis moves reach for less), so the only minima
-   are at the seeds.  Beyond the grid the
-   value is that of the nearest border point.
+   are at the seeds.  Beyond the grid the value is that of the nearest border point.
 4. **Descent** (``descent_direction``): -grad F / |grad F|, one-sided on a cell boundary:
    among the cells and boundary segments meeting at the point, the steepest whose descent
    stays in it.  A valley (a boundary whose cells both descend into it) seen within the
    look-ahead is followed along its own slope, closing in on it, instead of zig-zagging
-   across it.  In the goal cell and the seeded cell around the goal: straight to the goal.
-   A field whose goal is beyond the grid points straight to the goal where it has no
-   descent (at a border minimum) and beyond the grid.  Zero elsewhere without a descent
-   (the goal; a cell's exact saddle point; outside the reachable cells).
+   across it.  In the goal cell (a free cell): straight to the goal.  A field whose goal is
+   beyond the grid points straight to the goal where it has no descent (at a border
+   minimum) and beyond the grid.  Zero elsewhere without a descent (the goal; a cell's
+   exact saddle point; outside the reachable cells).
 """
 
 from __future__ import annotations
@@ -107,23 +105,33 @@ def wall_penalty(clearance, robot_radius: float, distance: float, gain: float) -
 
 def _graph(free, penalty, resolution, connectivity, seeds, seed_costs) -> csr_matrix:
     """
-    Return the graph of rule 1 plus a virtual source (the last node) joined to the seeds.
+    Return the graph of rule 1, plus a virtual source (the last node) joined to the seeds.
 
-    Every cell's row has one entry per move (a forbidden move is a self-loop, which changes
-    no distance), so the CSR arrays are written directly, without a sort.
+    A move and its reverse cost the same, so only the moves to a later cell are stored and
+    the graph is searched as undirected.  Every cell's row has one entry per stored move (a
+    forbidden move is a self-loop, which changes no distance): the CSR arrays are written
+    directly, without a sort.
     """
     height, width = free.shape
-    n_cells, moves = height * width, list(_moves(connectivity))
+    n_cells = height * width
+    moves = [move for move in _moves(connectivity) if move[:2] > (0, 0)]
+    shifted = {}
+
+    def neighbour(dr, dc):
+        if (dr, dc) not in shifted:
+            shifted[dr, dc] = (_shifted(free, dr, dc, False), _shifted(penalty, dr, dc, 0.0))
+        return shifted[dr, dc]
+
     base = np.arange(n_cells, dtype=np.int32).reshape(height, width)
     neighbours = np.empty((height, width, len(moves)), dtype=np.int32)
     weights = np.empty((height, width, len(moves)))
     for k, (dr, dc, length, crossed) in enumerate(moves):
-        allowed = free & _shifted(free, dr, dc, False)
-        worst = np.maximum(penalty, _shifted(penalty, dr, dc, 0.0))
+        allowed, worst = neighbour(dr, dc)
+        allowed, worst = free & allowed, np.maximum(penalty, worst)
         for cr, cc in crossed:
-            allowed &= _shifted(free, cr, cc, False)
-            worst = np.maximum(worst, _shifted(penalty, cr, cc, 0.0))
-        neighbours[:, :, k] = np.where(allowed, base + np.int32(dr * width + dc), base)
+            allowed &= neighbour(cr, cc)[0]
+            np.maximum(worst, neighbour(cr, cc)[1], out=worst)
+        neighbours[:, :, k] = base + np.int32(dr * width + dc) * allowed
         weights[:, :, k] = (resolution * length) * (1.0 + worst)
     indptr = np.arange(0, n_cells * len(moves) + 1, len(moves), dtype=np.int64)
     indptr = np.append(indptr, indptr[-1] + len(seeds))
@@ -133,7 +141,7 @@ def _graph(free, penalty, resolution, connectivity, seeds, seed_costs) -> csr_ma
 
 
 def _seeds(free, penalty, resolution, origin, goal):
-    """Return (seed cells (flat), their costs, the seeded interpolation cell, reason)."""
+    """Return (seed cells (flat indices), their costs, why there are none (or ''))."""
     height, width = free.shape
     u = (goal[0] - origin[0]) / resolution - 0.5
     v = (goal[1] - origin[1]) / resolution - 0.5
@@ -145,18 +153,12 @@ def _seeds(free, penalty, resolution, origin, goal):
         border[:, -1] |= u > width - 1.0
         rows, cols = np.nonzero(border & free)
         if rows.size == 0:
-            return [], [], None, 'the goal is beyond the grid, no border cell towards it free'
-        return rows * width + cols, resolution * np.hypot(cols - u, rows - v), None, ''
+            return [], [], 'the goal is beyond the grid, no border cell towards it free'
+        return rows * width + cols, resolution * np.hypot(cols - u, rows - v), ''
     if not free[row, col]:
-        return [], [], None, 'the goal cell is not free'
-    i0, j0 = int(math.floor(v)), int(math.floor(u))
-    rows, cols = np.array([i0, i0, i0 + 1, i0 + 1]), np.array([j0, j0 + 1, j0, j0 + 1])
-    approach = (i0, j0)
-    if not (i0 >= 0 and j0 >= 0 and i0 + 1 < height and j0 + 1 < width
-            and free[rows, cols].all()):
-        rows, cols, approach = np.array([row]), np.array([col]), None
-    costs = resolution * np.hypot(cols - u, rows - v) * (1.0 + penalty[rows, cols])
-    return rows * width + cols, costs, approach, ''
+        return [], [], 'the goal cell is not free'
+    cost = resolution * math.hypot(col - u, row - v) * (1.0 + penalty[row, col])
+    return [row * width + col], [cost], ''
 
 
 def _filled(cost_to_go: np.ndarray, step: float) -> np.ndarray:
@@ -187,8 +189,7 @@ class GridNavigationFunction:
     """The cost-to-go of one goal on one grid (rules 1-2) and its interpolation (rules 3-4)."""
 
     def __init__(self, cost_to_go, resolution: float, origin, goal, reason: str = '',
-                 approach_cell: Optional[Tuple[int, int]] = None, edge_cost: float = 1.0,
-                 seed_cells=()):
+                 edge_cost: float = 1.0, seed_cells=()):
         """Keep V (+inf where unreachable) and fill it (rule 3); ``build`` computes V."""
         self.cost_to_go = np.asarray(cost_to_go, dtype=float)
         self.seed_cells = np.asarray(seed_cells, dtype=np.int64).reshape(-1, 2)  # (row, col)
@@ -198,7 +199,6 @@ class GridNavigationFunction:
         self.origin = np.array([float(origin[0]), float(origin[1])])
         self.goal = np.asarray(goal, dtype=float).reshape(2)
         self.reason = reason
-        self._approach_cell = approach_cell
         self._f = _filled(self.cost_to_go, edge_cost)
         self._goal_uv = (self.goal - self.origin) / self.resolution - 0.5
         height, width = self.cost_to_go.shape
@@ -220,15 +220,15 @@ class GridNavigationFunction:
         penalty = wall_penalty(clearance, robot_radius, wall_cost_distance, wall_cost_gain)
         penalty = penalty + TIE_BREAK * np.random.default_rng(TIE_BREAK_SEED).random(free.shape)
         goal = np.asarray(goal, dtype=float).reshape(2)
-        seeds, costs, approach, reason = _seeds(free, penalty, resolution, origin, goal)
+        seeds, costs, reason = _seeds(free, penalty, resolution, origin, goal)
         cost_to_go = np.full(free.shape, np.inf)
         if not reason:
             graph = _graph(free, penalty, resolution, connectivity, seeds, costs)
-            cost_to_go = dijkstra(graph, directed=True, indices=free.size)[:-1]
+            cost_to_go = dijkstra(graph, directed=False, indices=free.size)[:-1]
         edge_cost = resolution * math.sqrt(5.0) * (1.0 + max(wall_cost_gain, 0.0) + TIE_BREAK)
         seed_cells = np.stack(np.unravel_index(np.asarray(seeds, dtype=np.int64), free.shape), 1)
-        return cls(cost_to_go.reshape(free.shape), resolution, origin, goal, reason, approach,
-                   edge_cost, seed_cells)
+        return cls(cost_to_go.reshape(free.shape), resolution, origin, goal, reason, edge_cost,
+                   seed_cells)
 
     def _lattice(self, q):
         """Return (u, v): q (N, 2) in cell-centre units, clamped to the grid, and clamped."""
@@ -288,9 +288,6 @@ class GridNavigationFunction:
         j, i = math.floor(u), math.floor(v)
         s, t = u - j, v - i
         near_goal = (math.floor(u + 0.5), math.floor(v + 0.5)) == self._goal_cell
-        if self._approach_cell is not None:
-            i0, j0 = self._approach_cell
-            near_goal |= j0 - 1e-3 <= u <= j0 + 1.001 and i0 - 1e-3 <= v <= i0 + 1.001
         if (near_goal or not self.goal_reachable or not self.goal_inside or look < 0.0
                 or not (0 <= j < width - 1 and 0 <= i < height - 1)
                 or min(s, t, 1.0 - s, 1.0 - t) < BOUNDARY_EPS):
@@ -341,11 +338,7 @@ class GridNavigationFunction:
         gx, gy = self._one_sided_gradient(u, v)
         directions = self._slide(u, v, _unit(-np.stack([gx, gy], axis=1)), max(look, 0.0))
         if self.goal_inside:
-            straight = np.all(np.abs(np.floor(raw + 0.5) - np.floor(self._goal_uv + 0.5))
-                              < 0.5, axis=1)
-            if self._approach_cell is not None:
-                low = np.array(self._approach_cell[::-1]) - BOUNDARY_EPS
-                straight |= np.all((raw >= low) & (raw <= low + 1.0 + 2 * BOUNDARY_EPS), axis=1)
+            straight = np.all(np.floor(raw + 0.5) == self._goal_cell, axis=1)
         else:
             straight = clamped | ~np.any(directions, axis=1)
         directions[straight] = _unit(self.goal - points[straight])

@@ -116,9 +116,9 @@ def _line_of_sight(free: np.ndarray, a, b, resolution: float) -> bool:
 def shortest_path(free: np.ndarray, resolution: float, start, goal) -> float:
     """Return the string-pulled 16-connected Dijkstra path length (m) through free cells."""
     zero = np.zeros(free.shape)
-    seeds, costs, _, _ = _seeds(free, zero, resolution, (0.0, 0.0), np.asarray(goal))
+    seeds, costs, _ = _seeds(free, zero, resolution, (0.0, 0.0), np.asarray(goal))
     graph = _graph(free, zero, resolution, 16, seeds, costs)
-    _, predecessors = dijkstra(graph, directed=True, indices=free.size,
+    _, predecessors = dijkstra(graph, directed=False, indices=free.size,
                                return_predecessors=True)
     cell = int(np.floor(start[1] / resolution)) * free.shape[1] + int(start[0] / resolution)
     chain = [np.asarray(start, dtype=float)]
