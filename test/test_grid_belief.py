@@ -54,6 +54,16 @@ def test_the_clearance_is_a_lower_bound_of_the_distance_to_the_obstacle_squares(
     assert np.array_equal(free, clearance > radius)                      # inflation
 
 
+def test_the_free_cells_are_the_obstacles_inflated_by_the_robot_radius():
+    mask = np.zeros((15, 15), dtype=bool)
+    mask[7, 7] = True
+    _, free = clearance_field(mask, RES, 0.1)
+    assert free[7, 10] and not free[7, 9]    # (3 - 0.71) * 0.05 = 0.115 m; (2 - 0.71): 0.065
+    assert free[9, 9] and not free[9, 8]     # (2.83 - 0.71) * 0.05 = 0.106 m; (2.24 - 0.71)
+    _, free = clearance_field(mask, RES, 0.12)
+    assert not free[7, 10]
+
+
 def test_without_obstacles_the_clearance_is_infinite_and_every_cell_free():
     clearance, free = clearance_field(np.zeros((4, 5), dtype=bool), RES, 0.3)
     assert np.all(np.isinf(clearance)) and free.all()
@@ -88,8 +98,16 @@ def test_no_return_clears_up_to_range_max_and_marks_nothing():
         assert cell_value(out, 1.58, 0.52) == UNKNOWN
 
 
+def test_a_huge_range_max_costs_no_more_than_the_grid_extent():
+    # Beams are cut where they leave the grid: 1e12 m would be 6e13 samples otherwise.
+    out = integrate_scan(grid_of(UNKNOWN), (1.0, 1.0, 0.0), [0.0, 2.0], [np.inf, np.inf],
+                         0.05, 1e12)
+    assert cell_value(out, 1.97, 1.02) == FREE
+    assert not np.any(out.data == OCCUPIED)
+
+
 def test_invalid_ranges_change_nothing():
-    grid = grid_of(OCCUPIED)
+    grid = grid_of(UNKNOWN)
     out = integrate_scan(grid, (0.5, 0.5, 0.0), [0.0, 1.0, 2.0], [np.nan, 0.01, -1.0],
                          0.05, 5.0)
     assert np.array_equal(out.data, grid.data)
@@ -125,7 +143,7 @@ def test_a_scan_written_in_chunks_is_the_same_scan(monkeypatch):
     ranges = rng.uniform(0.0, 4.0, 300)
     ranges[::7] = np.inf
     whole = integrate_scan(grid, (0.1, -0.2, 0.3), angles, ranges, 0.1, 3.0)
-    monkeypatch.setattr(grid_belief, 'MAX_SAMPLES', 50)
+    monkeypatch.setattr(grid_belief, 'MAX_SAMPLES', 1000)     # 5 beams a chunk
     chunked = integrate_scan(grid, (0.1, -0.2, 0.3), angles, ranges, 0.1, 3.0)
     assert np.array_equal(whole.data, chunked.data)
     assert np.any(whole.data != grid.data)
