@@ -19,9 +19,7 @@ minimum of the APF.  Rules (numpy and scipy, no rclpy):
    wall_cost_distance): p is 0 from D beyond contact and ``gain`` at contact, so that the
    paths keep off walls where there is room and to the middle of a passage.  With the
    max, a diagonal (knight's) move never costs less than the axis moves through its cells
-   (sqrt 2 > 1, sqrt 5 > 2), which rule 3 needs.  Each p gets a fixed pseudo-random part
-   below TIE_BREAK: no two paths cost the same, so every boundary between cells has a
-   slope (rule 4 follows it).
+   (sqrt 2 > 1, sqrt 5 > 2), which rule 3 needs.
 2. **Seeds**: the goal cell must be free (else the goal is unreachable, ``reason`` says
    why); it is seeded with |centre - goal| (1 + p).  A goal beyond the grid (a rolling
    window) seeds the free cells of the sides it lies beyond with their straight-line
@@ -39,10 +37,11 @@ minimum of the APF.  Rules (numpy and scipy, no rclpy):
    among the cells and boundary segments meeting at the point, the steepest whose descent
    stays in it.  A valley (a boundary whose cells both descend into it) seen within the
    look-ahead is followed along its own slope, closing in on it, instead of zig-zagging
-   across it.  In the goal cell (a free cell): straight to the goal.  A field whose goal is
-   beyond the grid points straight to the goal where it has no descent (at a border
-   minimum) and beyond the grid.  Zero elsewhere without a descent (the goal; a cell's
-   exact saddle point; outside the reachable cells).
+   across it (one whose ends are exactly equal has no slope to follow: not met in the tests,
+   and the hybrid's stall rule kicks out of it).  In the goal cell: straight to the goal.
+   A field whose goal is beyond the grid points straight to the goal where it has no
+   descent (at a border minimum) and beyond the grid.  Zero elsewhere without a descent
+   (the goal; a cell's exact saddle point; outside the reachable cells).
 """
 
 from __future__ import annotations
@@ -61,11 +60,6 @@ _KNIGHT = [(dr, dc) for dr in (-2, -1, 1, 2) for dc in (-2, -1, 1, 2) if abs(dr)
 MOVES = {8: _NEIGHBOURS, 16: _NEIGHBOURS + _KNIGHT}
 #: Seed costs are at least this: an edge of weight 0 is no edge for csgraph.
 MIN_SEED_COST = 1e-12
-#: Each cell's wall penalty gets a fixed pseudo-random addition below this (rule 1): far
-#: below any cost that matters, far above float64 rounding of a cost-to-go (< 1e-13).
-TIE_BREAK = 1e-6
-#: The tie-break generator's seed: the same grid always gets the same field.
-TIE_BREAK_SEED = 20260
 #: A point closer than this many cells to a cell boundary is on it (rule 4).
 BOUNDARY_EPS = 1e-9
 #: The default look-ahead for valleys (cells): longer than a careful descent's steps (a
@@ -218,14 +212,13 @@ class GridNavigationFunction:
         """Return the navigation function of ``goal`` (x, y) on the free cells (rules 1-2)."""
         free = np.asarray(free_mask, dtype=bool)
         penalty = wall_penalty(clearance, robot_radius, wall_cost_distance, wall_cost_gain)
-        penalty = penalty + TIE_BREAK * np.random.default_rng(TIE_BREAK_SEED).random(free.shape)
         goal = np.asarray(goal, dtype=float).reshape(2)
         seeds, costs, reason = _seeds(free, penalty, resolution, origin, goal)
         cost_to_go = np.full(free.shape, np.inf)
         if not reason:
             graph = _graph(free, penalty, resolution, connectivity, seeds, costs)
             cost_to_go = dijkstra(graph, directed=False, indices=free.size)[:-1]
-        edge_cost = resolution * math.sqrt(5.0) * (1.0 + max(wall_cost_gain, 0.0) + TIE_BREAK)
+        edge_cost = resolution * math.sqrt(5.0) * (1.0 + max(wall_cost_gain, 0.0))
         seed_cells = np.stack(np.unravel_index(np.asarray(seeds, dtype=np.int64), free.shape), 1)
         return cls(cost_to_go.reshape(free.shape), resolution, origin, goal, reason, edge_cost,
                    seed_cells)

@@ -16,7 +16,8 @@ The grid navigation function's cost and path quality (apf_planner.grid_navigatio
    moving step of 0.05 m with that look-ahead) is measured against the straight line and
    against the shortest path through the free cells: the 16-connected Dijkstra path
    without wall cost, shortened where the free cells give straight sight (string pulling),
-   so a little longer than the true shortest path, never shorter.
+   so a little longer than the true shortest path, never shorter; and the least body
+   clearance (distance to an obstacle square less the radius, a lower bound) on the way.
 Nothing here asserts; tests never time.  The figures go to benchmarks/results/grid_field.md.
 """
 
@@ -29,6 +30,7 @@ import time
 
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
 
 from apf_planner.grid_belief import clearance_field
 from apf_planner.grid_navigation import _graph, _seeds, GridNavigationFunction
@@ -38,6 +40,8 @@ ROBOT_RADIUS = 0.2
 MOVING_STEP = 0.05
 SIZES = [('10 x 10 m @ 0.05 m', 10.0, 10.0, 0.05), ('30 x 50 m @ 0.05 m', 50.0, 30.0, 0.05),
          ('30 x 50 m @ 0.1 m', 50.0, 30.0, 0.1)]
+#: The wall cost gains compared (the default is 4).
+GAINS = (0.0, 1.0, 4.0)
 RESULTS = os.path.join(os.path.dirname(__file__), 'results', 'grid_field.md')
 
 
@@ -91,18 +95,28 @@ def pairs(occupied: np.ndarray, resolution: float, count: int, seed: int, kind: 
 
 
 def descend(field: GridNavigationFunction, start, step: float, lookahead: float):
-    """Return (reached the goal, path length (m)) of a descent in steps of ``step`` (m)."""
+    """Return (reached the goal, the path (N, 2)) of a descent in steps of ``step`` (m)."""
     q = np.array(start, dtype=float)
-    length = 0.0
+    path = [q]
     budget = int(20.0 * field.cost_to_go[np.isfinite(field.cost_to_go)].max() / step)
     for _ in range(budget):
         distance = math.hypot(*(field.goal - q))
         if distance <= 1e-9:
-            return True, length
-        move = min(step, distance)
-        q = q + field.descent_direction(q, lookahead) * move
-        length += move
-    return False, length
+            return True, np.array(path)
+        q = q + field.descent_direction(q, lookahead) * min(step, distance)
+        path.append(q)
+    return False, np.array(path)
+
+
+def body_clearance(occupied: np.ndarray, resolution: float, points: np.ndarray) -> float:
+    """Return the least distance (m) from the points to an obstacle square, less the radius.
+
+    A lower bound: the nearest obstacle cell centre's distance less half a cell diagonal.
+    """
+    rows, cols = np.nonzero(occupied)
+    tree = cKDTree((np.stack([cols, rows], axis=1) + 0.5) * resolution)
+    distance, _ = tree.query(points)
+    return float(distance.min() - resolution * math.sqrt(0.5) - ROBOT_RADIUS)
 
 
 def _line_of_sight(free: np.ndarray, a, b, resolution: float) -> bool:
@@ -171,25 +185,26 @@ def build_times(repeats: int) -> list:
 
 
 def path_ratios(count: int) -> list:
-    """Return rows (world, connectivity, gain, step, reached, ratio to line, to shortest)."""
+    """Return rows (world, connectivity, gain, step, reached, n, ratios, min body clearance)."""
     rows = []
     for kind, occupied in worlds().items():
         clearance, free = clearance_field(occupied, 0.05, ROBOT_RADIUS)
         cases = pairs(occupied, 0.05, count, 7, kind)
-        shortest = [shortest_path(free, 0.05, s, g) for s, g in cases]
+        shortest = np.array([shortest_path(free, 0.05, s, g) for s, g in cases])
+        line = np.array([np.hypot(*(g - s)) for s, g in cases])
         for connectivity in (8, 16):
-            for gain in (0.0, 4.0):
+            for gain in GAINS:
                 fields = [GridNavigationFunction.build(
                     free, clearance, 0.05, (0.0, 0.0), g, ROBOT_RADIUS, wall_cost_gain=gain,
                     connectivity=connectivity) for _, g in cases]
                 for step in (0.25 * 0.05, MOVING_STEP):
                     runs = [descend(f, s, step, step) for f, (s, _) in zip(fields, cases)]
-                    ok = [r for r, _ in runs]
-                    lengths = np.array([length for _, length in runs])
-                    line = np.array([np.hypot(*(g - s)) for s, g in cases])
-                    rows.append((kind, connectivity, gain, step, sum(ok), len(ok),
-                                 np.mean(lengths / line), np.mean(lengths / shortest),
-                                 np.max(lengths / shortest)))
+                    lengths = np.array([np.sum(np.hypot(*np.diff(p, axis=0).T)) for _, p in runs])
+                    margin = min(body_clearance(occupied, 0.05, p) for _, p in runs)
+                    rows.append((kind, connectivity, gain, step, sum(r for r, _ in runs),
+                                 len(runs), np.mean(lengths / line),
+                                 np.mean(lengths / shortest), np.max(lengths / shortest),
+                                 margin))
     return rows
 
 
@@ -208,11 +223,11 @@ def report(build_rows: list, ratio_rows: list, repeats: int, count: int) -> str:
               f'robot radius {ROBOT_RADIUS} m, wall_cost_distance 0.3 m; "shortest" is the '
               'string-pulled 16-connected path through the free cells (no wall cost).', '',
               '| world | connectivity | wall gain | step (m) | reached | mean length / line | '
-              'mean length / shortest | max length / shortest |',
-              '|---|---|---|---|---|---|---|---|']
-    for kind, connectivity, gain, step, ok, n, line, short, worst in ratio_rows:
+              'mean length / shortest | max length / shortest | min body clearance (m) |',
+              '|---|---|---|---|---|---|---|---|---|']
+    for kind, connectivity, gain, step, ok, n, line, short, worst, margin in ratio_rows:
         lines.append(f'| {kind} | {connectivity} | {gain:g} | {step:g} | {ok}/{n} | '
-                     f'{line:.3f} | {short:.3f} | {worst:.3f} |')
+                     f'{line:.3f} | {short:.3f} | {worst:.3f} | {margin:.3f} |')
     return '\n'.join(lines) + '\n'
 
 
