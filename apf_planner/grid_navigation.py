@@ -26,8 +26,9 @@ minimum of the APF.  Rules (numpy and scipy, no rclpy):
    distance to it (from there the straight line to the goal leaves the grid at once).
    Cells not free or not connected to a seed get V = +inf (not ``reachable``).
 3. **Interpolation** (``value``, ``gradient``): bilinear between cell centres, of F = V
-   where finite, else the largest finite V of the 3 x 3 neighbours plus the highest edge
-   cost (a cell without any: the largest V plus twice that).  F is finite, so no gradient
+   where finite, else the largest finite V of the 3 x 3 neighbours plus a knight's move at
+   the highest penalty, more than any edge costs (a cell without any: the largest V plus
+   twice that).  F is finite, so no gradient
    is inf or NaN, and a filled cell is higher than its neighbours, so it pushes the descent
    away.  Bilinear cells have no interior minimum, and every reachable cell but a seed has a
    lower axis neighbour (its predecessor; or, that being a diagonal or knight's move away,

@@ -17,7 +17,8 @@ The grid navigation function's cost and path quality (apf_planner.grid_navigatio
    against the shortest path through the free cells: the 16-connected Dijkstra path
    without wall cost, shortened where the free cells give straight sight (string pulling),
    so a little longer than the true shortest path, never shorter; and the least body
-   clearance (distance to an obstacle square less the radius, a lower bound) on the way.
+   clearance (distance to an obstacle square less the radius, a lower bound) on the way,
+   but for the first and last 0.3 m.
 Nothing here asserts; tests never time.  The figures go to benchmarks/results/grid_field.md.
 """
 
@@ -40,8 +41,10 @@ ROBOT_RADIUS = 0.2
 MOVING_STEP = 0.05
 SIZES = [('10 x 10 m @ 0.05 m', 10.0, 10.0, 0.05), ('30 x 50 m @ 0.05 m', 50.0, 30.0, 0.05),
          ('30 x 50 m @ 0.1 m', 50.0, 30.0, 0.1)]
-#: The wall cost gains compared (the default is 4).
-GAINS = (0.0, 1.0, 4.0)
+#: The wall cost gains compared.
+GAINS = (0.0, 1.0, 2.0, 4.0)
+#: The body clearance is measured but for this much (m) of each path's ends.
+END_SKIP = 0.3
 RESULTS = os.path.join(os.path.dirname(__file__), 'results', 'grid_field.md')
 
 
@@ -108,14 +111,21 @@ def descend(field: GridNavigationFunction, start, step: float, lookahead: float)
     return False, np.array(path)
 
 
-def body_clearance(occupied: np.ndarray, resolution: float, points: np.ndarray) -> float:
-    """Return the least distance (m) from the points to an obstacle square, less the radius.
+def body_clearance(occupied: np.ndarray, resolution: float, path: np.ndarray) -> float:
+    """
+    Return the least distance (m) from the path to an obstacle square, less the radius.
 
-    A lower bound: the nearest obstacle cell centre's distance less half a cell diagonal.
+    A lower bound (the nearest obstacle cell centre's distance less half a cell diagonal),
+    over the path but for its first and last END_SKIP metres (start and goal are where the
+    pairs put them).
     """
     rows, cols = np.nonzero(occupied)
     tree = cKDTree((np.stack([cols, rows], axis=1) + 0.5) * resolution)
-    distance, _ = tree.query(points)
+    middle = ((np.hypot(*(path - path[0]).T) > END_SKIP)
+              & (np.hypot(*(path - path[-1]).T) > END_SKIP))
+    if not middle.any():
+        return float('inf')
+    distance, _ = tree.query(path[middle])
     return float(distance.min() - resolution * math.sqrt(0.5) - ROBOT_RADIUS)
 
 
@@ -212,6 +222,8 @@ def report(build_rows: list, ratio_rows: list, repeats: int, count: int) -> str:
     """Return the markdown of both tables."""
     load = os.getloadavg()[0] if hasattr(os, 'getloadavg') else float('nan')
     lines = ['# The grid navigation function (python -m benchmarks.grid_field_bench)', '',
+             'Written by benchmarks/grid_field_bench.py; the step of 0.05 m is the hybrid\'s '
+             'moving step (look-ahead = step), 0.0125 m a quarter cell.', '',
              f'Build times: median of {repeats} runs, robot radius {ROBOT_RADIUS} m, '
              f'{os.cpu_count()} cores, load average {load:.1f} at the end (shared machine).',
              '', '| size | cells | connectivity | clearance_field (ms) | build (ms) | '
@@ -221,7 +233,8 @@ def report(build_rows: list, ratio_rows: list, repeats: int, count: int) -> str:
                      f'{belief * 1e3:.0f} | {build * 1e3:.0f} | {one:.0f} |')
     lines += ['', f'Path ratios: {count} seeded start/goal pairs per world, 0.05 m cells, '
               f'robot radius {ROBOT_RADIUS} m, wall_cost_distance 0.3 m; "shortest" is the '
-              'string-pulled 16-connected path through the free cells (no wall cost).', '',
+              'string-pulled 16-connected path through the free cells (no wall cost); '
+              f'the body clearance leaves out {END_SKIP} m at each end.', '',
               '| world | connectivity | wall gain | step (m) | reached | mean length / line | '
               'mean length / shortest | max length / shortest | min body clearance (m) |',
               '|---|---|---|---|---|---|---|---|---|']
