@@ -59,6 +59,14 @@ from scipy.sparse.csgraph import dijkstra
 _NEIGHBOURS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
 _KNIGHT = [(dr, dc) for dr in (-2, -1, 1, 2) for dc in (-2, -1, 1, 2) if abs(dr) != abs(dc)]
 MOVES = {8: _NEIGHBOURS, 16: _NEIGHBOURS + _KNIGHT}
+#: The default connectivity: 16 leaves 0.3-0.8 % of metrication in the path lengths where 8
+#: leaves 1.5-2 %, for 1.7 times the build time, within the budget (grid_field.md).
+CONNECTIVITY = 16
+#: The default wall cost: nothing from 0.3 m off contact (a TurtleBot's radius and some),
+#: up to 2 at contact; it kept the descents 0.26 m off walls where 0 grazed them (0.015 m),
+#: for 1-11 % more length; gain 4 kept no more clearance for a little more length.
+WALL_COST_DISTANCE = 0.3
+WALL_COST_GAIN = 2.0
 #: Seed costs are at least this: an edge of weight 0 is no edge for csgraph.
 MIN_SEED_COST = 1e-12
 #: A point closer than this many cells to a cell boundary is on it (rule 4).
@@ -208,8 +216,9 @@ class GridNavigationFunction:
 
     @classmethod
     def build(cls, free_mask, clearance, resolution: float, origin, goal, robot_radius: float,
-              wall_cost_distance: float = 0.3, wall_cost_gain: float = 4.0,
-              connectivity: int = 8) -> 'GridNavigationFunction':
+              wall_cost_distance: float = WALL_COST_DISTANCE,
+              wall_cost_gain: float = WALL_COST_GAIN,
+              connectivity: int = CONNECTIVITY) -> 'GridNavigationFunction':
         """Return the navigation function of ``goal`` (x, y) on the free cells (rules 1-2)."""
         free = np.asarray(free_mask, dtype=bool)
         penalty = wall_penalty(clearance, robot_radius, wall_cost_distance, wall_cost_gain)

@@ -100,18 +100,18 @@ def test_a_symmetric_u_trap_with_the_goal_behind_it_on_its_axis(width, connectiv
 
 def test_the_wall_cost_keeps_the_descent_off_walls_where_there_is_room():
     # A 2.4 m room with a pillar between start and goal: the shortest path grazes the
-    # pillar's corners; with the wall cost the descent keeps about D off them.
+    # pillar's corners; with the (default) wall cost the descent keeps off them.
     occupied = walled(48, 48)
     occupied[14:34, 20:28] = True
     start, goal = np.array([[0.5, 1.2]]), np.array([1.9, 1.2])
     margins = {}
-    for gain in (0.0, 4.0):
-        field = build(occupied, goal, 0.1, wall_cost_distance=0.3, wall_cost_gain=gain)
+    for name, options in (('none', {'wall_cost_gain': 0.0}), ('default', {})):
+        field = build(occupied, goal, 0.1, **options)
         _, reached, path, _ = descend(field, start)
         assert reached.all()
-        margins[gain] = exact_clearance(path[:, 0], occupied).min() - 0.1
-    assert margins[0.0] < 0.05
-    assert margins[4.0] > 0.15
+        margins[name] = exact_clearance(path[:, 0], occupied).min() - 0.1
+    assert margins['none'] < 0.05                             # grazes the corners
+    assert margins['default'] > 0.15
 
 
 def test_an_occupied_goal_is_reported_unreachable():
