@@ -23,7 +23,8 @@ Rules:
    point of a square lies within resolution * sqrt(2)/2 of its centre (triangle
    inequality).  The bound is never optimistic, and at most 0.21 cell pessimistic.  The
    configuration-space free cells are those with ``clearance > robot_radius`` (the
-   obstacles inflated by the robot's radius): a robot centred there touches no obstacle.
+   obstacles inflated by the robot's radius): a robot centred on such a cell's centre
+   touches no obstacle cell.
    Cells beyond the grid's edge are not obstacles (unknown, rule 1).
 3. **Scans** (``integrate_scan``): beam i leaves the sensor pose (x, y, yaw) at angle
    yaw + angles[i] (REP-103, counter-clockwise).  A range in [range_min, range_max) is a
@@ -34,7 +35,8 @@ Rules:
    scan decides for the cells it sees (no fusion with the past): a beam through a cell
    marked occupied before clears it; a hit marks its cell even where another beam of the
    same scan passed.  All beams at once, in chunks of at most MAX_SAMPLES samples (bounded
-   memory); a beam is cut where it leaves the grid.
+   memory); no beam is followed beyond the grid's farthest corner (bounded cost whatever
+   range_max is).
 4. **Rolling window** (``rolling_window``, ``shift_window``): without a map the belief is a
    square window of ``size_m`` centred on the robot, all UNKNOWN at first.  Its origin is a
    multiple of the resolution, so that a window moved with the robot keeps the cells it

@@ -4,7 +4,8 @@
 Seeded occupancy worlds for the grid tests, the exact clearance, and a batch descent.
 
 Worlds are boolean obstacle masks (row 0 at the smallest y) in a walled room: U traps in
-four orientations, corridors cut by walls with doorways, rooms of random boxes.  The exact
+four orientations, corridors cut by walls with doorways, four rooms joined by doorways,
+rooms of random boxes.  The exact
 clearance of a point is its distance to the nearest obstacle *square* (brute force).
 """
 
@@ -51,6 +52,24 @@ def corridor(rng: np.random.Generator, height: int = 32, width: int = 56) -> np.
     return occupied
 
 
+def rooms(rng: np.random.Generator, size: int = 44) -> np.ndarray:
+    """Return four rooms: a cross of walls, a doorway of 9-12 cells in each of its arms."""
+    occupied = walled(size, size)
+    row, col = rng.integers(size // 3, 2 * size // 3, size=2)
+    occupied[row:row + 2, :] = True
+    occupied[:, col:col + 2] = True
+    for lo, hi, horizontal in ((1, col, True), (col + 2, size - 1, True),
+                               (1, row, False), (row + 2, size - 1, False)):
+        width = int(rng.integers(9, 13))
+        door = int(rng.integers(lo, max(lo + 1, hi - width)))
+        if horizontal:
+            occupied[row:row + 2, door:door + width] = False
+        else:
+            occupied[door:door + width, col:col + 2] = False
+    occupied[[0, -1], :] = occupied[:, [0, -1]] = True
+    return occupied
+
+
 def boxes(rng: np.random.Generator, size: int = 40, count: int = 7) -> np.ndarray:
     """Return a room with ``count`` random boxes of 2-9 cells a side (they may touch)."""
     occupied = walled(size, size)
@@ -60,7 +79,7 @@ def boxes(rng: np.random.Generator, size: int = 40, count: int = 7) -> np.ndarra
     return occupied
 
 
-GENERATORS = {'u_trap': u_trap, 'corridor': corridor, 'boxes': boxes}
+GENERATORS = {'u_trap': u_trap, 'corridor': corridor, 'rooms': rooms, 'boxes': boxes}
 
 
 def exact_clearance(points: np.ndarray, occupied: np.ndarray,

@@ -1,12 +1,12 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""The grid navigation function: one minimum at the goal in U traps, corridors and boxes."""
+"""The grid navigation function: one minimum at the goal in U traps, corridors, rooms, boxes."""
 
 import functools
 
 from finite_differences import central_gradient
 from grid_worlds import (boxes, build, cell_centres, descend, exact_clearance, GENERATORS,
-                         random_goal, RESOLUTION, walled)
+                         random_goal, RESOLUTION, STEP_CELLS, walled)
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
@@ -40,7 +40,16 @@ def descent_summary(kind: str, seed: int, robot_radius: float, connectivity: int
     starts = cell_centres(np.isfinite(field.cost_to_go))
     _, reached, path, values = descend(field, starts)
     far = np.hypot(*(path - goal).transpose(2, 0, 1)) > 2.0 * RESOLUTION  # off the approach
-    rise = np.diff(values, axis=0)[far[:-1]]
+    # A straight step of h cells in a bilinear cell of twist d = f11 - f10 - f01 + f00
+    # changes F by h grad F . e + h^2 d e_x e_y: a descent step may rise by |d| h^2 / 2 at
+    # most (near a cell's saddle); a first-order rise (a kink crossed) is a fault.
+    f = field._f
+    twist = np.abs(f[1:, 1:] - f[1:, :-1] - f[:-1, 1:] + f[:-1, :-1])
+    cells = np.floor(path[:-1] / RESOLUTION - 0.5).astype(int)
+    rows = cells[..., 1].clip(0, twist.shape[0] - 1)
+    cols = cells[..., 0].clip(0, twist.shape[1] - 1)
+    allowed = 0.5 * twist[rows, cols] * STEP_CELLS ** 2 + 1e-12
+    rise = (np.diff(values, axis=0) - allowed)[far[:-1]]
     clearance = exact_clearance(path[::3].reshape(-1, 2), occupied)
     return {'starts': len(starts), 'stuck': starts[~reached], 'max_rise': rise.max(initial=0.0),
             'min_clearance': clearance.min(), 'free_cells': int(np.isfinite(
@@ -55,8 +64,8 @@ def test_from_every_reachable_cell_the_descent_reaches_the_goal(case):
 
 
 @pytest.mark.parametrize('case', CASES)
-def test_the_descent_never_climbs_the_field(case):
-    assert descent_summary(*case)['max_rise'] <= 1e-12
+def test_the_descent_never_climbs_the_field_beyond_a_steps_curvature(case):
+    assert descent_summary(*case)['max_rise'] <= 0.0
 
 
 @pytest.mark.parametrize('case', CASES)
@@ -177,7 +186,7 @@ def test_nothing_is_nan_or_infinite_anywhere():
 @given(st.integers(0, 10 ** 6))
 def test_the_one_point_descent_equals_the_batch_one(seed):
     rng = np.random.default_rng(seed)
-    occupied = GENERATORS[sorted(GENERATORS)[seed % 3]](rng)
+    occupied = GENERATORS[sorted(GENERATORS)[seed % len(GENERATORS)]](rng)
     field = build(occupied, random_goal(rng, ~occupied), 0.05)
     points = rng.uniform(-0.1, 1.05 * occupied.shape[1] * RESOLUTION, size=(200, 2))
     points[:50] = cell_centres(np.ones_like(occupied))[rng.integers(0, occupied.size, 50)]
