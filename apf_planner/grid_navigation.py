@@ -41,8 +41,8 @@ minimum of the APF.  Rules (numpy and scipy, no rclpy):
    across it (one whose ends are exactly equal has no slope to follow: not met in the tests,
    and the hybrid's stall rule kicks out of it).  In the goal cell: straight to the goal.
    A field whose goal is beyond the grid points straight to the goal where it has no
-   descent (at a border minimum) and beyond the grid.  Zero elsewhere without a descent
-   (the goal; a cell's exact saddle point; outside the reachable cells).
+   descent (a border minimum; beyond the grid, as at the nearest border point).  Zero
+   elsewhere without a descent (the goal; a cell's exact saddle; unreachable cells).
 """
 
 from __future__ import annotations
@@ -234,11 +234,11 @@ class GridNavigationFunction:
                    seed_cells)
 
     def _lattice(self, q):
-        """Return (u, v): q (N, 2) in cell-centre units, clamped to the grid, and clamped."""
+        """Return (u, v, raw): q (N, 2) in cell-centre units, clamped to the grid, and not."""
         height, width = self.cost_to_go.shape
         raw = (np.asarray(q, dtype=float).reshape(-1, 2) - self.origin) / self.resolution - 0.5
         u, v = np.clip(raw[:, 0], 0.0, width - 1.0), np.clip(raw[:, 1], 0.0, height - 1.0)
-        return u, v, (u != raw[:, 0]) | (v != raw[:, 1]), raw
+        return u, v, raw
 
     def _cell_gradient(self, i, j, u, v) -> Tuple[np.ndarray, np.ndarray]:
         """Return grad F (per metre) at (u, v) of the bilinear cell with lower-left node (i, j)."""
@@ -252,7 +252,7 @@ class GridNavigationFunction:
 
     def value(self, q) -> np.ndarray:
         """Return the interpolant of F (rule 3) at each point q (..., 2): finite everywhere."""
-        u, v, _, _ = self._lattice(q)
+        u, v, _ = self._lattice(q)
         i, j = self._floor_cells(u, v)
         s, t, f = u - j, v - i, self._f
         value = ((f[i, j] * (1.0 - s) + f[i, j + 1] * s) * (1.0 - t)
@@ -261,7 +261,7 @@ class GridNavigationFunction:
 
     def gradient(self, q) -> np.ndarray:
         """Return grad ``value`` (..., 2) exactly, on a boundary that of the cell up and right."""
-        u, v, _, raw = self._lattice(q)
+        u, v, raw = self._lattice(q)
         gx, gy = self._cell_gradient(*self._floor_cells(u, v), u, v)
         gx, gy = np.where(u != raw[:, 0], 0.0, gx), np.where(v != raw[:, 1], 0.0, gy)
         return np.stack([gx, gy], axis=-1).reshape(np.shape(q))
@@ -269,7 +269,7 @@ class GridNavigationFunction:
     def reachable(self, q) -> np.ndarray:
         """Return whether each point (..., 2) lies in a free cell connected to the goal."""
         height, width = self.cost_to_go.shape
-        _, _, _, raw = self._lattice(q)
+        _, _, raw = self._lattice(q)
         col, row = np.floor(raw[:, 0] + 0.5), np.floor(raw[:, 1] + 0.5)
         inside = (col >= 0) & (col < width) & (row >= 0) & (row < height)
         cells = (np.where(inside, row, 0).astype(np.int64),
@@ -337,13 +337,13 @@ class GridNavigationFunction:
         if not self.goal_reachable:
             return np.zeros_like(points)
         look = SLIDE_LOOKAHEAD_CELLS if lookahead is None else lookahead / self.resolution
-        u, v, clamped, raw = self._lattice(points)
+        u, v, raw = self._lattice(points)
         gx, gy = self._one_sided_gradient(u, v)
         directions = self._slide(u, v, _unit(-np.stack([gx, gy], axis=1)), max(look, 0.0))
         if self.goal_inside:
             straight = np.all(np.floor(raw + 0.5) == self._goal_cell, axis=1)
         else:
-            straight = clamped | ~np.any(directions, axis=1)
+            straight = ~np.any(directions, axis=1)
         directions[straight] = _unit(self.goal - points[straight])
         return directions
 

@@ -75,12 +75,14 @@ def test_a_descent_that_starts_free_keeps_its_clearance_above_the_robot_radius(c
 
 
 @settings(derandomize=True, max_examples=40, deadline=None)
-@given(WORLDS)
-def test_every_reachable_cell_but_a_seed_has_a_lower_axis_neighbour(case):
-    # Rule 3: the bilinear interpolant then has its minima at the seeds only.
+@given(WORLDS, st.sampled_from([(0.3, 2.0), (0.3, 10.0), (0.1, 4.0)]))
+def test_every_reachable_cell_but_a_seed_has_a_lower_axis_neighbour(case, wall_cost):
+    # Rule 3: the bilinear interpolant then has its minima at the seeds only.  Steep wall
+    # costs too (rule 1's max over a move's cells is what makes it hold for any).
     kind, seed, robot_radius, connectivity = case
     occupied, goal = world(kind, seed, robot_radius)
-    field = build(occupied, goal, robot_radius, connectivity=connectivity)
+    field = build(occupied, goal, robot_radius, connectivity=connectivity,
+                  wall_cost_distance=wall_cost[0], wall_cost_gain=wall_cost[1])
     f = np.pad(field._f, 1, constant_values=np.inf)
     lowest = np.minimum.reduce([f[:-2, 1:-1], f[2:, 1:-1], f[1:-1, :-2], f[1:-1, 2:]])
     reachable = np.isfinite(field.cost_to_go)
@@ -121,6 +123,17 @@ def test_the_wall_cost_keeps_the_descent_off_walls_where_there_is_room():
         margins[name] = exact_clearance(path[:, 0], occupied).min() - 0.1
     assert margins['none'] < 0.05                             # grazes the corners
     assert margins['default'] > 0.15
+
+
+@pytest.mark.parametrize('connectivity', [8, 16])
+def test_cells_that_touch_at_a_corner_only_are_no_passage(connectivity):
+    # A diagonal line of single obstacle cells: the cells either side of it meet only at
+    # corners, where no robot passes (rule 1: a move's crossed cells must be free).
+    occupied = walled(20, 20)
+    occupied[np.arange(1, 19), np.arange(1, 19)] = True
+    field = build(occupied, (0.2, 0.8), 0.0, connectivity=connectivity)   # above the line
+    assert field.reachable(np.array([0.3, 0.9]))
+    assert not field.reachable(np.array([0.8, 0.2]))                      # below it
 
 
 def test_an_occupied_goal_is_reported_unreachable():
