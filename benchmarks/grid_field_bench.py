@@ -1,7 +1,7 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The grid navigation function's cost and path quality (apf_planner.grid_navigation).
+The grid navigation function's cost and path quality (apf_planner.fields.grid_navigation).
 
     python -m benchmarks.grid_field_bench [--repeats 5] [--pairs 6] [--out FILE]
 
@@ -33,8 +33,8 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from apf_planner.grid_belief import clearance_field
-from apf_planner.grid_navigation import _graph, _seeds, GridNavigationFunction
+from apf_planner.world.grid_belief import clearance_field
+from apf_planner.fields.grid_navigation import _graph, _seeds, GridNavigationFunction
 
 ROBOT_RADIUS = 0.2
 #: The hybrid's moving step (max_speed / control_rate = 1.0 / 20).

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from apf_planner.grid_belief import clearance_field
-from apf_planner.grid_navigation import GridNavigationFunction
+from apf_planner.world.grid_belief import clearance_field
+from apf_planner.fields.grid_navigation import GridNavigationFunction
 
 RESOLUTION = 0.05
 #: A careful descent's step: a quarter cell.

@@ -9,10 +9,10 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from apf_planner import grid_belief
-from apf_planner.grid_belief import (clearance_field, integrate_scan, occupied_mask,
-                                     rolling_window, shift_window)
-from apf_planner.occupancy import FREE, OccupancyGrid, OCCUPIED, UNKNOWN
+from apf_planner.world import grid_belief
+from apf_planner.world.grid_belief import (clearance_field, integrate_scan, occupied_mask,
+                                           rolling_window, shift_window)
+from apf_planner.world.occupancy import FREE, OccupancyGrid, OCCUPIED, UNKNOWN
 
 SETTINGS = settings(derandomize=True, max_examples=60, deadline=None)
 RES = 0.05

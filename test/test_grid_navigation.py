@@ -11,8 +11,8 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
-from apf_planner.grid_belief import clearance_field
-from apf_planner.grid_navigation import GridNavigationFunction
+from apf_planner.world.grid_belief import clearance_field
+from apf_planner.fields.grid_navigation import GridNavigationFunction
 
 #: Seeded worlds for the descents from every cell (seconds each, so a fixed list shared by
 #: the three tests through the cache): kind, seed, robot radius (m), connectivity.
