@@ -45,6 +45,8 @@ def test_boundary_point_just_touches_within_the_horizon(px, py, vx, vy, r):
     p, v = np.array([px, py]), np.array([vx, vy])
     if abs(np.linalg.norm(p) - r) < 1e-3:
         return  # grazing start: the two cases meet
+    if np.linalg.norm(p) < 1e-6:
+        return  # coincident centres: no way apart is defined (RVO2 divides by |w| too)
     point, _ = half_planes(p, v, np.array(r), v, TAU, DT, responsibility=1.0)
     if np.linalg.norm(p) > r:
         assert closest_within(p, point, TAU) == pytest.approx(r, abs=1e-7)
