@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from scipy.sparse.csgraph import dijkstra
 
+from apf_planner.sim.grid_clearance import true_clearance
 from apf_planner.sim.grid_paths import (_tangent_graph_path, DiscGraph, grid_shortest_path_length,
-                                        reachable_pairs, true_clearance)
+                                        reachable_pairs)
 from apf_planner.sim.map_worlds import rooms_and_doorways
 from apf_planner.world.occupancy import OCCUPIED, OccupancyGrid, UNKNOWN
 

@@ -7,8 +7,7 @@ The benchmark's yardsticks on grid maps.  Obstacles are cells whose value is at 
 ``OBSTACLE_MIN``, taken as squares; for the disc's free space also unknown cells (unless
 ``unknown_blocks`` is False) and everything beyond the grid.  Rules:
 
-* ``true_clearance``: the exact distance from a point to the nearest occupied square (0 inside
-  one) minus the robot radius (unknown cells and the grid's edge are not obstacles here).
+* ``true_clearance`` (in ``grid_clearance``, with the exact point-to-squares distance).
 * Free cells: cells whose centre is at least the radius from every obstacle square (exactly:
   the distance transform bounds it within a cell, the undecided cells are measured).
 * ``reachable_pairs``: seeded start/goal free cell centres in one 4-connected component of the
@@ -29,7 +28,7 @@ The benchmark's yardsticks on grid maps.  Obstacles are cells whose value is at 
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 from scipy import ndimage
@@ -37,9 +36,9 @@ from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
+from .grid_clearance import _blocked, _lookup, SquareIndex
 from ..world.occupancy import OccupancyGrid
 
-OBSTACLE_MIN = 50       # a cell at least this likely occupied (of 100) is an obstacle: half way
 # Dijkstra's moves (row, col), one of each +/- pair: 16-connectivity (knight moves included).
 MOVES = ((0, 1), (1, 0), (1, 1), (1, -1), (1, 2), (2, 1), (2, -1), (1, -2))
 SAMPLE_STEP = 0.25      # cells between clearance samples on a taut-path segment
@@ -54,63 +53,6 @@ MAX_CORNERS = 150       # corners beyond which the refinement stops (its graph g
 TANGENT_SLACK = 1e-6    # m: a tangent touches its circle exactly; rounding must not refuse it
 EXPOSURE_SAMPLES = 32   # points on a corner's circle tried to see whether any of it is clear
 ARC_STEP = 0.05         # rad between the drawn points of an arc (chord sagitta r * 3e-4)
-
-
-class SquareIndex:
-    """The exact distance from points to a set of grid squares (a k-d tree of boundary cells)."""
-
-    def __init__(self, blocked: np.ndarray, resolution: float, origin: Sequence[float]):
-        """Index the squares of the (H, W) ``blocked`` cells; ``origin``: cell (0, 0)'s corner."""
-        self.blocked = np.asarray(blocked, dtype=bool)
-        self.res = float(resolution)
-        self.origin = np.asarray(origin, dtype=float)
-        padded = np.pad(self.blocked, 1, constant_values=False)
-        edge = self.blocked & ~ndimage.binary_erosion(padded)[1:-1, 1:-1]
-        self.cells = np.argwhere(edge)                       # (K, 2) row, col
-        self.centres = self.origin + (self.cells[:, ::-1] + 0.5) * self.res
-        self.tree = cKDTree(self.centres) if len(self.cells) else None
-
-    def distance(self, points) -> np.ndarray:
-        """Return how far (m) each point is from the nearest square: 0 inside one, inf if none."""
-        p = np.asarray(points, dtype=float).reshape(-1, 2)
-        out = np.full(len(p), np.inf)
-        if self.tree is None:
-            return out
-        out[_lookup(self.blocked, p, self.origin, self.res, False)] = 0.0
-        todo = np.flatnonzero(out > 0.0)
-        if len(todo) == 0:
-            return out
-        nearest, _ = self.tree.query(p[todo])
-        # The nearest square's centre is at most (1/sqrt(2) - 1/2) res beyond the nearest centre.
-        lists = self.tree.query_ball_point(p[todo], nearest + 0.25 * self.res + 1e-9)
-        counts = np.fromiter((len(c) for c in lists), dtype=np.int64, count=len(lists))
-        index = np.fromiter((i for c in lists for i in c), dtype=np.int64, count=counts.sum())
-        owner = np.repeat(np.arange(len(todo)), counts)
-        gap = np.maximum(np.abs(p[todo][owner] - self.centres[index]) - 0.5 * self.res, 0.0)
-        out[todo] = np.minimum.reduceat(np.hypot(gap[:, 0], gap[:, 1]),
-                                        np.concatenate([[0], np.cumsum(counts)[:-1]]))
-        return out
-
-
-def _lookup(values: np.ndarray, points: np.ndarray, origin, res: float, outside):
-    """Return the grid ``values`` at each point's cell (``outside`` beyond the grid)."""
-    col, row = np.floor((points - np.asarray(origin)) / res).astype(np.int64).T
-    h, w = values.shape
-    on = (row >= 0) & (row < h) & (col >= 0) & (col < w)
-    out = np.full(len(points), outside, dtype=values.dtype)
-    out[on] = values[row[on], col[on]]
-    return out
-
-
-def _blocked(grid: OccupancyGrid, unknown_blocks: bool) -> np.ndarray:
-    """Return the obstacle cells: occupied, and unknown if ``unknown_blocks``."""
-    return (grid.data >= OBSTACLE_MIN) | ((grid.data < 0) if unknown_blocks else False)
-
-
-def true_clearance(grid: OccupancyGrid, robot_radius: float, points) -> np.ndarray:
-    """Return the (N,) distances (m) from points (N, 2) to the nearest occupied square minus r."""
-    index = SquareIndex(_blocked(grid, unknown_blocks=False), grid.resolution, grid.origin)
-    return index.distance(points) - float(robot_radius)
 
 
 def _swept(move: Tuple[int, int]) -> np.ndarray:
