@@ -8,13 +8,8 @@ Disc obstacles tracked over time: a velocity for each, reported only when it is 
 tracker per source: a keyed update touches only keyed tracks, an unkeyed one only unkeyed
 tracks.  Times in s, lengths in m, speeds in m/s; all tracks are updated at once (numpy).
 
-**Model.**  Each track is a constant-velocity Kalman filter, state ``(x, y, vx, vy)``,
-measurement the centre.  Over ``dt``: ``F = [[I, dt I], [0, I]]``; process noise white
-acceleration of spectral density ``q`` (``accel_psd``, m^2/s^3), ``Q = q [[dt^3/3 I,
-dt^2/2 I], [dt^2/2 I, dt I]]``; ``H = [I 0]``, ``R = sigma^2 I`` (``measurement_sigma``).
-The x and y axes share F, Q, H, R and the initial covariance ``diag(sigma^2, max_speed^2)``,
-so the 4x4 covariance stays ``kron(P2, I2)``: one 2x2 block ``P2 = [[p00, p01], [p01, p11]]``
-per track is stored (exactly, not an approximation; ``Tracks.covariances`` gives the 4x4).
+**Model.**  Each track is a constant-velocity Kalman filter (``kalman``: the model, the
+predict and update of all tracks at once), state ``(x, y, vx, vy)``, measurement the centre.
 The radius is the largest measured in the last RADIUS_WINDOW updates of its kind (a
 wobbling cluster is covered by its widest recent circle; a missed update leaves an older
 radius in its slot, which can only make it larger).
@@ -76,13 +71,10 @@ from typing import Hashable, Optional, Sequence, Union
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-#: A running person; faster "obstacles" in the data are bad motion data (rule 5).
-MAX_OBSTACLE_SPEED = 3.0
-#: m^2/s^3: a walker's velocity drifts by about sqrt(q * 1 s) = 0.5 m/s in a second; a
-#: harder manoeuvre is followed late or leaves the gate (a new, static track: safe).
-ACCEL_PSD = 0.25
-#: m: the jitter of a scan circle's centre (1 cm lidar noise plus re-cutting of clusters).
-MEASUREMENT_SIGMA = 0.03
+from . import kalman
+from .kalman import (ACCEL_PSD, MAX_OBSTACLE_SPEED, MEASUREMENT_SIGMA, P11, STATE_ROWS, VX, VY,
+                     X, Y)
+
 #: Chi-square (2 dof) at 99.9 %: a true detection falls outside its gate once in 1000.
 GATE_CHI2 = 13.8
 #: Chi-square (2 dof) at 99.99 %; a static obstacle's velocity error is smaller than its
@@ -105,10 +97,10 @@ RADIUS_WINDOW = 5
 #: m: coordinates beyond this are corrupt data, not obstacles (and would overflow squares).
 MAX_COORDINATE = 1e9
 
-# Rows of the float block (one column per track): state, covariance block, newest measured
+# Rows of the float block (one column per track): the filter's (``kalman``), newest measured
 # centre and radius, stamps of the last hit and of the birth, the radii of the recent updates
 # (a ring of RADIUS_WINDOW rows, one written per update of the track's kind).
-X, Y, VX, VY, P00, P01, P11, MX, MY, RN, STAMP, BIRTH, R0 = range(13)
+MX, MY, RN, STAMP, BIRTH, R0 = range(STATE_ROWS, STATE_ROWS + 6)
 _ROWS = R0 + RADIUS_WINDOW
 
 
@@ -269,9 +261,8 @@ class Tracker:
     def tracks(self) -> Tracks:
         """Return a snapshot of every track."""
         f = self._f
-        block = np.stack([np.stack([f[P00], f[P01]], -1), np.stack([f[P01], f[P11]], -1)], -2)
         return Tracks(self.ids, list(self._keys), self.positions, f[X:Y + 1].T.copy(),
-                      self.velocities, f[VX:VY + 1].T.copy(), np.kron(block, np.eye(2)),
+                      self.velocities, f[VX:VY + 1].T.copy(), kalman.covariances(f),
                       self.radii, self.confirmed, self._hits.copy(), self._misses.copy(),
                       f[STAMP] - f[BIRTH], f[STAMP].copy())
 
@@ -331,11 +322,7 @@ class Tracker:
         """Return (track, detection) index pairs: gated (rule 3), least total distance."""
         f = self._f[:, tracked]
         dt = stamp - f[STAMP]
-        q = self.config.accel_psd
-        p00 = f[P00] + dt * (2.0 * f[P01] + dt * f[P11]) + q / 3.0 * dt ** 3
-        dx = centers[:, 0] - (f[X] + f[VX] * dt)[:, None]
-        dy = centers[:, 1] - (f[Y] + f[VY] * dt)[:, None]
-        d2 = (dx * dx + dy * dy) / (p00 + self._r2)[:, None]
+        d2 = kalman.mahalanobis2(f, dt, centers, self.config.accel_psd, self._r2)
         jx = centers[:, 0] - f[MX][:, None]
         jy = centers[:, 1] - f[MY][:, None]
         reach = self.config.max_speed * dt + self.config.jump_margin
@@ -372,7 +359,7 @@ class Tracker:
         reset = (np.hypot(jump[0], jump[1]) > reach) | (np.abs(radii - f[RN]) > limit)
         if keyed:
             reset |= dt > self.config.max_gap_s  # rule 2
-        self._kalman(f, dt, z)
+        kalman.step(f, dt, z, self.config.accel_psd, self._r2, self.config.max_speed)
         f[MX:MY + 1], f[RN], f[STAMP] = z, radii, stamp
         f[R0 + self._ring[keyed] % RADIUS_WINDOW] = radii
         if not isinstance(rows, slice):  # a slice gave a view: written already
@@ -385,26 +372,6 @@ class Tracker:
             self._f[:, where] = self._fresh(stamp, centers[reset], radii[reset])
             self._ids[where] = self._new_ids(where.size)
             self._hits[where], self._history[where] = 1, 1
-
-    def _kalman(self, f: np.ndarray, dt: Union[float, np.ndarray], z: np.ndarray) -> None:
-        """Predict the columns of f over dt and update them with z (2, n), in place."""
-        q, r2 = self.config.accel_psd, self._r2
-        p01, p11 = f[P01], f[P11]
-        a = f[P00] + (2.0 * dt) * p01 + (dt * dt) * p11 + q / 3.0 * dt * dt * dt  # F P F^T + Q
-        b = p01 + dt * p11 + 0.5 * q * dt * dt
-        c = p11 + q * dt
-        inverse = 1.0 / (a + r2)                                         # 1 / S
-        k0, k1 = a * inverse, b * inverse                                # K = P H^T / S
-        position, velocity = f[X:Y + 1], f[VX:VY + 1]
-        position += velocity * dt
-        innovation = z - position
-        position += k0 * innovation
-        velocity += k1 * innovation
-        f[P00], f[P01], f[P11] = k0 * r2, k1 * r2, np.maximum(c - k1 * b, 0.0)  # (I - K H) P
-        speed = np.hypot(velocity[0], velocity[1])
-        fast = speed > self.config.max_speed                             # rule 5
-        if np.count_nonzero(fast):
-            velocity[:, fast] *= self.config.max_speed / speed[fast]
 
     def _refresh(self) -> None:
         """Recompute confirmation and the reported velocities (rule 6)."""
@@ -419,8 +386,8 @@ class Tracker:
     def _fresh(self, stamp: float, centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
         """Return the float columns of new tracks at the centres: velocity 0 (unknown)."""
         f = np.zeros((_ROWS, radii.size))
-        f[X:Y + 1] = f[MX:MY + 1] = centers.T
-        f[P00], f[P11] = self._r2, self.config.max_speed ** 2
+        kalman.start(f, centers, self._r2, self.config.max_speed)
+        f[MX:MY + 1] = centers.T
         f[STAMP] = f[BIRTH] = stamp
         f[RN] = f[R0:] = radii
         return f
