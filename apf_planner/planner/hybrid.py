@@ -24,16 +24,9 @@ a speed, so that every rule below is the same at any speed and control rate):
   (less than local_minimum.detour_ratio of the window travel gained towards the goal).
 - the switch rule: APF -> navigation function (hybrid only) on a trap; the trap point is
   remembered.
-- the pocket-exit rule: in a pocket (the pocket rule of world/builder.py: the robot inside a
-  group of obstacles that would be one obstacle but for it, such as a U, the goal outside),
-  the navigation function leads to the pocket's exit first, a point outside the group's
-  enclosing circle in straight sight of the robot: inside the pocket the group's circles are
-  shrunk apart, and their gaps, which the real shapes close, would lead the descent to the
-  goal into the pocket's walls.  The newest exit wins; once no pocket is reported the last
-  exit is kept until the plan is within a moving step of it (or it is no longer free), so the
-  robot leaves the pocket by more than COVER_DEPTH and the group is one obstacle again, which
-  the navigation function goes around to the goal.  While it heads for an exit the trap
-  detector measures progress towards the exit and there is no release.
+- the pocket-exit rule (planner/pocket_exit.py): in a pocket the navigation function leads to
+  the pocket's exit first; while it heads for an exit the trap detector measures progress
+  towards the exit and there is no release.
 - the release rule: navigation function -> APF only when the plan is at least
   navigation.release_distance closer to the goal than the last trap point AND the APF
   descent direction agrees with the navigation function's (cosine above
@@ -46,10 +39,8 @@ a speed, so that every rule below is the same at any speed and control rate):
 - the stall rule: a stall while descending the navigation function (the plan stayed within
   NAVIGATION_STALL_STEPS moving steps of a point over the window, or no goal progress for
   patience_steps) is one of its own spurious minima (k too small) or a saddle: k doubles (up
-  to navigation.k_max), the plan takes SADDLE_KICK_STEPS steps across the descent direction,
-  towards its side of the line from the nearest planning obstacle's centre to the goal (on
-  that line: the side of the last kick, so that the kicks off a saddle add up), and the
-  descent goes on.  A stall at k_max is ``stuck``.
+  to navigation.k_max), the plan is kicked across the descent direction (planner/stall.py),
+  and the descent goes on.  A stall at k_max is ``stuck``.
 - the step budget rule: max_steps steps end the plan as ``stuck``.
 - the moving-obstacle rule (only with moving obstacles, ``set_moving``): in either mode the
   step direction n (the mode's unit descent) is bent by the dynamic repulsion U_dyn
@@ -77,7 +68,9 @@ from ..config.numbers import number, point as point_text
 from ..config.enums import Method, State
 from ..fields.kernels import FieldKernel
 from .moving import bend, MovingRepulsion
+from .pocket_exit import PocketExit
 from .progress import ProgressMonitor
+from .stall import SADDLE_KICK_STEPS, StallKick
 from ..config.planner_config import PlannerConfig
 from ..world.moving import MovingObstacles
 from ..world.world import Pocket, World
@@ -86,15 +79,6 @@ from ..world.world import Pocket, World
 #: steps of where it was (an oscillation about a spurious minimum); a slower drift, such as a
 #: zig-zag through a narrow passage, is progress.
 NAVIGATION_STALL_STEPS = 2.0
-
-#: After a navigation-function stall the robot steps this many times perpendicular to the
-#: descent direction (the stall rule: to its side, kept on a symmetry line): a saddle of the
-#: navigation function (on a symmetry line through an obstacle, say) is unstable across that
-#: line, a raised k is not.
-SADDLE_KICK_STEPS = 3
-#: The stall rule: the plan is on the line from the nearest obstacle's centre to the goal when the
-#: sine of the angle at the centre between the robot and the goal is at most this.
-KICK_TIE = 1e-3
 
 #: Divides a navigation-function descent of zero length (at its minimum) without a NaN.
 TINY_NORM = 1e-300
@@ -148,14 +132,9 @@ class HybridPlanner:
         self._build_monitors()
         self._trap_distance = math.inf
         self._latched = False
-        self._kick_steps = 0
         self._previous_direction: Optional[tuple] = None
-        self._kick_sign = 1.0
-        self._kick_world = 1.0  # the stall rule: the side of the centre-goal line last kicked to
-        self._pocket = pocket
-        #: The pocket exit the navigation function heads for (the pocket-exit rule), and its field.
-        self.exit: Optional[np.ndarray] = None
-        self._exit_kernel: Optional[FieldKernel] = None
+        self._kick = StallKick()
+        self._exit = PocketExit(pocket)
         self._moving: Optional[MovingRepulsion] = None
         self._dynamic_step = -math.inf  # the last step at which U_dyn acted
 
@@ -163,6 +142,11 @@ class HybridPlanner:
         """Plan among ``moving`` from now on (the moving-obstacle rule); None or empty: none."""
         self._moving = MovingRepulsion(moving, self.world.robot_radius) \
             if moving is not None and len(moving) else None
+
+    @property
+    def exit(self) -> Optional[np.ndarray]:
+        """Return the pocket exit the navigation function heads for (pocket-exit rule), or None."""
+        return self._exit.point
 
     @property
     def moving(self) -> Optional[MovingObstacles]:
@@ -201,9 +185,7 @@ class HybridPlanner:
         self.k = min(max(self.k, config.starting_k(world.num_obstacles)), config.navigation_k_max)
         self._kernel = FieldKernel(world, self.goal, self._gains,
                                    self.method == Method.TRADITIONAL)
-        self._pocket = pocket
-        if self.exit is not None:
-            self._exit_kernel = FieldKernel(world, self.exit, self._gains, False)
+        self._exit.reconfigure(world, self._gains, pocket)
         detector = ('local_minimum_window_steps', 'local_minimum_min_displacement',
                     'local_minimum_patience_steps', 'local_minimum_detour_ratio', 'max_speed',
                     'control_rate')
@@ -214,7 +196,7 @@ class HybridPlanner:
     def restart(self) -> None:
         """Forget the progress history (after the robot was teleported)."""
         self._monitor.reset()
-        self.exit = self._exit_kernel = None  # the pocket, if any, is the next world's
+        self._exit.clear()  # the pocket, if any, is the next world's
         self._previous_direction = None  # no zig-zag across the jump (the zig-zag rule)
         if self.status is not State.REACHED:
             self.status = State.ESCAPING if self.mode is Mode.NAVIGATION_FUNCTION \
@@ -312,20 +294,15 @@ class HybridPlanner:
             return f'navigation function trapped at k = {self.k:g} (navigation.k_max): {trap}'
         self.k = min(2.0 * self.k, self.config.navigation_k_max)
         self._monitor.reset()
-        self._kick_steps = SADDLE_KICK_STEPS
-        self._kick_sign = self._kick_side(x, y)
+        self._kick.start(SADDLE_KICK_STEPS, self._kick_side(x, y))
         return f'navigation function stalled ({trap}): k raised to {self.k:g}'
 
     def _escape_direction(self, x: float, y: float) -> tuple:
         """Return (direction, clearance) of the navigation function's descent, kicked if due."""
-        kernel = self._kernel if self.exit is None else self._exit_kernel
+        kernel = self._kernel if self.exit is None else self._exit.kernel
         ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
         norm = max(math.hypot(ux, uy), TINY_NORM)
-        direction = (ux / norm, uy / norm)
-        if self._kick_steps > 0:
-            self._kick_steps -= 1
-            direction = (-self._kick_sign * direction[1], self._kick_sign * direction[0])
-        return direction, clearance
+        return self._kick.apply((ux / norm, uy / norm)), clearance
 
     def _release(self, x: float, y: float) -> str:
         """Switch back to the APF (the release rule); return the event text."""
@@ -337,67 +314,18 @@ class HybridPlanner:
 
     def _target_distance(self, x: float, y: float, distance: float) -> float:
         """Return the distance to what the robot heads for: the pocket exit, else the goal."""
-        if self.exit is None:
-            return distance
-        return math.hypot(float(self.exit[0]) - x, float(self.exit[1]) - y)
+        return self._exit.target_distance(x, y, distance)
 
     def _update_exit(self, x: float, y: float) -> Optional[str]:
-        """
-        Head for the newest pocket exit, or keep the last one until it is reached.
-
-        The pocket-exit rule.
-
-        Returns the event text when the robot starts or stops heading for an exit.
-        """
-        pocket = self._pocket
-        if pocket is not None:
-            if self.exit is not None and np.array_equal(pocket.exit, self.exit):
-                return None
-            started = self.exit is None
-            self.exit = np.array(pocket.exit, dtype=float)
-            self._exit_kernel = FieldKernel(self.world, self.exit, self._gains, False)
-            if not started:
-                return None
-            self._monitor.reset()
-            return (f'{point_text((x, y))} is in a pocket of {len(pocket.members)} obstacles: '
-                    f'leaving it by {point_text((self.exit[0], self.exit[1]))}')
-        if self.exit is None:
-            return None
-        ex, ey = float(self.exit[0]), float(self.exit[1])
-        if (math.hypot(ex - x, ey - y) > self.config.step_length
-                and self._kernel.clearance(ex, ey) > 0.0):
-            return None
-        self.exit = self._exit_kernel = None
-        self._monitor.reset()
-        return f'out of the pocket at {point_text((x, y))}: on to the goal'
+        """Head for the newest pocket exit, or keep the last one (the pocket-exit rule)."""
+        return self._exit.update(x, y, self.world, self._gains, self._kernel,
+                                 self.config.step_length, self._monitor)
 
     def _kick_side(self, x: float, y: float) -> float:
-        """
-        Return the side of the stall rule's kick (+1: left of the descent direction).
-
-        The kick goes to the robot's side of the line from the nearest planning obstacle's
-        centre to the goal, so that the robot goes on around that obstacle the way it is
-        already off that line; on the line (a saddle) the side of the last kick is kept, so
-        that successive kicks add up instead of cancelling out.
-        """
-        world = self.world
-        kernel = self._kernel if self.exit is None else self._exit_kernel
-        ux, uy, _ = kernel.navigation_descent(x, y, self.k)
-        if world.num_obstacles:
-            offset = world.obstacle_centers - (x, y)
-            nearest = int(np.argmin(np.hypot(offset[:, 0], offset[:, 1])
-                                    - world.effective_radii))
-            cx, cy = world.obstacle_centers[nearest]
-            target = self.goal if self.exit is None else self.exit
-            ax, ay = float(target[0]) - cx, float(target[1]) - cy
-            rx, ry = x - cx, y - cy
-            cross = ax * ry - ay * rx
-            if abs(cross) > KICK_TIE * math.hypot(ax, ay) * math.hypot(rx, ry):
-                self._kick_world = 1.0 if cross > 0.0 else -1.0
-            nx, ny = -self._kick_world * ay, self._kick_world * ax
-        else:
-            nx, ny = -uy, ux
-        return -1.0 if ux * ny - uy * nx < 0.0 else 1.0
+        """Return the side of the stall rule's kick (+1: left of the descent direction)."""
+        kernel = self._kernel if self.exit is None else self._exit.kernel
+        target = self.goal if self.exit is None else self.exit
+        return self._kick.side(x, y, self.world, kernel, self.k, target)
 
     def _damp_zigzag(self, direction: tuple) -> tuple:
         """
