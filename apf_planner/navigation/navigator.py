@@ -18,6 +18,8 @@ its clock (s), so every rule is tested without ROS.  The jobs are split:
 A stop holds the robot (a zero command, a state and its reason); it ends by itself when its
 cause does: the plan goes on to the same goal.  The enclosed rule's world was built for where
 the robot or the goal was then: the tick (not the rule) rebuilds it once and asks again.
+
+One module though just over 400 lines: one idea, the order in which one tick's jobs run.
 """
 
 from __future__ import annotations

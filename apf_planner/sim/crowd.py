@@ -41,6 +41,8 @@ velocities zero.  One step of dt = 0.25 s, as CrowdNav's env.step:
 
 Metrics: the rates of success, collision and timeout over the cases and the mean time of
 the successes (CrowdNav's "navigation time"; the time limit when nothing succeeds).
+
+One module though just over 400 lines: one idea, CrowdNav's benchmark as it defines it.
 """
 
 from __future__ import annotations

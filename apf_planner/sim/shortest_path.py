@@ -43,6 +43,8 @@ def _unit(angle: np.ndarray) -> np.ndarray:
     return np.stack([np.cos(angle), np.sin(angle)], axis=-1)
 
 
+# One function (~72 lines): one graph, its points and edges grown in order (tangents,
+# bitangents, arcs) in shared lists, then Dijkstra; helpers would pass all of them around.
 def visibility_shortest_path(world: World, start, goal) -> float:
     """Return the exact length (m) of the shortest collision-free path from start to goal."""
     centers, radii = world.obstacle_centers, world.effective_radii

@@ -68,6 +68,8 @@ Cost: O(N log N + K) per round for K overlapping pairs, no Python loop per circl
 first round only the pairs with a circle made in the round before are searched.  About 20 ms
 for 10^4 mostly disjoint circles, 65 ms for 10^4 that cascade into one (12 rounds), 0.5 s for
 10^5 (``python -m benchmarks.sphere_world_bench``).
+
+One module though just over 400 lines: one idea, the builder's rules run in one loop.
 """
 
 from __future__ import annotations
@@ -285,6 +287,8 @@ def build_sphere_world(center: Sequence[float], radius: float, centers: np.ndarr
         covered=_covered(world, keep_free), pocket=pocket)
 
 
+# One function (~71 lines): one loop of merge rounds; the wall, pocket and shrink rules act
+# inside a round on the round's own arrays.
 def _merge(centers: np.ndarray, radii: np.ndarray, margin: float,
            keep_free: np.ndarray, max_inflation: float, route: Optional[np.ndarray] = None
            ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, int, int, list]:

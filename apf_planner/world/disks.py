@@ -42,6 +42,8 @@ Theta(M^2) only when Theta(M^2) pairs overlap.
 ``connected_components`` and ``overlap_components`` label the components of the overlap
 graph (hook-and-jump union-find, vectorised), so that callers can merge overlapping disks
 without a Python loop per disk.
+
+One module though just over 400 lines: one idea, the broad phase the components build on.
 """
 
 from __future__ import annotations
