@@ -9,10 +9,7 @@ and each tick publishes what the Navigator commands.  A managed (lifecycle) node
 ``autostart`` (default) it configures and activates itself (main.py runs it).  See README.md
 for the topics, QoS and parameters.
 
-The newest-message rule: of the obstacle messages and scans that come within one control
-period, only the newest is decoded, by the next tick, so the control rate holds under any
-flood; both come serialized, and one too large is refused from its length, undecoded (the
-marker count against max_obstacles; the scan size rule of conversions.py).
+The intake of obstacles, scans and odometry (the newest-message rule) is inputs.py's.
 """
 
 from __future__ import annotations
@@ -32,17 +29,15 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, qos_profile_sensor_data,
                        ReliabilityPolicy)
 from rclpy.parameter import Parameter
 from rclpy.qos_overriding_options import QoSOverridingOptions
-from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header, String
 from visualization_msgs.msg import MarkerArray
 
-from . import cdr_reader as cdr
 from . import conversions
 from . import visualization as markers
 from .conversions import MessageError
-from .marker_obstacles import obstacles_from_serialized
+from .inputs import Inputs, THROTTLE
 from .node_parameters import (check_node_parameters, declare_parameters, parameter_values,
                               plain, StartupError)
 from ..config.enums import ObstacleSource, RobotSource, State
@@ -60,8 +55,6 @@ LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
 COMMANDS = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
-#: Warnings about input that repeats at the input's rate are throttled to one per this (s).
-THROTTLE = 2.0
 
 
 class PlannerNode(LifecycleNode):
@@ -87,11 +80,11 @@ class PlannerNode(LifecycleNode):
         self._timer = None
         self._entities: list = []
         self._published_state: Optional[tuple] = None
-        self._obstacle_count = None
-        #: The newest obstacle message and scan not yet handed to the Navigator (with their
-        #: receipt times): each tick takes them (_take_pending).
-        self._pending_obstacles: Optional[tuple] = None
-        self._pending_scan: Optional[tuple] = None
+        #: The newest obstacle message and scan not yet handed to the Navigator, odometry.
+        self._inputs = Inputs(self)
+        self._on_obstacles = self._inputs.on_obstacles
+        self._on_scan = self._inputs.on_scan
+        self._on_odometry = self._inputs.on_odometry
         self._next_visualization = 0
         self._goal_started = time.monotonic()
 
@@ -195,7 +188,7 @@ class PlannerNode(LifecycleNode):
             self._entities.append(subscribe(Odometry, 'odom', self._on_odometry, COMMANDS))
             self.get_logger().info('robot.source odometry: the pose comes from odom; the '
                                    'start parameter is ignored')
-        self._pending_obstacles = self._pending_scan = None
+        self._inputs.clear()
         self._published_state = None
         self._publish_state(State.IDLE, 'configured')
         return TransitionCallbackReturn.SUCCESS
@@ -203,7 +196,7 @@ class PlannerNode(LifecycleNode):
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Start the control timer; plan to the ``goal`` parameter if one is set."""
         super().on_activate(state)
-        self._take_pending()  # what came while inactive
+        self._inputs.take_pending()  # what came while inactive
         self._timer = self.create_timer(self._config.period, self._on_tick)
         navigator = self._navigator
         if navigator.goal is None and self._config.goal:
@@ -280,107 +273,6 @@ class PlannerNode(LifecycleNode):
         self.get_logger().warning(f'goal rejected: {text}{kept}', throttle_duration_sec=THROTTLE)
         self._navigator.refuse_goal(f'goal rejected: {text}')
 
-    def _on_obstacles(self, serialized: bytes) -> None:
-        """Keep the newest obstacle message (and when it came) for the next tick."""
-        self._pending_obstacles = (serialized, self._now())
-
-    def _on_scan(self, serialized: bytes) -> None:
-        """Keep the newest scan, serialized (and when it came), for the next tick."""
-        self._pending_scan = (serialized, self._now())
-
-    def _take_pending(self) -> None:
-        """
-        Hand the Navigator the newest obstacle message and scan that came since the last tick.
-
-        A message superseded within one control period is never decoded: at 500 obstacle
-        messages per second the world is rebuilt at most once per tick and source, so the
-        newest data always wins and the control rate holds.  (Goals, initial poses and
-        parameter changes that come in between are checked against the world of the last
-        tick.)
-        """
-        if self._pending_obstacles is not None:
-            (serialized, received), self._pending_obstacles = self._pending_obstacles, None
-            self._take_obstacles(serialized, received)
-        if self._pending_scan is not None:
-            (serialized, received), self._pending_scan = self._pending_scan, None
-            self._take_scan(serialized, received)
-
-    def _take_obstacles(self, serialized: bytes, now: float) -> None:
-        """
-        Take an obstacle set, marker by marker.
-
-        The count is checked before anything is decoded, and only the fields an obstacle
-        needs are read from the CDR (cdr.marker_columns): 10^4 markers cost the control
-        loop a few tens of milliseconds, not the half second of deserialize_message.
-        """
-        limit = self._values['max_obstacles']
-        try:
-            count = cdr.marker_count(serialized)
-            if count > limit:
-                raise MessageError(f'obstacles: {count} markers, more than max_obstacles = '
-                                   f'{limit}: message refused, robot stopped until a usable '
-                                   'one arrives')
-            result = obstacles_from_serialized(
-                serialized, self._config.frame_id,
-                lambda data: deserialize_message(data, MarkerArray))
-        except MessageError as error:
-            self.get_logger().warning(str(error), throttle_duration_sec=THROTTLE)
-            return self._navigator.refuse_obstacles(str(error), now)
-        for problem in result.problems[:3]:
-            self.get_logger().warning(f'obstacles: {problem}: dropped, the other markers used',
-                                      throttle_duration_sec=THROTTLE)
-        if result.duplicates:
-            self.get_logger().warning(f'obstacles: {result.duplicates} repeated (ns, id): the '
-                                      'last of each is used (as RViz)', once=True)
-        self._navigator.set_markers(result.centers, result.radii, now)
-        count = (len(result.radii), self._navigator.world.num_obstacles)
-        log = self.get_logger().info if count != self._obstacle_count else \
-            self.get_logger().debug
-        self._obstacle_count = count
-        log(f'obstacles: {count[0]} received ({count[1]} in the planning world)')
-
-    def _take_scan(self, serialized: bytes, now: float) -> None:
-        """
-        Take a scan's obstacles (placed with the robot's pose at its stamp and the offset).
-
-        A scan too large (the scan size rule) is dropped with a warning, never decoded: the
-        obstacles go stale after obstacle_timeout, as when the lidar stops.
-        """
-        why = conversions.scan_size_problem(len(serialized))
-        if why is not None:
-            return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
-        try:
-            message = deserialize_message(serialized, LaserScan)
-        except Exception as error:  # noqa: B902 - rmw's errors on a corrupt message
-            return self.get_logger().warning(f'scan: message cannot be decoded ({error}): '
-                                             'scan unused', throttle_duration_sec=THROTTLE)
-        navigator = self._navigator
-        expected = self._values['scan.frame_id']
-        pose = navigator.pose
-        why = conversions.beams_problem(message) or conversions.scan_problem(message, expected)
-        if why is None and pose is None:
-            why = 'scan: no robot pose yet: scan unused'
-        if why is not None:
-            return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
-        stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
-        why = navigator.take_scan(message.ranges, message.angle_min, message.angle_increment,
-                                  message.range_min, message.range_max, stamp, now)
-        if why is not None:
-            self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
-
-    def _on_odometry(self, message: Odometry) -> None:
-        """Take the robot's pose from odom (robot.source odometry)."""
-        try:
-            pose = conversions.pose_from_odometry(message, self._config.frame_id)
-        except MessageError as error:
-            return self.get_logger().warning(f'{error}: odometry unused (set frame_id to the '
-                                             'odometry frame to plan in it)',
-                                             throttle_duration_sec=THROTTLE)
-        stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
-        why = self._navigator.set_odometry(pose, self._now(), stamp)
-        if why is not None:
-            self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
-
     def _on_initial_pose(self, message: PoseWithCovarianceStamped) -> None:
         """Teleport the simulated robot (RViz's 2D Pose Estimate)."""
         try:
@@ -401,7 +293,7 @@ class PlannerNode(LifecycleNode):
 
     def _on_tick(self) -> None:
         """One control period: one Navigator tick, then publish."""
-        self._take_pending()
+        self._inputs.take_pending()
         output = self._navigator.tick(self._now())
         self._publish_cmd_vel(output.twist)
         if self._odom_pub is not None:
