@@ -43,6 +43,8 @@ minimum of the APF.  Rules (numpy and scipy, no rclpy):
    A field whose goal is beyond the grid points straight to the goal where it has no
    descent (a border minimum; beyond the grid, as at the nearest border point).  Zero
    elsewhere without a descent (the goal; a cell's exact saddle; unreachable cells).
+
+One module though just over 400 lines: one idea, the cost-to-go and the descent on it.
 """
 
 from __future__ import annotations

@@ -60,6 +60,8 @@ leaves the gate about 3 times in 10^4, each time leaving a static phantom track 
 obstacle until ``max_gap_s``.  Cost: no Python loop over tracks (keyed: a dict of the keys
 only when the set changed; unkeyed: linear_sum_assignment twice); 50 tracks: about 0.14 ms
 per keyed update, 0.5 ms per scan (benchmarks/tracking_bench.py).
+
+One module though just over 400 lines: one idea, a track's life (the filter is kalman.py).
 """
 
 from __future__ import annotations
