@@ -270,8 +270,9 @@ def test_an_obstacle_outside_the_workspace_is_ignored(start_node, fast_params):
 
 
 def test_an_obstacle_on_the_robot_stops_it_and_it_resumes_when_free(start_node, fast_params):
+    # slow enough that a probe that joined late still finds the robot moving before its trap
     node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', fast_params,
-                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=0.5')
+                             '-p', 'control_rate:=20.0', '-p', 'max_speed:=0.2')
     probe.wait_state('moving')
     probe.spin_until(lambda: probe.odom, what='odometry')
     position = probe.odom[-1].pose.pose.position

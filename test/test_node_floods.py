@@ -92,7 +92,9 @@ def test_a_goal_flood_of_2000_per_second_ends_at_the_last_goal_with_quiet_logs(s
     gap = recorder.largest_gap(since=time.time() - 70.0)
     print(f'{sent} goals in 5 s; node RSS {growth:+d} KiB; {len(info)} INFO lines; largest '
           f'odom gap {gap:.3f} s')
-    assert sent >= 8000  # 2000/s, less what a busy 2-core machine takes
+    # a flood: the probe sends at up to 2000/s (its own loop, not the node, sets the rate: at
+    # least 1000/s on a busy 2-core machine)
+    assert sent >= 5000
     assert len(info) <= 8, info
     assert gap < 0.5
     assert growth < 8 * 1024  # a queue of 10^4 goals or their paths would show
