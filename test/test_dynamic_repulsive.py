@@ -41,8 +41,11 @@ def test_the_gradient_matches_central_differences(q, obstacles, v, horizon):
     rho = np.hypot(*dr.closest_approach(q, v, centers, velocities, horizon).T) - radii
     assume(np.all(rho > 0.05))  # off contact at closest approach, where U is smooth
     potential, gradient = _field(centers, velocities, radii, v, horizon)
-    np.testing.assert_allclose(gradient(np.array(q)), central_gradient(potential, q, 1e-7),
-                               rtol=1e-4, atol=1e-5)
+    analytic = gradient(np.array(q))
+    # central differences err by about h^2 |d3U| / 6 and the rounding of U / h: both scale
+    # with the field's size, so the tolerance is relative to |grad U| for every component
+    np.testing.assert_allclose(analytic, central_gradient(potential, q, 1e-7), rtol=0,
+                               atol=1e-5 + 1e-4 * float(np.linalg.norm(analytic)))
 
 
 @pytest.mark.parametrize('offset, expected_t', [((2.0, -2.0), 2.0), ((-2.0, 2.0), 0.0),
