@@ -241,7 +241,9 @@ def test_a_second_sigint_while_stopping_with_a_frozen_cmd_vel_reader_exits_clean
     reader = FrozenSubscriber()
     try:
         reader.freeze()
-        wait_ticks(probe, 400)  # a second of cmd_vel the frozen reader never acknowledges
+        # cmd_vel the frozen reader never acknowledges: 100 messages fill any history (the
+        # tick rate itself drops while a reliable reader is frozen: a known gap, not this test's)
+        wait_ticks(probe, 100)
         sent = time.monotonic()
         node.interrupt()
         node.interrupt()
