@@ -146,9 +146,10 @@ def test_rss_does_not_grow_with_the_ticks_at_1khz(tmp_path):
     try:
         driver.start()
         warm = driver.ticks + WARMUP_TICKS
-        driver.run(lambda: driver.ticks >= warm, 8.0, f'{WARMUP_TICKS} warm-up ticks')
+        # the deadlines only bound the test: the rate is the soak benchmark's to measure
+        driver.run(lambda: driver.ticks >= warm, 30.0, f'{WARMUP_TICKS} warm-up ticks')
         begin = driver.ticks
-        driver.run(lambda: driver.ticks - begin >= WINDOW_TICKS, 10.0, 'the window',
+        driver.run(lambda: driver.ticks - begin >= WINDOW_TICKS, 40.0, 'the window',
                    lambda: samples.append((driver.ticks, rss_kib(node.process.pid))))
         samples.append((driver.ticks, rss_kib(node.process.pid)))
         assert node.process.poll() is None, f'the node exited:\n{node.output()}'
