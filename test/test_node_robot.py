@@ -23,7 +23,12 @@ pytestmark = pytest.mark.usefixtures('ros_context')
 def test_differential_drive_in_simulation_sends_no_linear_y_and_bounded_turns(start_node,
                                                                               tmp_path):
     params = write_params(tmp_path, 'fast.yaml', **FAST_DIFFERENTIAL)
-    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', params)
+    # Without a goal at start, so that the probe's cmd_vel has matched before the robot moves
+    # (a 400 Hz run is over in about half a second: a late probe sees only the final stop).
+    node, probe = start_node('--params-file', LOCAL_MINIMUM, '--params-file', params,
+                             '-p', 'goal:=[]')
+    probe.wait_state('idle')
+    probe.send_goal(6.5, 2.0)
     probe.wait_state('reached', timeout=30)
     assert probe.cmd_vel and all(t.linear.y == 0.0 for t in probe.cmd_vel)
     assert max(abs(t.angular.z) for t in probe.cmd_vel) <= 40.0
