@@ -239,3 +239,28 @@ def test_a_string_is_cut_at_an_embedded_nul_as_rclpy_cuts_it(count):
     assert {row[1] for row in expected} == {'obs'}
     assert cdr.marker_rows(serialized) == expected
     assert cdr.marker_columns(serialized).rows() == expected
+
+
+@settings(max_examples=60, deadline=None)
+@given(sec=st.integers(-2 ** 31, 2 ** 31 - 1), nanosec=st.integers(0, 10 ** 9 - 1),
+       frame=st.text(max_size=40), beams=st.integers(0, 50))
+def test_a_scan_header_is_read_as_rclpy_decodes_it(sec, nanosec, frame, beams):
+    """cdr_reader.header_of: the stamp and frame_id the scan intake places the scan with."""
+    from sensor_msgs.msg import LaserScan
+    message = LaserScan(header=Header(stamp=Time(sec=sec, nanosec=nanosec), frame_id=frame),
+                        ranges=[1.0] * beams)
+    serialized = serialize_message(message)
+    decoded = deserialize_message(serialized, LaserScan).header
+    stamp, frame_id = cdr.header_of(serialized, 'scan')
+    assert frame_id == decoded.frame_id
+    assert stamp == decoded.stamp.sec + 1e-9 * decoded.stamp.nanosec
+
+
+def test_a_scan_header_cut_short_is_a_truncated_message():
+    from sensor_msgs.msg import LaserScan
+    serialized = serialize_message(LaserScan(header=Header(frame_id='base_scan')))
+    for end in (3, 15, 20):
+        with pytest.raises(cdr.MessageError, match='scan: truncated message'):
+            cdr.header_of(serialized[:end], 'scan')
+    with pytest.raises(cdr.UnsupportedEncoding):
+        cdr.header_of(b'\x00\x03' + serialized[2:], 'scan')

@@ -33,10 +33,10 @@ import numpy as np
 from . import stop_rules
 from ..config.numbers import number, point as point_text
 from .pose_history import PoseHistory, STAMP_TOLERANCE, StampError
+from .scan_placement import convert_scan, ScanJob, sensor_pose
 from .world_model import WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..config.planner_config import PlannerConfig
-from ..perception.scan_obstacles import scan_to_obstacles
 from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP
 from ..robot.rollout import Rollout
 from ..world.world import InvalidWorldError, World
@@ -86,6 +86,10 @@ class Navigator:
         self.rollout: Optional[Rollout] = None
         self.state, self.reason = State.IDLE, 'no goal'
         self._end_reason = ''  # why the plan ended (kept through later stops)
+        #: The background rule (_rebuild): set by a caller that builds planning worlds beside
+        #: the control loop; a pending request's ``remember`` (None: no request).
+        self.background = False
+        self._wanted: Optional[bool] = None
         self._rebuild()
 
     # ----------------------------------------------------------------- what is known
@@ -137,13 +141,53 @@ class Navigator:
         return head if math.hypot(head[0] - self.pose.x, head[1] - self.pose.y) > 0.0 else None
 
     def _rebuild(self, remember: bool = True) -> None:
-        """Rebuild the worlds of the newest data (world_model.py); the rollout takes them."""
+        """
+        Rebuild the worlds of the newest data (world_model.py); the rollout takes them.
+
+        The background rule: with ``background`` set (the node) and a scan in the world, only
+        the real free space is made now (the safety check's, cheap); the planning world is
+        asked for (build_request) and built beside the control loop, which plans on the
+        last one until install_build takes the new one.  Without a scan (markers and
+        parameters only) every build is made now, so the node's path is the CLI's.
+        """
         model = self.model
+        if self.background and model.scan is not None:
+            model.update_free_space()
+            self._wanted = remember if self._wanted is None else (self._wanted and remember)
+            if self.rollout is not None:
+                self.rollout.reconfigure(self.config, model.world, model.free_space,
+                                         model.sphere_world.pocket)
+            return
         model.build(self.pose.position if self.pose else None, self.goal, self._head(),
                     remember)
+        self._take_worlds()
+
+    def _take_worlds(self) -> None:
+        """Give the rollout the newest planning world and real free space."""
+        model = self.model
         if self.rollout is not None:
             self.rollout.reconfigure(self.config, model.world, model.free_space,
                                      model.sphere_world.pocket)
+
+    def build_request(self):
+        """
+        Return the snapshot of a planning world asked for by the background rule, or None.
+
+        The caller builds it (world_model.build_planning_world, in any thread) and gives the
+        result to install_build.
+        """
+        if self._wanted is None:
+            return None
+        remember, self._wanted = self._wanted, None
+        return self.model.inputs(self.pose.position if self.pose else None, self.goal,
+                                 self._head(), remember)
+
+    def install_build(self, built) -> bool:
+        """Take a planning world built from build_request's snapshot (the freshness rule)."""
+        if not self.model.install(built):
+            return False
+        self._take_worlds()
+        return True
 
     # ----------------------------------------------------------------- inputs
     def set_goal(self, goal, name: str = 'goal') -> None:
@@ -156,7 +200,7 @@ class Navigator:
             raise
         self.goal, self._goal_refused, self.rollout = goal, None, None
         remembered = len(self.memory)
-        self.memory.clear()
+        self.model.clear_memory()
         if remembered or self.world.clearance(goal) <= 0.0:
             # the last goal's memory goes, or a merge of the obstacles swallowed the new goal
             self._rebuild(remember=False)
@@ -165,7 +209,7 @@ class Navigator:
         """Forget the goal: the robot stops, the state is idle."""
         self.goal, self._goal_refused, self.rollout = None, None, None
         if len(self.memory):
-            self.memory.clear()
+            self.model.clear_memory()
             self._rebuild()
 
     def refuse_goal(self, reason: str) -> None:
@@ -190,45 +234,44 @@ class Navigator:
         ``beams`` (sensor position, beam angles, ranges with inf for no return) lets the
         scan forget the remembered groups it sees through (ScanMemory.forget_unseen).
         """
-        self.model.scan, self._scan_time = scan, now
-        if len(self.memory):
-            self.memory.forget_unseen(scan.points if scan is not None else None, beams,
-                                      self.config.robot_radius)
+        self._scan_time = now
+        self.model.set_scan(scan, beams)
         self._rebuild()
 
     def take_scan(self, ranges, angle_min: float, angle_increment: float, range_min: float,
                   range_max: float, stamp: float, now: float) -> Optional[str]:
         """
-        Replace the scan obstacles by those of a LaserScan taken at time ``stamp``.
+        Replace the scan obstacles by those of a LaserScan taken at time ``stamp``, now.
 
-        The points are placed with the robot's pose at the scan (pose_at(stamp)) composed with
-        ``scan.offset`` [x, y, yaw], the mounting in the base frame:
-        s = q + R(yaw) o_xy, yaw_s = yaw + o_yaw.  With ``scan.time_source`` receive the
-        scan's time is ``now`` (its receipt).  Return why the scan is refused (the stamp rule
-        of pose_history.py: the obstacles are kept as they were, and go stale), or None.
+        scan_job places it (the stamp rule), scan_placement.convert_scan converts it.
+        Return why the scan is refused (the obstacles are kept as they were, and go stale),
+        or None.
+        """
+        job = self.scan_job(stamp, now)
+        if isinstance(job, str):
+            return job
+        obstacles, beams = convert_scan(job, ranges, angle_min, angle_increment, range_min,
+                                        range_max)
+        self.set_scan(obstacles, now, beams)
+        return None
+
+    def scan_job(self, stamp: float, now: float):
+        """
+        Return the ScanJob of a scan taken at ``stamp`` (scan_placement.py), or why not.
+
+        The sensor is placed with the robot's pose at the scan (pose_at(stamp)) and
+        ``scan.offset``; with ``scan.time_source`` receive the scan's time is ``now``.  A
+        stamp the history does not know is refused (the stamp rule of pose_history.py).
         """
         try:
             pose = self.pose_at(stamp, now)
         except StampError as error:
             return f'scan: {error}: scan unused'
-        ox, oy, oyaw = (float(v) for v in self.values['scan.offset'])
-        cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
-        sensor = (pose.x + cos_yaw * ox - sin_yaw * oy, pose.y + sin_yaw * ox + cos_yaw * oy,
-                  pose.yaw + oyaw)
         config = self.config
-        beams = None
-        if len(self.memory):
-            values = np.asarray(ranges, dtype=float)
-            angles = sensor[2] + angle_min + angle_increment * np.arange(values.size)
-            with np.errstate(invalid='ignore'):
-                hit = (values >= range_min) & (values < range_max)
-            beams = (np.array(sensor[:2]), angles, np.where(hit, values, np.inf))
-        self.set_scan(scan_to_obstacles(
-            ranges, angle_min, angle_increment, range_min, range_max, sensor,
-            config.workspace_center, config.workspace_radius, config.robot_radius,
-            self.values['scan.cluster_tolerance'], robot_position=self.pose.position), now,
-            beams)
-        return None
+        return ScanJob(sensor_pose(pose, self.values['scan.offset']),
+                       tuple(map(float, self.pose.position)),
+                       tuple(map(float, config.workspace_center)), config.workspace_radius,
+                       config.robot_radius, self.values['scan.cluster_tolerance'])
 
     def pose_at(self, stamp: float, now: float) -> Pose2D:
         """

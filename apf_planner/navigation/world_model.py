@@ -27,7 +27,9 @@ conservative belief, not observed geometry).
 
 from __future__ import annotations
 
-from typing import Optional
+import copy
+from dataclasses import dataclass
+from typing import Optional, Tuple
 
 import numpy as np
 
@@ -35,6 +37,7 @@ from ..config.planner_config import PlannerConfig
 from ..perception.scan_memory import ScanMemory
 from ..world.builder import build_sphere_world
 from ..world.free_space import FreeSpace
+from ..world.builder import SphereWorld
 from ..world.world import World
 
 #: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
@@ -56,6 +59,10 @@ class WorldModel:
         #: The scan groups remembered for this goal (scan_memory.py), planning only.
         self.memory = ScanMemory()
         self.sphere_world = self.world = self.free_space = None
+        #: The builds asked for and the newest installed (the freshness rule), the goal epoch.
+        self.requested = self.installed = self.epoch = 0
+        #: The newest scan (or None) and its beams, not yet applied to the memory, or None.
+        self._forget: Optional[tuple] = None
         self.version = 0
 
     # ----------------------------------------------------------------- the circles
@@ -95,34 +102,75 @@ class WorldModel:
             self.markers = None  # the latest of markers and obstacles.* wins
 
     # ----------------------------------------------------------------- the worlds
-    def build(self, position, goal, head, remember: bool = True) -> None:
+    def set_scan(self, scan, beams: Optional[tuple] = None) -> None:
         """
-        Make the planning world and the real free space of the newest data.
+        Replace the scan obstacles by the newest scan's (scan_obstacles.ScanObstacles or None).
+
+        The memory forgets the groups the scan sees through (ScanMemory.forget_unseen) at the
+        next build of the planning world: of scans that come before one, the newest decides.
+        ``beams`` as in ScanMemory.forget_unseen.
+        """
+        self.scan = scan
+        self._forget = (scan, beams)
+
+    def clear_memory(self) -> None:
+        """Forget the remembered scan groups (a new goal, or none): a new goal epoch."""
+        self.memory.clear()
+        self._forget = None
+        self.epoch += 1
+
+    def inputs(self, position, goal, head, remember: bool = True) -> 'BuildInputs':
+        """
+        Return a snapshot of what the next planning world is built from (build_planning_world).
 
         ``position`` (the robot's, or None), ``goal`` (or None) and ``head`` (the
         differential plan's, or None) are kept free.  ``remember``: the new world's scan
         groups go to the memory when there is a goal (not when a new goal has just cleared
-        it: the memory of a goal starts with its first scan).
+        it: the memory of a goal starts with its first scan).  The snapshot holds copies, so
+        that a build can run beside the control loop.
         """
-        config = self.config
-        centers, radii = self.circles()
         keep = [point for point in (position, goal) if point is not None]
         route = (position, goal) if len(keep) == 2 else None
         if head is not None:
             keep.append(head)  # the differential plan's head plans from there (rollout.py)
-        if route is not None:
-            centers, radii = self.memory.added_to(centers, radii, keep, config.robot_radius)
-        built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
-                                   radii, config.robot_radius, keep_free=keep,
-                                   clear_keep_free=True, route=route)
-        self.sphere_world, self.world = built, built.world
-        if remember and goal is not None:
-            self.memory.remember(built, *self.scan_span())
+        self.requested += 1
+        centers, radii = self.circles()
+        return BuildInputs(self.config, centers, radii, tuple(keep), route,
+                           copy.copy(self.memory), self._forget,
+                           remember and goal is not None, self.scan_span(), self.epoch,
+                           self.requested)
+
+    def install(self, built: 'BuiltWorld') -> bool:
+        """
+        Take a built planning world; return whether it was taken (the freshness rule).
+
+        A world built for an earlier goal epoch (its memory and kept-free goal are another
+        goal's), or older than the one in use, is dropped.  A world whose inputs changed
+        while it was built is taken: it is newer than the one in use, and the change has
+        asked for another build (the real free space is always the newest, update_free_space).
+        """
+        if built.epoch != self.epoch or built.number <= self.installed:
+            return False
+        self.sphere_world, self.world, self.memory = built.sphere_world, built.world, \
+            built.memory
+        if built.forgot is self._forget:
+            self._forget = None  # that scan has decided; a newer one has not yet
+        self.installed = built.number
+        self.version += 1
+        return True
+
+    def update_free_space(self) -> None:
+        """Make the real free space of the newest markers and scan (cheap: no merging)."""
+        config = self.config
         marker_centers, marker_radii = self.marker_circles()
         self.free_space = FreeSpace(config.workspace_center, config.workspace_radius,
                                     marker_centers, marker_radii, config.robot_radius,
                                     self.scan.segments if self.scan is not None else None)
-        self.version += 1
+
+    def build(self, position, goal, head, remember: bool = True) -> None:
+        """Make the real free space and the planning world of the newest data, now."""
+        self.update_free_space()
+        self.install(build_planning_world(self.inputs(position, goal, head, remember)))
 
     def changed_free_space(self, config: PlannerConfig, param_world: World,
                            changed: set) -> FreeSpace:
@@ -146,3 +194,61 @@ class WorldModel:
             return (f'outside the workspace (centre {list(config.workspace_center)}, radius '
                     f'{config.workspace_radius:g}, robot_radius {config.robot_radius:g})')
         return 'within robot_radius of a scan point'
+
+
+@dataclass(frozen=True)
+class BuildInputs:
+    """A snapshot of what one planning world is built from (WorldModel.inputs)."""
+
+    config: PlannerConfig
+    centers: np.ndarray
+    radii: np.ndarray
+    keep_free: Tuple
+    route: Optional[Tuple]
+    memory: ScanMemory  # a copy: the build changes it, the model takes it at install
+    forget: Optional[tuple]  # the newest scan (or None) and its beams, for the memory
+    remember: bool
+    scan_span: Tuple[int, int]
+    epoch: int
+    number: int
+
+
+@dataclass(frozen=True)
+class BuiltWorld:
+    """A planning world built from a BuildInputs, and the memory after it."""
+
+    sphere_world: SphereWorld
+    memory: ScanMemory
+    forgot: Optional[tuple]
+    epoch: int
+    number: int
+
+    @property
+    def world(self) -> World:
+        """Return the planning world."""
+        return self.sphere_world.world
+
+
+def build_planning_world(inputs: BuildInputs) -> BuiltWorld:
+    """
+    Build the planning world of a snapshot (a pure function: any thread may run it).
+
+    The memory forgets what the newest scan sees through (the newest-scan rule), adds the
+    groups it may use (the use rule), the circles become a sphere world (world/builder.py)
+    with the kept-free points cleared, and the new world's scan groups are remembered.
+    """
+    config, memory = inputs.config, inputs.memory
+    if inputs.forget is not None and len(memory):
+        scan, beams = inputs.forget
+        memory.forget_unseen(scan.points if scan is not None else None, beams,
+                             config.robot_radius)
+    centers, radii = inputs.centers, inputs.radii
+    if inputs.route is not None:
+        centers, radii = memory.added_to(centers, radii, inputs.keep_free,
+                                         config.robot_radius)
+    built = build_sphere_world(config.workspace_center, config.workspace_radius, centers,
+                               radii, config.robot_radius, keep_free=list(inputs.keep_free),
+                               clear_keep_free=True, route=inputs.route)
+    if inputs.remember:
+        memory.remember(built, *inputs.scan_span)
+    return BuiltWorld(built, memory, inputs.forget, inputs.epoch, inputs.number)

@@ -66,6 +66,26 @@ def marker_count(serialized: bytes) -> int:
     return struct.unpack_from(f'{order}I', serialized, 4)[0]
 
 
+def header_of(serialized: bytes, topic: str) -> Tuple[float, str]:
+    """
+    Return (stamp in s, frame_id) of a serialized message that starts with a std_msgs/Header.
+
+    CDR: the 4-byte encapsulation header, stamp.sec (int32), stamp.nanosec (uint32), then
+    frame_id as a uint32 length (its NUL included) and the bytes; the string is read as
+    rclpy reads it (_text).  Raise MessageError for a message too short to hold them, or
+    UnsupportedEncoding for another encapsulation.
+    """
+    if len(serialized) < 16:
+        raise MessageError(f'{topic}: truncated message')
+    if serialized[0] != 0 or serialized[1] not in (0, 1):
+        raise UnsupportedEncoding(f'encapsulation {serialized[0]:#04x}{serialized[1]:02x}')
+    sec, nanosec, length = struct.unpack_from('<iII' if serialized[1] else '>iII',
+                                              serialized, 4)
+    if length > len(serialized) - 16:
+        raise MessageError(f'{topic}: truncated message')
+    return sec + 1e-9 * nanosec, _text(serialized[16:16 + length])
+
+
 @dataclass(frozen=True)
 class MarkerColumns:
     """

@@ -98,9 +98,19 @@ def fill_odometry(message: Odometry, pose: Pose2D, twist, stamp) -> None:
 
 def scan_problem(message, frame_id: str):
     """Return why a LaserScan cannot be used (another frame, broken geometry), or None."""
-    if message.header.frame_id != frame_id:
-        return (f"scan: frame_id '{message.header.frame_id}' is not scan.frame_id "
-                f"'{frame_id}' (no tf2): scan unused")
+    return frame_problem(message.header.frame_id, frame_id) or geometry_problem(message)
+
+
+def frame_problem(frame_id: str, expected: str) -> Optional[str]:
+    """Return why a scan of frame ``frame_id`` cannot be used (not scan.frame_id), or None."""
+    if frame_id != expected:
+        return (f"scan: frame_id '{frame_id}' is not scan.frame_id '{expected}' (no tf2): "
+                'scan unused')
+    return None
+
+
+def geometry_problem(message) -> Optional[str]:
+    """Return why a LaserScan's angles and range limits describe no scan, or None."""
     numbers = (message.angle_min, message.angle_increment, message.range_min,
                message.range_max)
     if not all(math.isfinite(v) for v in numbers) or message.angle_increment == 0.0 \

@@ -10,10 +10,17 @@ The newest-message rule: of the obstacle messages and scans that come within one
 period, only the newest is decoded, by the next tick, so the control rate holds under any
 flood; both come serialized, and one too large is refused from its length, undecoded (the
 marker count against max_obstacles; the scan size rule of conversions.py).
+
+The background rule (navigation/navigator.py): the tick only places a scan (its stamp and
+frame read from the CDR header, the pose at the stamp); decoding and converting it, and
+building the planning world with it, run in the background worker (background.py), and a
+later tick takes the results.  Until then the robot plans on the last world; its real free
+space (the safety check's) is the newest scan's as soon as the scan is converted.
 """
 
 from __future__ import annotations
 
+import functools
 from typing import Optional
 
 from nav_msgs.msg import Odometry
@@ -23,8 +30,14 @@ from visualization_msgs.msg import MarkerArray
 
 from . import cdr_reader as cdr
 from . import conversions
+from .background import Background
 from .conversions import MessageError
 from .marker_obstacles import obstacles_from_serialized
+from ..navigation.scan_placement import convert_scan, ScanJob
+from ..navigation.world_model import build_planning_world
+
+#: The background worker's kinds of job, the first served first (background.py).
+SCAN_JOB, WORLD_JOB = 'scan', 'world'
 
 #: Warnings about input that repeats at the input's rate are throttled to one per this (s).
 THROTTLE = 2.0
@@ -41,6 +54,20 @@ class Inputs:
         #: receipt times): each tick takes them (take_pending).
         self.pending_obstacles: Optional[tuple] = None
         self.pending_scan: Optional[tuple] = None
+        #: The background worker (the background rule), from start_background.
+        self.background: Optional[Background] = None
+
+    def start_background(self) -> None:
+        """Start the background worker (the node's configure); the Navigator uses it."""
+        self.stop_background()
+        self.background = Background((SCAN_JOB, WORLD_JOB))
+        self._node._navigator.background = True
+
+    def stop_background(self) -> None:
+        """Stop the background worker; never waits (a job under way is dropped)."""
+        if self.background is not None:
+            self.background.stop()
+            self.background = None
 
     def get_logger(self):
         """Return the node's logger."""
@@ -74,6 +101,40 @@ class Inputs:
         if self.pending_scan is not None:
             (serialized, received), self.pending_scan = self.pending_scan, None
             self._take_scan(serialized, received)
+        if self.background is not None:
+            self._take_background()
+
+    def _take_background(self) -> None:
+        """
+        Take the background worker's results, and hand it the next planning world to build.
+
+        A converted scan goes to the Navigator (its real free space at once, the planning
+        world asked for); a built world is installed (the freshness rule of world_model.py).
+        """
+        background, navigator = self.background, self._node._navigator
+        result = background.take(SCAN_JOB)
+        if result is not None:
+            self._use_scan(*result)
+        built = background.take(WORLD_JOB)
+        if isinstance(built, Exception):
+            self.get_logger().error(f'planning world: building failed ({built!r}): the last '
+                                    'world kept', throttle_duration_sec=THROTTLE)
+        elif built is not None:
+            navigator.install_build(built)
+        if not background.busy(WORLD_JOB):
+            request = navigator.build_request()
+            if request is not None:
+                background.submit(WORLD_JOB, functools.partial(build_planning_world, request))
+
+    def _use_scan(self, outcome, received: float) -> None:
+        """Give the Navigator a converted scan, or say why it was not (it goes stale)."""
+        if isinstance(outcome, str):
+            return self.get_logger().warning(outcome, throttle_duration_sec=THROTTLE)
+        if isinstance(outcome, Exception):
+            return self.get_logger().error(f'scan: conversion failed ({outcome!r}): scan '
+                                           'unused', throttle_duration_sec=THROTTLE)
+        obstacles, beams = outcome
+        self._node._navigator.set_scan(obstacles, received, beams)
 
     def _take_obstacles(self, serialized: bytes, now: float) -> None:
         """
@@ -111,32 +172,34 @@ class Inputs:
 
     def _take_scan(self, serialized: bytes, now: float) -> None:
         """
-        Take a scan's obstacles (placed with the robot's pose at its stamp and the offset).
+        Place the newest scan and hand its conversion to the background worker.
 
         A scan too large (the scan size rule) is dropped with a warning, never decoded: the
-        obstacles go stale after obstacle_timeout, as when the lidar stops.
+        obstacles go stale after obstacle_timeout, as when the lidar stops.  The frame and
+        the stamp are read from the CDR header: a scan of another frame, or one the stamp
+        rule refuses, costs nothing more.
         """
         why = conversions.scan_size_problem(len(serialized))
-        if why is not None:
-            return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
-        try:
-            message = deserialize_message(serialized, LaserScan)
-        except Exception as error:  # noqa: B902 - rmw's errors on a corrupt message
-            return self.get_logger().warning(f'scan: message cannot be decoded ({error}): '
-                                             'scan unused', throttle_duration_sec=THROTTLE)
+        if why is None:
+            try:
+                stamp, frame_id = cdr.header_of(serialized, 'scan')
+                why = conversions.frame_problem(frame_id, self._node._values['scan.frame_id'])
+            except cdr.UnsupportedEncoding as error:
+                why = f'scan: message cannot be decoded ({error}): scan unused'
+            except MessageError as error:
+                why = f'{error}: scan unused'
         navigator = self._node._navigator
-        expected = self._node._values['scan.frame_id']
-        pose = navigator.pose
-        why = conversions.beams_problem(message) or conversions.scan_problem(message, expected)
-        if why is None and pose is None:
+        if why is None and navigator.pose is None:
             why = 'scan: no robot pose yet: scan unused'
+        if why is None:
+            job = navigator.scan_job(stamp, now)
+            why = job if isinstance(job, str) else None
         if why is not None:
             return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
-        stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
-        why = navigator.take_scan(message.ranges, message.angle_min, message.angle_increment,
-                                  message.range_min, message.range_max, stamp, now)
-        if why is not None:
-            self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
+        convert = functools.partial(decoded_scan, serialized, job)
+        if self.background is None:
+            return self._use_scan(convert(), now)
+        self.background.submit(SCAN_JOB, lambda: (convert(), now))
 
     def on_odometry(self, message: Odometry) -> None:
         """Take the robot's pose from odom (robot.source odometry)."""
@@ -150,3 +213,21 @@ class Inputs:
         why = self._node._navigator.set_odometry(pose, self._node._now(), stamp)
         if why is not None:
             self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
+
+
+def decoded_scan(serialized: bytes, job: ScanJob):
+    """
+    Decode a placed scan and convert it (any thread): (obstacles, beams), or why not.
+
+    The beams and their geometry are checked on the decoded message (conversions.py);
+    the conversion is navigation/scan_placement.convert_scan.
+    """
+    try:
+        message = deserialize_message(serialized, LaserScan)
+    except Exception as error:  # noqa: B902 - rmw's errors on a corrupt message
+        return f'scan: message cannot be decoded ({error}): scan unused'
+    why = conversions.beams_problem(message) or conversions.geometry_problem(message)
+    if why is not None:
+        return why
+    return convert_scan(job, message.ranges, message.angle_min, message.angle_increment,
+                        message.range_min, message.range_max)

@@ -12,12 +12,14 @@ try / except (KeyboardInterrupt, ExternalShutdownException) / finally rclpy.try_
 from __future__ import annotations
 
 import signal
+import sys
 from typing import Optional
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
 
+from .background import SWITCH_INTERVAL
 from .node_parameters import StartupError
 from .planner_node import PlannerNode
 from ..config.table import NODE_NAME
@@ -76,6 +78,7 @@ def main(args=None) -> int:
     # rclpy's own SIGINT handler would shut the context down before a zero cmd_vel can be
     # sent; with these handlers the node stops the robot first, then shuts down.
     stop = StopRequest()
+    sys.setswitchinterval(SWITCH_INTERVAL)  # the tick gets the interpreter from the worker
     logger = rclpy.logging.get_logger(NODE_NAME)
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)

@@ -9,7 +9,8 @@ and each tick publishes what the Navigator commands.  A managed (lifecycle) node
 ``autostart`` (default) it configures and activates itself (main.py runs it).  See README.md
 for the topics, QoS and parameters.
 
-The intake of obstacles, scans and odometry (the newest-message rule) is inputs.py's.
+The intake of obstacles, scans and odometry (the newest-message rule) is inputs.py's, with
+its background worker (background.py: scans and planning worlds built beside the loop).
 """
 
 from __future__ import annotations
@@ -189,6 +190,7 @@ class PlannerNode(LifecycleNode):
             self.get_logger().info('robot.source odometry: the pose comes from odom; the '
                                    'start parameter is ignored')
         self._inputs.clear()
+        self._inputs.start_background()
         self._published_state = None
         self._publish_state(State.IDLE, 'configured')
         return TransitionCallbackReturn.SUCCESS
@@ -216,6 +218,7 @@ class PlannerNode(LifecycleNode):
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Destroy the publishers and subscriptions; forget everything configure builds."""
         self._destroy_entities()
+        self._inputs.stop_background()
         self._navigator = None
         return TransitionCallbackReturn.SUCCESS
 
@@ -223,6 +226,7 @@ class PlannerNode(LifecycleNode):
         """Stop the robot and end the process's spin."""
         self._halt('shutting down')
         self._destroy_entities()
+        self._inputs.stop_background()
         if not self.finished.done():
             self.finished.set_result(True)
         return TransitionCallbackReturn.SUCCESS
