@@ -21,6 +21,13 @@ apf_planner:
       release_distance: 1.0        # m closer than the trap point before the APF takes over
       release_alignment: 0.99      # ... and cos(APF, escape direction) above this
       max_switches: 5
+      function: auto               # sphere_world | grid | auto (grid with a map or walls)
+    grid:
+      resolution: 0.05             # m: cells of a grid the planner builds (a map keeps its own)
+      occupied_thresh: 0.65        # a cell at least this likely occupied is an obstacle
+      unknown_is_free: true        # plan optimistically through unknown cells
+      wall_cost_distance: 0.3      # m: the grid field's paths keep this far off walls ...
+      wall_cost_gain: 2.0          # ... paying up to this much extra per metre at contact
     local_minimum:
       window_steps: 10
       min_displacement: 0.125      # m over the window: less is a trap

@@ -20,6 +20,14 @@ class Kinematics(str, enum.Enum):
     DIFFERENTIAL = 'differential'
 
 
+class NavigationFunction(str, enum.Enum):
+    """The hybrid's navigation function: the world model it escapes in."""
+
+    SPHERE_WORLD = 'sphere_world'  # Rimon-Koditschek on disjoint disks in a disk (the paper)
+    GRID = 'grid'                  # the cost-to-go on an occupancy grid (any geometry)
+    AUTO = 'auto'                  # grid with a map or walls, else the sphere world
+
+
 class RobotSource(str, enum.Enum):
     """Where the robot's pose comes from."""
 

@@ -15,8 +15,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+import math
+from typing import Optional
+
 from .checks import check_values
+from .enums import NavigationFunction
 from .table import SPEC_BY_NAME, SPECS
+from ..world.grid_world import GridWorld, rasterize
+from ..world.occupancy import OccupancyGrid
 from ..world.world import World
 
 
@@ -48,6 +54,12 @@ class PlannerConfig:
     navigation_release_distance: float
     navigation_release_alignment: float
     navigation_max_switches: int
+    navigation_function: str
+    grid_resolution: float
+    grid_occupied_thresh: float
+    grid_unknown_is_free: bool
+    grid_wall_cost_distance: float
+    grid_wall_cost_gain: float
     local_minimum_window_steps: int
     local_minimum_min_displacement: float
     local_minimum_patience_steps: int
@@ -127,6 +139,39 @@ class PlannerConfig:
         """Return the validated default world; raise InvalidWorldError if it is not valid."""
         return World.from_lists(self.workspace_center, self.workspace_radius, self.obstacles_x,
                                 self.obstacles_y, self.obstacles_radius, self.robot_radius)
+
+    def uses_grid(self, has_map: bool = False, has_walls: bool = False) -> bool:
+        """
+        Return whether the hybrid plans on a grid (navigation.function).
+
+        auto: on a grid when a map is given or walls are present (the sphere world cannot
+        hold them without losing free space), else in the sphere world.
+        """
+        choice = NavigationFunction(self.navigation_function)
+        if choice is NavigationFunction.AUTO:
+            return has_map or has_walls
+        return choice is NavigationFunction.GRID
+
+    def grid_world(self, grid: Optional[OccupancyGrid] = None,
+                   bounded: bool = True) -> GridWorld:
+        """
+        Return the GridWorld of ``grid`` with these parameters (grid.*, robot_radius).
+
+        ``grid`` None: the default sphere world rasterised at grid.resolution
+        (grid_world.rasterize).  ``bounded``: the grid's edge is a wall (a map).
+        """
+        if grid is None:
+            grid = rasterize(self.world(), self.grid_resolution)
+        return GridWorld(grid, self.robot_radius,
+                         int(math.ceil(100.0 * self.grid_occupied_thresh - 1e-9)),
+                         self.grid_unknown_is_free, bounded, self.grid_wall_cost_distance,
+                         self.grid_wall_cost_gain)
+
+    def planning_world(self, grid: Optional[OccupancyGrid] = None):
+        """Return the world the planner plans in: a GridWorld if it uses a grid, else World."""
+        if self.uses_grid(has_map=grid is not None):
+            return self.grid_world(grid)
+        return self.world()
 
 
 def check_parameters(values: Mapping[str, Any]) -> tuple[PlannerConfig, dict]:

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Optional
 
-from .enums import Kinematics, Method, ObstacleSource, RobotSource
+from .enums import Kinematics, Method, NavigationFunction, ObstacleSource, RobotSource
 
 #: Node name under which the params files store the parameters.
 NODE_NAME = 'apf_planner'
@@ -105,6 +105,28 @@ SPECS: tuple = (
                   -1.0, 1.0),
     ParameterSpec('navigation.max_switches', INTEGER, 5,
                   'APF -> navigation-function switches per goal; the last one latches', 1, 1000),
+    ParameterSpec('navigation.function', STRING, NavigationFunction.AUTO.value,
+                  'World model of the hybrid: sphere_world (disks in a disk, the paper\'s '
+                  'navigation function), grid (an occupancy grid: the cost-to-go of the goal, '
+                  'one minimum in any geometry; a sphere world is rasterised at '
+                  'grid.resolution) or auto (grid when a map is given or walls are present, '
+                  'else the sphere world)',
+                  choices=tuple(f.value for f in NavigationFunction)),
+    ParameterSpec('grid.resolution', DOUBLE, 0.05,
+                  'Cell size (m) of a grid the planner builds (a lidar belief, a rasterised '
+                  'sphere world); a map keeps its own', 0.0, 10.0, True),
+    ParameterSpec('grid.occupied_thresh', DOUBLE, 0.65,
+                  'A grid cell at least this likely occupied is an obstacle (map_server\'s '
+                  'occupied_thresh)', 0.0, 1.0, True),
+    ParameterSpec('grid.unknown_is_free', BOOL, True,
+                  'Unknown grid cells are free (plan optimistically through what is not seen; '
+                  'the lidar corrects the belief); false: they are obstacles'),
+    ParameterSpec('grid.wall_cost_distance', DOUBLE, 0.3,
+                  'The grid navigation function\'s paths pay extra within this distance (m) '
+                  'of contact, so they keep off walls where there is room', 0.0, 100.0),
+    ParameterSpec('grid.wall_cost_gain', DOUBLE, 2.0,
+                  'The extra cost per metre at contact (0 = shortest paths, grazing walls)',
+                  0.0, 1e3),
     ParameterSpec('local_minimum.window_steps', INTEGER, 10,
                   'Trap window (steps): trapped when the robot moved less than '
                   'min_displacement over it', 2, 100000),

@@ -12,21 +12,58 @@ They are tested equal to the reference functions (test_field_kernels.py).
 
 Every kernel also returns the point's clearance (the smallest surface distance, obstacles
 and boundary), which the planner's safe step needs anyway.
+
+``make_kernel`` is the planner's one way to a kernel: a FieldKernel for a sphere world, a
+GridKernel (grid_kernel.py) for a grid world (world/grid_world.py), with the same methods.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Optional
 
 import numpy as np
 
 from .repulsive import MIN_RHO
 from ..config.planner_config import FieldGains
+from ..world.grid_world import GridWorld
 from ..world.world import World
+
+
+def attraction(x: float, y: float, goal_x: float, goal_y: float, gains: FieldGains,
+               traditional: bool) -> tuple:
+    """
+    Return (dU_att/dx, dU_att/dy, x - x_goal, y - y_goal, d) at (x, y).
+
+    Traditional (eq 1): eps (q - g); improved (eq 5): eps (q - g) min(1, d*/d).
+    """
+    ox, oy = x - goal_x, y - goal_y
+    d = math.hypot(ox, oy)
+    scale = gains.attractive_gain
+    if not traditional and d > gains.goal_switch_distance:
+        scale *= gains.goal_switch_distance / d
+    return scale * ox, scale * oy, ox, oy, d
+
+
+def make_kernel(world, goal, gains: FieldGains, traditional: bool,
+                lookahead: Optional[float] = None):
+    """
+    Return the kernel of ``world``: FieldKernel (a sphere World) or GridKernel (a GridWorld).
+
+    ``lookahead`` (m): the grid navigation function's look-ahead for valleys (the planner's
+    moving step); a sphere world has none.
+    """
+    from .grid_kernel import GridKernel  # the grid kernel uses ``attraction`` from here
+    if isinstance(world, GridWorld):
+        return GridKernel(world, goal, gains, traditional, lookahead)
+    return FieldKernel(world, goal, gains, traditional)
 
 
 class FieldKernel:
     """The fields of one world, goal and set of gains, evaluated at one point at a time."""
+
+    #: The sphere-world rules (pocket exit, stall kicks: planner/hybrid.py) apply.
+    sphere_world = True
 
     def __init__(self, world: World, goal, gains: FieldGains, traditional: bool) -> None:
         """Precompute the obstacle arrays (complex centres, grown radii and their squares)."""
@@ -57,12 +94,7 @@ class FieldKernel:
                      rho^-2 n_OR + sum n/2 eta (1/rho - 1/d0)^2 d^(n-2) (q - g).
         """
         gains = self._gains
-        ox, oy = x - self._gx, y - self._gy
-        d = math.hypot(ox, oy)
-        scale = gains.attractive_gain
-        if not self._traditional and d > gains.goal_switch_distance:
-            scale *= gains.goal_switch_distance / d
-        ax, ay = scale * ox, scale * oy
+        ax, ay, ox, oy, d = attraction(x, y, self._gx, self._gy, gains, self._traditional)
         gx = gy = 0.0
         clearance = self._boundary_clearance(x, y)
         if self._empty:

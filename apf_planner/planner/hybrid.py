@@ -53,6 +53,21 @@ a speed, so that every rule below is the same at any speed and control rate):
   of the static field (the detector keeps counting, and judges again once the crowd is out
   of reach and out of its window).  The release rule
   sees the static fields only.  Without moving obstacles nothing of this runs.
+
+In a grid world (world/grid_world.py: a map or a lidar belief; fields/grid_kernel.py) the
+same rules run on the grid's fields (kernels.make_kernel picks them), except these
+sphere-world rules, which are off: the grid navigation function has a single minimum, at
+the goal, over every reachable cell (fields/grid_navigation.py), so there is no spurious
+minimum to kick out of and no pocket whose gaps mislead it.
+- the grid progress rule: while the plan descends the grid navigation function its trap
+  detector measures progress by the field's value (the cost-to-go, which falls along the
+  descent) instead of the straight-line distance to the goal, which a way round a rack or
+  along a corridor may increase for longer than patience_steps;
+- the grid stall rule: a stall there (the field leads into what the safety check refuses,
+  a stale field, an exact tie) gets no kick and no pocket exit: k, which the grid field does
+  not use, doubles as before and only counts the stalls, so the plan goes on for a bounded
+  number of windows (until k_max: stuck), time for a caller to rebuild the field on a newer
+  belief (benchmarks/maps.py measures when).
 """
 
 from __future__ import annotations
@@ -66,7 +81,7 @@ import numpy as np
 
 from ..config.numbers import number, point as point_text
 from ..config.enums import Method, State
-from ..fields.kernels import FieldKernel
+from ..fields.kernels import make_kernel
 from .moving import bend, MovingRepulsion
 from .pocket_exit import PocketExit
 from .progress import ProgressMonitor
@@ -126,15 +141,16 @@ class HybridPlanner:
         self.steps = 0
         self.switch_points: list = []
         self._gains = config.gains
-        self._kernel = FieldKernel(world, self.goal, self._gains,
-                                   self.method == Method.TRADITIONAL)
+        self._kernel = make_kernel(world, self.goal, self._gains,
+                                   self.method == Method.TRADITIONAL, config.step_length)
+        self._grid = not self._kernel.sphere_world
         self._goal_x, self._goal_y = float(self.goal[0]), float(self.goal[1])
         self._build_monitors()
         self._trap_distance = math.inf
         self._latched = False
         self._previous_direction: Optional[tuple] = None
         self._kick = StallKick()
-        self._exit = PocketExit(pocket)
+        self._exit = PocketExit(None if self._grid else pocket)
         self._moving: Optional[MovingRepulsion] = None
         self._dynamic_step = -math.inf  # the last step at which U_dyn acted
 
@@ -183,9 +199,14 @@ class HybridPlanner:
         old = self.config
         self.config, self.world, self._gains = config, world, config.gains
         self.k = min(max(self.k, config.starting_k(world.num_obstacles)), config.navigation_k_max)
-        self._kernel = FieldKernel(world, self.goal, self._gains,
-                                   self.method == Method.TRADITIONAL)
-        self._exit.reconfigure(world, self._gains, pocket)
+        self._kernel = make_kernel(world, self.goal, self._gains,
+                                   self.method == Method.TRADITIONAL, config.step_length)
+        self._grid = not self._kernel.sphere_world
+        if self._grid:
+            self._exit.clear()  # the pocket-exit rule is a sphere-world rule
+            self._exit.pocket = None
+        else:
+            self._exit.reconfigure(world, self._gains, pocket)
         detector = ('local_minimum_window_steps', 'local_minimum_min_displacement',
                     'local_minimum_patience_steps', 'local_minimum_detour_ratio', 'max_speed',
                     'control_rate')
@@ -223,7 +244,7 @@ class HybridPlanner:
         events = []
         if self.mode is Mode.NAVIGATION_FUNCTION:
             events.append(self._update_exit(x, y))
-        trap = self._monitor.update((x, y), self._target_distance(x, y, distance))
+        trap = self._monitor.update((x, y), self._progress(x, y, distance))
         dynamic = self._dynamic_gradient(x, y) if self._moving is not None else None
         if dynamic is not None:
             self._dynamic_step = self.steps
@@ -294,6 +315,9 @@ class HybridPlanner:
             return f'navigation function trapped at k = {self.k:g} (navigation.k_max): {trap}'
         self.k = min(2.0 * self.k, self.config.navigation_k_max)
         self._monitor.reset()
+        if self._grid:  # the grid stall rule: no kick; k counts the stalls
+            return (f'grid navigation function stalled ({trap}): no kick (it has no local '
+                    f'minima); k = {self.k:g} counts the stalls')
         self._kick.start(SADDLE_KICK_STEPS, self._kick_side(x, y))
         return f'navigation function stalled ({trap}): k raised to {self.k:g}'
 
@@ -312,12 +336,20 @@ class HybridPlanner:
         self._monitor.reset()
         return f'APF descends again at {point_text((x, y))}: back to the improved APF'
 
+    def _progress(self, x: float, y: float, distance: float) -> float:
+        """Return what the trap detector measures progress by (the grid progress rule)."""
+        if self._grid and self.mode is Mode.NAVIGATION_FUNCTION:
+            return self._kernel.navigation_value(x, y)
+        return self._target_distance(x, y, distance)
+
     def _target_distance(self, x: float, y: float, distance: float) -> float:
         """Return the distance to what the robot heads for: the pocket exit, else the goal."""
         return self._exit.target_distance(x, y, distance)
 
     def _update_exit(self, x: float, y: float) -> Optional[str]:
         """Head for the newest pocket exit, or keep the last one (the pocket-exit rule)."""
+        if self._grid:
+            return None
         return self._exit.update(x, y, self.world, self._gains, self._kernel,
                                  self.config.step_length, self._monitor)
 

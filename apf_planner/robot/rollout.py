@@ -45,6 +45,10 @@ Each ``step(pose)``:
 
 So a step never ends inside an obstacle or outside the workspace, whatever the planner's mode
 and the kinematics, and the node's path equals plan_path's by construction.
+
+The world is a sphere World or a GridWorld (world/grid_world.py: a map or a lidar belief);
+the free space a FreeSpace or a GridFreeSpace (the same ``clearance(x, y)``), by default the
+world's own (grid_world.real_free_space).
 """
 
 from __future__ import annotations
@@ -64,6 +68,7 @@ from ..config.enums import Kinematics, State
 from ..config.planner_config import PlannerConfig
 from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
 from ..world.free_space import FreeSpace
+from ..world.grid_world import real_free_space
 from ..world.moving import MovingObstacles
 from ..world.world import Pocket, World
 
@@ -167,7 +172,7 @@ class Rollout:
         self.config = config
         self.drive = make_drive(config)  # stateless: the previous command is kept here
         self._differential = config.robot_kinematics == Kinematics.DIFFERENTIAL
-        self.free_space = free_space or FreeSpace.of_world(world)
+        self.free_space = free_space or real_free_space(world)
         # The holonomic planner's own safe step already checks its world: without other real
         # shapes (plan_path) the second check is skipped; the unicycle's arcs are always checked.
         self._guarded = free_space is not None or self._differential
