@@ -1,6 +1,12 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""plan_path: plan offline on the world of a ROS 2 params file (the node's core, no ROS)."""
+"""
+plan_path: plan offline on the world of a ROS 2 params file (the node's core, no ROS).
+
+With ``--map`` the world is a map_server map (YAML and image, world/map_file.py): the
+workspace is the map (``start`` and ``goal`` in the map's frame, the params file's disks
+ignored), planned on a grid (navigation.function grid or auto; sphere_world is refused).
+"""
 
 from __future__ import annotations
 
@@ -14,6 +20,9 @@ from ..config.planner_config import check_parameters, PlannerConfig
 from ..config.params_file import load_params_file, override
 from ..config.table import ParameterError
 from .planning import INVALID, plan, PlanResult
+from ..world.grid_world import GridWorld
+from ..world.map_file import load_map, MapFileError
+from ..world.world import InvalidWorldError
 
 EXIT_REACHED, EXIT_STUCK, EXIT_INVALID = 0, 1, 2
 
@@ -30,6 +39,7 @@ EPILOG = """exit status:
 
 example:
   plan_path --params-file config/paper_local_minimum.yaml --method improved --json
+  plan_path --map map.yaml -p robot_radius:=0.22 -p "start:=[-2.0, -0.5]" -p "goal:=[2.0, 0.5]"
 """
 
 
@@ -38,9 +48,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='plan_path', description=__doc__.splitlines()[0], epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--params-file', required=True, action='append', dest='params_files',
+    parser.add_argument('--params-file', action='append', dest='params_files', default=[],
                         metavar='FILE', help='ROS 2 params file (apf_planner: ros__parameters: '
-                                             '...); repeat it to layer files, later ones win')
+                                             '...); repeat it to layer files, later ones win; '
+                                             'required without --map (with it the defaults)')
+    parser.add_argument('--map', metavar='MAP.yaml',
+                        help='plan on this map_server map (YAML + image): the workspace is the '
+                             'map, start and goal in its frame')
     parser.add_argument('--method', choices=('traditional', 'improved', 'hybrid'),
                         help='override the method parameter')
     parser.add_argument('-p', '--param', action='append', default=[], metavar='NAME:=VALUE',
@@ -95,6 +109,14 @@ def load_config(params_files: Sequence[str], method: Optional[str] = None,
     return config
 
 
+def map_world(config: PlannerConfig, map_path: str) -> GridWorld:
+    """Return the GridWorld of a map file; raise ParameterError if the config plans in disks."""
+    if not config.uses_grid(has_map=True):
+        raise ParameterError(f'navigation.function: {config.navigation_function} cannot plan '
+                             f'on a map (--map {map_path}): use grid or auto')
+    return config.grid_world(load_map(map_path))
+
+
 def summary(result: PlanResult, method: str) -> str:
     """Return the human-readable summary of a plan."""
     if result.status == INVALID:
@@ -108,15 +130,21 @@ def summary(result: PlanResult, method: str) -> str:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run plan_path; return the exit status (0 only when the goal is reached)."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not args.params_files and not args.map:
+        parser.error('the following arguments are required: --params-file (or --map)')
+    world = None
     try:
         if args.plot:
             check_plot_path(args.plot)
         config = load_config(args.params_files, args.method, args.param)
-    except ParameterError as error:
+        if args.map:
+            world = map_world(config, args.map)
+    except (ParameterError, MapFileError, InvalidWorldError) as error:
         result, method = PlanResult(INVALID, message=str(error)), args.method or '?'
     else:
-        result, method = plan(config), config.method
+        result, method = plan(config, world), config.method
     try:
         print(json.dumps(result.to_json()) if args.json else summary(result, method), flush=True)
     except BrokenPipeError:  # piped into head: the reader has what it wanted
@@ -124,9 +152,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.plot and result.status != INVALID:
         from .plotting import save_plan_figure
         try:
-            save_plan_figure(args.plot, config.world(), {method: result},
+            save_plan_figure(args.plot, world or config.world(), {method: result},
                              config.influence_distance, config.start, config.goal,
-                             f'{args.params_files[-1]}: {method} {result.status}')
+                             f'{args.map or args.params_files[-1]}: {method} {result.status}')
         except (OSError, RuntimeError, ValueError) as error:
             print(f"invalid: --plot {args.plot}: {' '.join(str(error).split())}",
                   file=sys.stderr)

@@ -11,7 +11,8 @@ from ..config.enums import State
 from ..config.planner_config import PlannerConfig
 from ..robot.plant import Pose2D, SimulatedPlant, start_pose
 from ..robot.rollout import Rollout
-from ..world.world import InvalidWorldError, World
+from ..world.free_space import FreeSpace
+from ..world.world import InvalidWorldError
 
 #: The status of a plan whose params, world, start or goal was refused.
 INVALID = State.INVALID.value
@@ -41,21 +42,27 @@ class PlanResult:
                 'switch_points': self.switch_points, 'path': self.path}
 
 
-def plan(config: PlannerConfig, world: Optional[World] = None, goal=None,
+def plan(config: PlannerConfig, world=None, goal=None,
          pose: Optional[Pose2D] = None) -> PlanResult:
     """
     Run the rollout on the simulated plant until it reaches the goal or reports stuck.
 
-    ``world``, ``goal`` and ``pose`` default to the config's.  An invalid world, start or goal
-    gives status ``invalid`` with the reason, never a path.
+    ``world`` (a sphere World or a GridWorld: a map), ``goal`` and ``pose`` default to the
+    config's.  Without a world, navigation.function grid plans on the config's sphere world
+    rasterised at grid.resolution, every step checked against its real circles.  An invalid
+    world, start or goal gives status ``invalid`` with the reason, never a path.
     """
     try:
-        world = world or config.world()
+        free_space = None
+        if world is None:
+            world = config.world()
+            if config.uses_grid():
+                world, free_space = config.grid_world(), FreeSpace.of_world(world)
         goal = config.goal if goal is None else goal
         if len(goal) == 0:
             raise InvalidWorldError('goal: no goal given (goal is [])')
         pose = pose or start_pose(config)
-        rollout = Rollout(config, world, goal, pose)
+        rollout = Rollout(config, world, goal, pose, free_space)
     except InvalidWorldError as error:
         return PlanResult(INVALID, message=str(error))
     plant = SimulatedPlant(pose)

@@ -8,6 +8,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ..world.grid_world import GridWorld
 from ..world.world import World
 
 METHOD_COLOURS = {'traditional': 'tab:red', 'improved': 'tab:blue', 'hybrid': 'tab:green'}
@@ -21,9 +22,28 @@ def _pyplot():
     return plt
 
 
+def draw_grid_world(ax, world: GridWorld, start=None, goal=None) -> None:
+    """Draw a grid world's obstacle cells (dark), its free cells (white), start and goal."""
+    width, height = world.grid.size
+    x0, y0 = world.origin
+    shade = np.where(world.mask, 0.2, np.where(world.free, 1.0, 0.85))
+    ax.imshow(shade, origin='lower', cmap='gray', vmin=0.0, vmax=1.0,
+              extent=(x0, x0 + width, y0, y0 + height), interpolation='nearest')
+    if start is not None:
+        ax.plot(*start, 'ko', ms=6, label='start')
+    if goal is not None:
+        ax.plot(*goal, marker='*', color='gold', mec='k', ms=14, ls='', label='goal')
+    ax.set_aspect('equal')
+    ax.set_xlabel('x (m)')
+    ax.set_ylabel('y (m)')
+
+
 def draw_world(ax, world: World, influence_distance: Optional[float] = None,
                start=None, goal=None) -> None:
     """Draw the workspace, obstacles, their influence rings, start and goal on ``ax``."""
+    if isinstance(world, GridWorld):
+        draw_grid_world(ax, world, start, goal)
+        return
     from matplotlib.patches import Circle
     ax.add_patch(Circle(world.center, world.radius, fill=False, color='k', lw=1.5))
     for (x, y), r in zip(world.obstacle_centers, world.obstacle_radii):

@@ -63,6 +63,10 @@ minimum to kick out of and no pocket whose gaps mislead it.
   detector measures progress by the field's value (the cost-to-go, which falls along the
   descent) instead of the straight-line distance to the goal, which a way round a rack or
   along a corridor may increase for longer than patience_steps;
+- the grid latch rule: the first escape latches the navigation function until the goal (no
+  release): the grid field leads along the shortest way kept off the walls, and a release to
+  the APF only led into the next doorway's trap (benchmarks/maps.py: in rooms and doorways
+  the release rule made the paths 5-8 % longer);
 - the grid stall rule: a stall there (the field leads into what the safety check refuses,
   a stale field, an exact tie) gets no kick and no pocket exit: k, which the grid field does
   not use, doubles as before and only counts the stalls, so the plan goes on for a bounded
@@ -388,7 +392,7 @@ class HybridPlanner:
         near_earlier_trap = any(
             math.hypot(x - px, y - py) < self.config.navigation_release_distance
             for px, py in self.switch_points[:-1])
-        self._latched = (near_earlier_trap
+        self._latched = (near_earlier_trap or self._grid  # the grid latch rule
                          or self.switches >= self.config.navigation_max_switches)
         return (f'APF trap at {point_text((x, y))}: {trap}; escaping along the '
                 f'navigation function (k = {self.k:g}, switch {self.switches})')

@@ -193,7 +193,7 @@ class GridWorld:
         return world
 
     def clearance(self, q) -> float:
-        """Return the body's rule-2 clearance (m) at q: > 0 free, <= 0 touching."""
+        """Return the body's clearance at q, metres (rule 2): > 0 free, <= 0 touching."""
         return self.free_space.clearance(float(q[0]), float(q[1]))
 
     def is_free(self, q) -> bool:

@@ -242,3 +242,35 @@ def _read_with_pillow(path: str):
         raise MapFileError(f'{path}: cannot read the map image: {error}') from None
     rgba = rgba * (QUANTUM // 255)  # 8-bit values to 16-bit quanta (257 v)
     return rgba[:, :, :3], (rgba[:, :, 3] if has_alpha else None)
+
+
+#: The pixels map_saver writes in trinary mode: free, occupied and unknown.
+SAVED_FREE, SAVED_OCCUPIED, SAVED_UNKNOWN = 254, 0, 205
+#: The thresholds written with them: 205 reads as occ = 0.196, which is not below 0.196
+#: (map_io's strict comparison), so it reads back unknown, as the TurtleBot3 maps have it.
+SAVED_FREE_THRESH, SAVED_OCCUPIED_THRESH = 0.196, 0.65
+
+
+def save_map(grid: OccupancyGrid, yaml_path) -> str:
+    """
+    Write ``grid`` as map_saver does in trinary mode (a YAML and a binary PGM beside it).
+
+    Cells of at least 65 are occupied, UNKNOWN (-1) unknown, the rest free; load_map reads it
+    back cell for cell.  Returns the YAML path.
+    """
+    yaml_path = os.fspath(yaml_path)
+    image = os.path.splitext(yaml_path)[0] + '.pgm'
+    data = np.asarray(grid.data)
+    pixels = np.where(data < 0, SAVED_UNKNOWN,
+                      np.where(data >= 65, SAVED_OCCUPIED, SAVED_FREE)).astype(np.uint8)
+    height, width = data.shape
+    with open(image, 'wb') as stream:
+        stream.write(f'P5\n{width} {height}\n255\n'.encode('ascii'))
+        stream.write(np.flipud(pixels).tobytes())
+    doc = {'image': os.path.basename(image), 'mode': 'trinary',
+           'resolution': float(grid.resolution),
+           'origin': [float(grid.origin[0]), float(grid.origin[1]), 0.0], 'negate': 0,
+           'occupied_thresh': SAVED_OCCUPIED_THRESH, 'free_thresh': SAVED_FREE_THRESH}
+    with open(yaml_path, 'w', encoding='utf-8') as stream:
+        yaml.safe_dump(doc, stream, default_flow_style=None, sort_keys=False)
+    return yaml_path

@@ -1,0 +1,180 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+One goal driven on a grid map through the node's rollout: the map known, or lidar only.
+
+``run_on_grid`` loops the rollout (robot/rollout.py) on the simulated plant, as plan_path does,
+in a GridWorld (world/grid_world.py).  Rules:
+
+* **map known**: the belief is the map; the world is built once.
+* **lidar only**: the belief starts all UNKNOWN over the map's extent (unknown is free: the
+  robot plans optimistically and explores); a simulated LDS-01 scan (sim/grid_lidar.py: 360
+  beams, 0.12-3.5 m, ray-cast on the true map, plus ``extra_disks``) is written into it
+  (world/grid_belief.integrate_scan) every ``scan_period`` (0.1 s, 10 Hz) of simulated
+  time, the first before the robot moves.  When the belief's obstacles change the world is
+  rebuilt (the clearance field and the safety check's shapes: the APF and every step see the
+  newest scan) and the rollout goes on in it (``Rollout.reconfigure``: no restart).  The
+  navigation function is rebuilt by ``replan``:
+  ``'scan'``: on every change; ``'blocked'``: only when its path from the robot (the
+  steepest descent over the cells, ``field_path``) crosses a cell that is no longer free,
+  else it is kept (``GridWorld.updated(keep_fields=True)``); and always when the plan is
+  stalled (an escape held still for a window).
+* **map known + obstacles not on the map**: ``extra_disks`` with ``lidar=False``: the belief
+  is the map plus what the scans see (both written in, the newest scan wins), the rest as
+  lidar only.
+* the truth: every pose's clearance against the true map and the extra disks
+  (sim/grid_clearance.true_clearance, exact squares) is measured after the run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+import time
+from typing import Optional
+
+import numpy as np
+
+from .grid_clearance import true_clearance
+from .grid_lidar import LDS01_BEAMS, LDS01_RANGE_MAX, LDS01_RANGE_MIN, simulate_grid_scan
+from ..config.planner_config import PlannerConfig
+from ..fields.grid_kernel import navigation_field
+from ..robot.plant import Pose2D, SimulatedPlant
+from ..robot.rollout import Rollout
+from ..world.grid_belief import integrate_scan, occupied_mask
+from ..world.grid_world import GridWorld
+from ..world.occupancy import OccupancyGrid, UNKNOWN
+
+#: The LDS-01's scan period (s): 10 Hz.
+SCAN_PERIOD = 0.1
+#: A run ends after this many times the ticks that the grid shortest path takes at max_speed
+#: and SLACK_TICKS more (a bound of the benchmark, not of the planner).
+TIME_FACTOR = 4.0
+SLACK_TICKS = 2000
+#: The steepest-descent path of a field is followed at most this many cells.
+MAX_PATH_CELLS = 100000
+_NEIGHBOURS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+
+
+@dataclass
+class GridRun:
+    """The outcome of one run: status, path, truth, the work the field took."""
+
+    status: str
+    points: np.ndarray
+    length: float
+    ticks: int
+    events: list = field(default_factory=list)
+    min_clearance: float = math.inf
+    world_builds: int = 1
+    field_builds: int = 1
+    build_seconds: list = field(default_factory=list)
+
+    @property
+    def reached(self) -> bool:
+        """Return whether the robot reached the goal."""
+        return self.status == 'reached'
+
+
+def field_path(cost_to_go: np.ndarray, cell) -> np.ndarray:
+    """Return the (K, 2) cells of the steepest descent of ``cost_to_go`` from ``cell``."""
+    height, width = cost_to_go.shape
+    padded = np.pad(cost_to_go, 1, constant_values=np.inf)
+    row, col = int(cell[0]), int(cell[1])
+    path = [(row, col)]
+    for _ in range(MAX_PATH_CELLS):
+        here = padded[row + 1, col + 1]
+        best, step = here, None
+        for dr, dc in _NEIGHBOURS:
+            value = padded[row + 1 + dr, col + 1 + dc]
+            if value < best:
+                best, step = value, (dr, dc)
+        if step is None:
+            break
+        row, col = row + step[0], col + step[1]
+        path.append((row, col))
+    return np.array(path)
+
+
+def path_blocked(world: GridWorld, new: GridWorld, goal, position) -> bool:
+    """Return whether the old field's path from ``position`` crosses a cell not free in ``new``."""
+    field_ = navigation_field(world, goal)
+    cell = world.grid.cell_of(position)[0]
+    if not world.grid.inside(cell[None])[0]:
+        return True
+    cells = field_path(field_.cost_to_go, cell)[1:]  # the robot's own cell may be off
+    return bool(cells.size) and not bool(new.free[cells[:, 0], cells[:, 1]].all())
+
+
+def unknown_like(grid: OccupancyGrid) -> OccupancyGrid:
+    """Return an all-UNKNOWN grid of ``grid``'s shape, resolution and origin."""
+    return OccupancyGrid(np.full(grid.shape, UNKNOWN, dtype=np.int8), grid.resolution,
+                         grid.origin)
+
+
+def scan_into(belief: OccupancyGrid, truth: OccupancyGrid, pose: Pose2D,
+              extra_disks=None) -> OccupancyGrid:
+    """Return the belief with one simulated LDS-01 scan from ``pose`` written in."""
+    ranges = simulate_grid_scan(truth, (pose.x, pose.y, pose.yaw), extra_disks=extra_disks)
+    angles = 2.0 * np.pi * np.arange(LDS01_BEAMS) / LDS01_BEAMS
+    return integrate_scan(belief, (pose.x, pose.y, pose.yaw), angles, ranges,
+                          LDS01_RANGE_MIN, LDS01_RANGE_MAX)
+
+
+def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
+                lidar: bool = False, replan: str = 'blocked', extra_disks=None,
+                max_ticks: Optional[int] = None, start_yaw: float = 0.0) -> GridRun:
+    """Drive from ``start`` to ``goal`` on ``truth`` (the module's rules); return the run."""
+    if replan not in ('blocked', 'scan'):
+        raise ValueError(f"replan must be 'blocked' or 'scan', got {replan!r}")
+    pose = Pose2D(float(start[0]), float(start[1]), start_yaw)
+    sensing = lidar or extra_disks is not None
+    belief = unknown_like(truth) if lidar else truth
+    if sensing:
+        belief = scan_into(belief, truth, pose, extra_disks)
+    clock = time.perf_counter()
+    world = config.grid_world(belief)
+    goal = np.asarray(goal, dtype=float)
+    navigation_field(world, goal)
+    builds = [time.perf_counter() - clock]
+    rollout = Rollout(config, world, goal, pose)
+    plant = SimulatedPlant(pose)
+    scan_ticks = max(1, int(round(SCAN_PERIOD * config.control_rate)))
+    if max_ticks is None:
+        line = math.hypot(goal[0] - start[0], goal[1] - start[1])
+        max_ticks = int(TIME_FACTOR * 3.0 * line / config.drive_step) + SLACK_TICKS
+    events, world_builds, field_builds = [], 1, 1
+    status = 'timeout'
+    for tick_index in range(max_ticks):
+        if sensing and tick_index and tick_index % scan_ticks == 0:
+            belief = scan_into(belief, truth, plant.pose, extra_disks)
+            if not np.array_equal(world.mask, occupied_mask(
+                    belief, world.occupied_thresh_percent, world.unknown_is_free)):
+                clock = time.perf_counter()
+                new = world.updated(belief, keep_fields=True)
+                stalled = any('stalled' in e for e in events[-1:])
+                if replan == 'scan' or stalled or path_blocked(world, new, goal,
+                                                               plant.pose.position):
+                    new = world.updated(belief)
+                    navigation_field(new, goal)
+                    field_builds += 1
+                builds.append(time.perf_counter() - clock)
+                world, world_builds = new, world_builds + 1
+                rollout.reconfigure(config, world)
+        tick = rollout.step(plant.pose)
+        if tick.event:
+            events.append(tick.event)
+        if tick.state.final:
+            status = tick.state.value
+            break
+        plant.apply(tick.twist, config.period)
+    points = np.array(rollout.points)
+    disks = [] if extra_disks is None else [extra_disks]
+    clearance = true_clearance(truth, config.robot_radius, points)
+    for centres, radii in disks:
+        centres = np.asarray(centres, dtype=float).reshape(-1, 2)
+        gaps = np.hypot(points[:, None, 0] - centres[None, :, 0],
+                        points[:, None, 1] - centres[None, :, 1]) - np.asarray(radii)[None]
+        clearance = np.minimum(clearance, gaps.min(axis=1) - config.robot_radius)
+    return GridRun(status, points, rollout.length, rollout.ticks, events,
+                   float(clearance.min()), world_builds, field_builds, builds)
