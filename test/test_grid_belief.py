@@ -184,3 +184,11 @@ def test_a_shifted_window_keeps_every_cell_it_shares_with_the_old_one(dx, dy):
     assert np.all(new.data.ravel()[~shared] == UNKNOWN)
     row, col = new.cell_of([[0.3 + dx, 0.4 + dy]])[0]
     assert abs(row - 40) <= 1 and abs(col - 40) <= 1
+
+
+def test_a_hit_on_a_cell_boundary_marks_the_cell_behind_the_surface():
+    # A wall whose face is the boundary x = 0.5 m between cells 9 and 10, seen along -x
+    # from x = 1.02 m: the hit (0.5 m) marks cell 9, beyond the face, not the free cell 10.
+    out = integrate_scan(grid_of(UNKNOWN), (1.02, 0.52, math.pi), [0.0], [0.52], 0.05, 5.0)
+    assert cell_value(out, 0.48, 0.52) == OCCUPIED
+    assert cell_value(out, 0.52, 0.52) == FREE

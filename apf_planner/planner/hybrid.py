@@ -68,10 +68,11 @@ minimum to kick out of and no pocket whose gaps mislead it.
   the APF only led into the next doorway's trap (benchmarks/maps.py: in rooms and doorways
   the release rule made the paths 5-8 % longer);
 - the grid stall rule: a stall there (the field leads into what the safety check refuses,
-  a stale field, an exact tie) gets no kick and no pocket exit: k, which the grid field does
-  not use, doubles as before and only counts the stalls, so the plan goes on for a bounded
-  number of windows (until k_max: stuck), time for a caller to rebuild the field on a newer
-  belief (benchmarks/maps.py measures when).
+  a stale field, an exact tie) gets no kick and no pocket exit (a field without a way to the
+  goal, whose goal cell is not free, is stuck at once, with the reason): k, which the grid
+  field does not use, doubles as before and only counts the stalls, so the plan goes on for
+  a bounded number of windows (until k_max: stuck), time for a caller to rebuild the field
+  on a newer belief (benchmarks/maps.py measures when).
 """
 
 from __future__ import annotations
@@ -314,6 +315,10 @@ class HybridPlanner:
 
         Returns the event text; at k_max the status becomes STUCK.
         """
+        if self._grid and self._kernel.navigation.reason:
+            self.status = State.STUCK  # the grid stall rule: no way to the goal at all
+            return f'the grid navigation function has no way to the goal: ' \
+                   f'{self._kernel.navigation.reason}'
         if self.k >= self.config.navigation_k_max:
             self.status = State.STUCK
             return f'navigation function trapped at k = {self.k:g} (navigation.k_max): {trap}'

@@ -123,13 +123,20 @@ def scan_into(belief: OccupancyGrid, truth: OccupancyGrid, pose: Pose2D,
 
 def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
                 lidar: bool = False, replan: str = 'blocked', extra_disks=None,
-                max_ticks: Optional[int] = None, start_yaw: float = 0.0) -> GridRun:
-    """Drive from ``start`` to ``goal`` on ``truth`` (the module's rules); return the run."""
+                max_ticks: Optional[int] = None, start_yaw: float = 0.0,
+                belief: Optional[OccupancyGrid] = None) -> GridRun:
+    """
+    Drive from ``start`` to ``goal`` on ``truth`` (the module's rules); return the run.
+
+    ``belief``: the lidar's first belief (default: all UNKNOWN like ``truth``), e.g. at
+    another resolution.
+    """
     if replan not in ('blocked', 'scan'):
         raise ValueError(f"replan must be 'blocked' or 'scan', got {replan!r}")
     pose = Pose2D(float(start[0]), float(start[1]), start_yaw)
     sensing = lidar or extra_disks is not None
-    belief = unknown_like(truth) if lidar else truth
+    if belief is None or not lidar:
+        belief = unknown_like(truth) if lidar else truth
     if sensing:
         belief = scan_into(belief, truth, pose, extra_disks)
     clock = time.perf_counter()

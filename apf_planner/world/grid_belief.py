@@ -31,7 +31,11 @@ Rules:
    hit; +inf, or a range at or beyond range_max, is no return (REP-117; some drivers report
    range_max); NaN or a range below range_min is invalid and changes nothing.  Every beam
    is sampled from the sensor every resolution * BEAM_STEP_FRACTION metres up to its hit
-   (or range_max): the sampled cells become FREE, then the hit cells OCCUPIED.  The newest
+   (or range_max): the sampled cells become FREE, then the hit cells OCCUPIED: a hit is
+   the surface the beam met, so it marks the cell HIT_NUDGE beyond it along the beam (a
+   surface on a cell boundary marks the cell behind it, not the free one the beam came
+   from, which would grow an obstacle by a cell towards a sensor on its +x/+y side).  The
+   newest
    scan decides for the cells it sees (no fusion with the past): a beam through a cell
    marked occupied before clears it; a hit marks its cell even where another beam of the
    same scan passed.  All beams at once, in chunks of at most MAX_SAMPLES samples (bounded
@@ -60,6 +64,8 @@ HALF_DIAGONAL = math.sqrt(2.0) / 2.0
 #: Beams are sampled every this fraction of a cell: a third of a cell sees every cell that
 #: a beam crosses over a chord longer than a third of a cell (only corner slivers are missed).
 BEAM_STEP_FRACTION = 1.0 / 3.0
+#: A hit marks the cell this far (m) beyond it along its beam (rule 3): far below any cell.
+HIT_NUDGE = 1e-6
 #: At most this many beam samples are held at once (about 16 MB of float64 coordinates).
 MAX_SAMPLES = 1_000_000
 
@@ -143,7 +149,7 @@ def integrate_scan(grid: OccupancyGrid, origin_pose, angles, ranges, range_min: 
         seen = t[None, :] < lengths[beams, None]  # up to the hit, not at it
         reach = t[None, :, None] * directions[beams, None, :]
         _mark(data, grid, reach[seen] + (x, y), FREE)
-    hits = directions[hit] * ranges[hit, None] + (x, y)
+    hits = directions[hit] * (ranges[hit, None] + HIT_NUDGE) + (x, y)
     _mark(data, grid, hits, OCCUPIED)
     return OccupancyGrid(data, grid.resolution, grid.origin)
 

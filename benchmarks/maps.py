@@ -1,0 +1,272 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The planner in real maps and generated buildings (issue 16, section 5), through the rollout.
+
+    python -m benchmarks.maps [--pairs 3] [--seeds 1 2 3] [--processes 2] [--quick]
+
+Worlds: the two published maps of ../shared/maps (the TurtleBot3 world; Nav2's warehouse, at
+its own 0.03 m) and generated buildings (sim/map_worlds.py: rooms_and_doorways, long_corridor,
+rack_between; seeds ``--seeds``).  Pairs: seeded start/goal free cell centres that a disc of
+ROBOT_RADIUS can travel between (sim/grid_paths.reachable_pairs; in the generated worlds drawn
+from their start and goal regions, in the maps anywhere at least MAP_MIN_DISTANCE apart);
+pairs whose start or goal lies within the grid world's conservative margin of a wall (half a
+cell diagonal: world/grid_world.py rule 2) are drawn again (the count is reported).
+Robot: radius 0.22 m, 0.5 m/s, 20 Hz, holonomic and differential, the default parameters
+(navigation.function auto: a map is planned on the grid).  Cases (sim/grid_runs.py):
+``known`` (the map is the belief), ``lidar`` (a belief at grid.resolution over the map's
+extent, all unknown at first; LDS-01 scans at 10 Hz; the field rebuilt when its path is
+blocked), ``lidar-scan`` (the same, the field rebuilt on every change of the belief: the
+other policy, measured on the smaller worlds).  Reported per world kind, case and drive:
+reached, least true clearance of the body (exact squares, sim/grid_clearance.py), path length
+over the exact grid shortest path (sim/grid_paths.py), simulated time, wall time, world and
+field builds, failure kinds; and the time to build the world (clearance field, safety index)
+and the navigation function per map size.  Nothing here asserts; the table goes to
+benchmarks/results/maps.md (and is copied into docs/benchmarks.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import math
+import multiprocessing
+import os
+import platform
+import time
+from typing import List, Tuple
+
+import numpy as np
+
+from apf_planner.config.planner_config import PlannerConfig
+from apf_planner.config.table import default_values
+from apf_planner.fields.grid_kernel import navigation_field
+from apf_planner.sim import map_worlds
+from apf_planner.sim.grid_paths import DiscGraph, reachable_pairs
+from apf_planner.sim.grid_runs import run_on_grid, unknown_like
+from apf_planner.world.map_file import load_map
+from apf_planner.world.occupancy import OccupancyGrid, UNKNOWN
+from apf_planner.world.world import InvalidWorldError
+
+ROBOT_RADIUS = 0.22          # m: a TurtleBot3 Waffle's footprint radius, about
+SPEED = 0.5                  # m/s
+MAPS_DIR = os.path.join(os.path.dirname(__file__), '..', '..', 'shared', 'maps')
+MAPS = ('turtlebot3_world', 'warehouse')
+GENERATED = ('rooms_and_doorways', 'long_corridor', 'rack_between')
+#: In the published maps start and goal are drawn anywhere at least this far apart (m).
+MAP_MIN_DISTANCE = 3.0
+#: The published maps are cropped to their known cells and this margin (m): unknown beyond.
+CROP_MARGIN = 0.5
+#: The pairs' seed (the worlds' seeds are --seeds).
+PAIR_SEED = 7
+RESULTS = os.path.join(os.path.dirname(__file__), 'results', 'maps.md')
+
+
+def config(kinematics: str, **changes) -> PlannerConfig:
+    """Return the benchmark's configuration (the defaults, radius, speed, drive)."""
+    values = default_values()
+    values.update({'robot_radius': ROBOT_RADIUS, 'max_speed': SPEED,
+                   'robot.kinematics': kinematics, **changes})
+    return PlannerConfig.from_parameters(values)
+
+
+def crop(grid: OccupancyGrid, margin: float = CROP_MARGIN) -> OccupancyGrid:
+    """Return the grid cut to the bounding box of its known cells and ``margin`` around it."""
+    rows, cols = np.nonzero(grid.data != UNKNOWN)
+    pad = int(math.ceil(margin / grid.resolution))
+    r0, c0 = max(rows.min() - pad, 0), max(cols.min() - pad, 0)
+    r1, c1 = min(rows.max() + pad + 1, grid.shape[0]), min(cols.max() + pad + 1, grid.shape[1])
+    origin = (grid.origin[0] + c0 * grid.resolution, grid.origin[1] + r0 * grid.resolution)
+    return OccupancyGrid(grid.data[r0:r1, c0:c1].copy(), grid.resolution, origin)
+
+
+@functools.lru_cache(maxsize=None)
+def world(name: str, seed: int):
+    """Return (truth grid, start region, goal region, min distance) of a world (cached)."""
+    if name in MAPS:
+        grid = crop(load_map(os.path.join(MAPS_DIR, f'{name}.yaml')))
+        return grid, None, None, MAP_MIN_DISTANCE
+    generated = getattr(map_worlds, name)(seed)
+    return generated.grid, generated.start_region, generated.goal_region, 2.0
+
+
+@functools.lru_cache(maxsize=None)
+def graph(name: str, seed: int) -> DiscGraph:
+    """Return the disc graph of a world's truth (the shortest paths' yardstick)."""
+    return DiscGraph(world(name, seed)[0], ROBOT_RADIUS)
+
+
+@functools.lru_cache(maxsize=None)
+def pairs(name: str, seed: int, count: int) -> Tuple[np.ndarray, int]:
+    """Return (count seeded pairs the planner's grid world accepts, how many were redrawn)."""
+    truth, start_region, goal_region, min_distance = world(name, seed)
+    drawn = reachable_pairs(truth, ROBOT_RADIUS, 4 * count, PAIR_SEED + seed, min_distance,
+                            start_region, goal_region, graph=graph(name, seed))
+    planning = config('holonomic').grid_world(truth)
+    kept, examined = [], 0
+    for start, goal in drawn:
+        examined += 1
+        try:
+            planning.check_free('start', start)
+            planning.check_free('goal', goal)
+        except InvalidWorldError:
+            continue
+        kept.append((start, goal))
+        if len(kept) == count:
+            break
+    if len(kept) < count:
+        raise RuntimeError(f'{name} {seed}: only {len(kept)} of {count} pairs are clear')
+    return np.array(kept), examined - len(kept)
+
+
+def failure_kind(status: str, events: List[str]) -> str:
+    """Return a short name of why a run did not reach its goal."""
+    last = events[-1] if events else ''
+    for key, kind in (('did not reach the plan', 'lag'), ('k_max', 'stalls (k_max)'),
+                      ('step budget', 'max_steps'), ('trapped at', 'APF trap')):
+        if key in last:
+            return kind
+    return status if status != 'stuck' else 'stuck: ' + last[:40]
+
+
+def one_run(task) -> dict:
+    """Run one (world, seed, pair, case, drive) task; return its figures."""
+    name, seed, index, count, case, kinematics = task
+    truth = world(name, seed)[0]
+    start, goal = pairs(name, seed, count)[0][index]
+    lidar = case.startswith('lidar')
+    cfg = config(kinematics)
+    clock = time.perf_counter()
+    run = run_on_grid(cfg, truth, start, goal, lidar=lidar,
+                      replan='scan' if case == 'lidar-scan' else 'blocked',
+                      belief=(unknown_at(truth, cfg.grid_resolution) if lidar else None))
+    wall = time.perf_counter() - clock
+    shortest = graph(name, seed).length(start, goal)
+    return {'world': name, 'seed': seed, 'case': case, 'drive': kinematics,
+            'status': run.status, 'ratio': run.length / shortest, 'clearance': run.min_clearance,
+            'time': run.ticks * cfg.period, 'wall': wall, 'world_builds': run.world_builds,
+            'field_builds': run.field_builds,
+            'kind': '' if run.reached else failure_kind(run.status, run.events)}
+
+
+def unknown_at(truth: OccupancyGrid, resolution: float) -> OccupancyGrid:
+    """Return an all-unknown belief over ``truth``'s extent at ``resolution``."""
+    if math.isclose(truth.resolution, resolution):
+        return unknown_like(truth)
+    width, height = truth.size
+    shape = (int(math.ceil(height / resolution)), int(math.ceil(width / resolution)))
+    return OccupancyGrid(np.full(shape, UNKNOWN, dtype=np.int8), resolution, truth.origin)
+
+
+def build_times(names_seeds, repeats: int = 3) -> List[dict]:
+    """Return the world and navigation-function build times (median, s) per world."""
+    rows = []
+    for name, seed in names_seeds:
+        truth = world(name, seed)[0]
+        start, goal = pairs(name, seed, 1)[0][0]
+        cfg = config('holonomic')
+        for label, grid in (('map', truth), ('lidar belief', unknown_at(truth, 0.05))):
+            if label == 'lidar belief' and math.isclose(truth.resolution, 0.05):
+                continue
+            worlds, fields = [], []
+            for _ in range(repeats):
+                clock = time.perf_counter()
+                planning = cfg.grid_world(truth if label == 'map' else grid)
+                middle = time.perf_counter()
+                navigation_field(planning, goal)
+                worlds.append(middle - clock)
+                fields.append(time.perf_counter() - middle)
+            rows.append({'world': f'{name} ({label})' if name in MAPS else f'{name} {seed}',
+                         'cells': f'{grid.shape[1]} x {grid.shape[0]}',
+                         'size': f'{grid.size[0]:.1f} x {grid.size[1]:.1f} m @ '
+                                 f'{grid.resolution:g} m',
+                         'world_ms': 1e3 * float(np.median(worlds)),
+                         'field_ms': 1e3 * float(np.median(fields))})
+    return rows
+
+
+def summarise(results: List[dict]) -> List[str]:
+    """Return the markdown rows of the results, per world kind, case and drive."""
+    lines = ['| world | case | drive | runs | reached | min clearance (m) | mean ratio | '
+             'max ratio | mean time (s) | mean wall (s) | world / field builds | failures |',
+             '|---|---|---|---|---|---|---|---|---|---|---|---|']
+    keys = sorted({(r['world'], r['case'], r['drive']) for r in results},
+                  key=lambda k: (k[1], k[0], k[2]))
+    for key in keys + sorted({('all', r['case'], r['drive']) for r in results},
+                             key=lambda k: (k[1], k[2])):
+        group = [r for r in results if (r['world'] if key[0] != 'all' else 'all', r['case'],
+                                        r['drive']) == key]
+        reached = [r for r in group if r['status'] == 'reached']
+        ratios = [r['ratio'] for r in reached]
+        kinds = sorted({r['kind'] for r in group if r['kind']})
+        name = f'**{key[0]}**' if key[0] == 'all' else key[0]
+        lines.append(
+            f"| {name} | {key[1]} | {key[2]} | {len(group)} | {len(reached)}/{len(group)} "
+            f"({100.0 * len(reached) / len(group):.0f} %) | "
+            f"{min(r['clearance'] for r in group):.3f} | "
+            f"{np.mean(ratios) if ratios else math.nan:.3f} | "
+            f"{max(ratios) if ratios else math.nan:.3f} | "
+            f"{np.mean([r['time'] for r in group]):.1f} | "
+            f"{np.mean([r['wall'] for r in group]):.1f} | "
+            f"{np.mean([r['world_builds'] for r in group]):.0f} / "
+            f"{np.mean([r['field_builds'] for r in group]):.1f} | "
+            f"{', '.join(kinds) or '-'} |")
+    return lines
+
+
+def main(argv=None) -> None:
+    """Run the benchmark and write the tables."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--pairs', type=int, default=3, help='pairs per generated world')
+    parser.add_argument('--map-pairs', type=int, default=4, help='pairs per published map')
+    parser.add_argument('--seeds', type=int, nargs='+', default=[1, 2, 3])
+    parser.add_argument('--processes', type=int, default=2)
+    parser.add_argument('--cases', nargs='+', default=['known', 'lidar', 'lidar-scan'])
+    parser.add_argument('--out', default=RESULTS)
+    args = parser.parse_args(argv)
+    names_seeds = [(name, seed) for name in GENERATED for seed in args.seeds]
+    names_seeds += [(name, 0) for name in MAPS]
+    tasks = []
+    for name, seed in names_seeds:
+        count = args.map_pairs if name in MAPS else args.pairs
+        for case in args.cases:
+            if case == 'lidar-scan' and name not in ('rooms_and_doorways', 'turtlebot3_world'):
+                continue       # the other replanning policy, on the smaller worlds only
+            for kinematics in ('holonomic', 'differential'):
+                tasks += [(name, seed, i, count, case, kinematics) for i in range(count)]
+    tasks.sort(key=lambda t: t[0] != 'warehouse')  # the longest first
+    clock = time.perf_counter()
+    with multiprocessing.get_context('fork').Pool(args.processes) as pool:
+        results = pool.map(one_run, tasks, chunksize=1)
+    total = time.perf_counter() - clock
+    redrawn = {f'{n} {s}': pairs(n, s, args.map_pairs if n in MAPS else args.pairs)[1]
+               for n, s in names_seeds}
+    builds = build_times([(n, s) for n, s in names_seeds if s in (0, args.seeds[0])])
+    lines = ['# The planner in maps and generated buildings (python -m benchmarks.maps)', '',
+             f'`python -m benchmarks.maps --pairs {args.pairs} --map-pairs {args.map_pairs} '
+             f'--seeds {" ".join(map(str, args.seeds))} --processes {args.processes}`: '
+             f'{len(results)} runs in {total / 60.0:.1f} min on {os.cpu_count()} cores '
+             f'({platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the '
+             f'end: a shared machine, so wall times are upper bounds).', '',
+             f'Radius {ROBOT_RADIUS} m, {SPEED} m/s, 20 Hz, default parameters '
+             '(navigation.function auto: grid). Ratio: path length over the exact grid '
+             'shortest path of the disc (reached runs). Clearance: the body\'s least exact '
+             'distance to an occupied square over every pose. Pairs redrawn for the '
+             f'conservative margin: {sum(redrawn.values())} '
+             f'({", ".join(f"{k}: {v}" for k, v in redrawn.items() if v) or "none"}).', '']
+    lines += summarise(results)
+    lines += ['', 'Build times (median of 3; the world: clearance field and safety index; '
+              'the field: the navigation function of one goal):', '',
+              '| world | cells | size | world (ms) | navigation function (ms) |',
+              '|---|---|---|---|---|']
+    lines += [f"| {b['world']} | {b['cells']} | {b['size']} | {b['world_ms']:.0f} | "
+              f"{b['field_ms']:.0f} |" for b in builds]
+    text = '\n'.join(lines) + '\n'
+    os.makedirs(os.path.dirname(args.out), exist_ok=True)
+    with open(args.out, 'w', encoding='utf-8') as stream:
+        stream.write(text)
+    print(text)
+
+
+if __name__ == '__main__':
+    main()
