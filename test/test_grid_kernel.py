@@ -140,3 +140,30 @@ def test_the_grid_progress_rule_measures_the_descent_by_the_fields_value():
     status, events = run(planner, start, steps=6000)
     assert status == 'reached'
     assert not [e for e in events if 'stalled' in e], events
+
+
+def test_the_grid_latch_rule_keeps_the_first_escape_to_the_goal():
+    generated = rooms_and_doorways(11)    # its doorways trap the APF again after a release
+    world = GridWorld(generated.grid, 0.22)
+    x0, y0, x1, y1 = generated.start_region
+    start = ((x0 + x1) / 2.0, (y0 + y1) / 2.0)
+    x0, y0, x1, y1 = generated.goal_region
+    for goal in [(x0 + 0.5, y1 - 0.5), ((x0 + x1) / 2.0, (y0 + y1) / 2.0), (x1 - 0.5, y0 + 0.5)]:
+        planner = hybrid(world, goal)
+        status, events = run(planner, start, steps=8000)
+        assert status == 'reached'
+        assert planner.switches == 1 and planner.mode is Mode.NAVIGATION_FUNCTION, events
+
+
+def test_a_goal_whose_cell_the_field_cannot_hold_is_stuck_at_once_with_the_reason():
+    # The goal point clears the wall (x < 0.5) by 0.019 m; its cell's centre does not.
+    data = np.zeros((20, 40), dtype=np.int8)
+    data[:, :10] = 100
+    world = GridWorld(OccupancyGrid(data, 0.05, (0.0, 0.0)), 0.12, bounded=False)
+    goal = (0.649, 0.5)
+    assert world.check_free('goal', goal) is not None
+    planner = hybrid(world, goal, robot_radius=0.12)
+    status, events = run(planner, (1.8, 0.5), steps=400)
+    assert status == 'stuck'
+    assert 'no way to the goal: the goal cell is not free' in events[-1]
+    assert planner.k == CONFIG.navigation_k          # no stall was counted before
