@@ -61,7 +61,9 @@ apf_planner:
     base_frame_id: base_link
     odom_timeout: 0.5              # s (robot.source odometry)
     obstacle_timeout: 0.0          # s; 0.0 = off
-    obstacle_sources: [markers]    # markers and/or scan
+    obstacle_sources: [markers]    # markers, scan and/or map
+    map:
+      max_cells: 4000000           # a larger OccupancyGrid is refused undecoded
     scan:
       frame_id: base_scan
       offset: [0.0, 0.0, 0.0]      # x, y, yaw of the scan frame in the base frame

@@ -426,3 +426,42 @@ def test_the_scan_size_rule_keeps_every_scan_of_max_beams_and_refuses_one_more()
         'scan unused')
     assert 'refused before decoding' in conversions.scan_size_problem(
         conversions.MAX_SCAN_BYTES + 1)
+
+
+def _map(width=4, height=3, resolution=0.5, frame='map', data=None, x=1.0, yaw_z=0.0):
+    from nav_msgs.msg import OccupancyGrid as MapMessage
+    message = MapMessage()
+    message.header.frame_id = frame
+    message.info.width, message.info.height, message.info.resolution = width, height, resolution
+    message.info.origin.position.x = x
+    message.info.origin.orientation.z = yaw_z
+    message.info.origin.orientation.w = math.sqrt(1.0 - yaw_z * yaw_z)
+    message.data = list(range(width * height)) if data is None else data
+    return message
+
+
+def test_a_good_map_becomes_the_core_grid_row_0_at_the_smallest_y():
+    grid = conversions.grid_from_map(_map(), 'map', 100)
+    assert grid.shape == (3, 4) and grid.resolution == 0.5 and grid.origin == (1.0, 0.0)
+    assert grid.data[1, 0] == 4 and grid.data.dtype == np.int8
+
+
+@pytest.mark.parametrize('changes, fault', [
+    ({'frame': 'odom'}, "map: frame_id 'odom'"),
+    ({'data': [0] * 5}, 'map: 5 cells of data for width x height = 4 x 3'),
+    ({'resolution': 0.0}, 'map: resolution 0 is not a positive number'),
+    ({'resolution': float('nan')}, 'map: resolution nan is not a positive number'),
+    ({'x': float('inf')}, 'map origin: position (inf, 0.0) is not finite'),
+    ({'yaw_z': 0.5}, 'map: origin yaw'),
+    ({'width': 1, 'height': 1, 'data': [0]}, 'map: 1 x 1 cells'),
+    ({'width': 20, 'height': 10, 'data': [0] * 200}, 'more than map.max_cells = 100'),
+])
+def test_a_bad_map_is_refused_naming_its_fault(changes, fault):
+    with pytest.raises(conversions.MessageError, match=re.escape(fault)):
+        conversions.grid_from_map(_map(**changes), 'map', 100)
+
+
+def test_a_map_too_large_for_its_cell_budget_is_refused_from_its_length():
+    assert conversions.map_size_problem(conversions.MAP_OTHER_BYTES + 100, 100) is None
+    assert 'refused before decoding' in conversions.map_size_problem(
+        conversions.MAP_OTHER_BYTES + 101, 100)

@@ -40,6 +40,7 @@ class ObstacleSource(str, enum.Enum):
 
     MARKERS = 'markers'  # visualization_msgs/MarkerArray on obstacles
     SCAN = 'scan'        # sensor_msgs/LaserScan on scan
+    MAP = 'map'          # nav_msgs/OccupancyGrid on map (latched, as map_server's)
 
 
 class State(str, enum.Enum):
@@ -55,6 +56,7 @@ class State(str, enum.Enum):
     OBSTACLES_STALE = 'obstacles_stale'  # obstacle data older than obstacle_timeout: stopped
     ROBOT_COVERED = 'robot_covered'      # an obstacle covers the robot: stopped
     GOAL_COVERED = 'goal_covered'        # an obstacle covers the goal: stopped short
+    PLANNING = 'planning'                # the goal's field is computed beside the loop: stopped
 
     @property
     def drives(self) -> bool:

@@ -210,10 +210,15 @@ SPECS: tuple = (
                   'Obstacle data older than this (s, by receipt) stops the robot until fresh '
                   'data arrives; 0 = off', 0.0, 1e6, node_only=True),
     ParameterSpec('obstacle_sources', STRING_ARRAY, [ObstacleSource.MARKERS.value],
-                  'Obstacle inputs: markers (MarkerArray on obstacles) and/or scan (LaserScan '
-                  'on scan); with both, the world is their union',
+                  'Obstacle inputs: markers (MarkerArray on obstacles), scan (LaserScan on '
+                  'scan) and/or map (OccupancyGrid on map: the workspace is the map); with '
+                  'several, the world is their union',
                   choices=tuple(s.value for s in ObstacleSource), read_only=True,
                   node_only=True),
+    ParameterSpec('map.max_cells', INTEGER, 4000000,
+                  'obstacle_sources map: a map of more cells is refused from its message '
+                  'length, undecoded (the field costs about 1 s per 10^6 cells here)', 4,
+                  2 ** 28, read_only=True, node_only=True),
     ParameterSpec('scan.frame_id', STRING, 'base_scan',
                   'Frame of the LaserScan (no tf2: others are refused)', read_only=True,
                   node_only=True),

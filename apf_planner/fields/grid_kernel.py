@@ -49,9 +49,18 @@ from ..world.grid_world import GridWorld
 SPHERE_WORLD = False
 
 
+def _field_key(goal) -> tuple:
+    return ('navigation', float(goal[0]), float(goal[1]))
+
+
+def has_navigation_field(world, goal) -> bool:
+    """Return whether ``world`` (a GridWorld) holds the navigation function of ``goal``."""
+    return isinstance(world, GridWorld) and _field_key(goal) in world.cache
+
+
 def navigation_field(world: GridWorld, goal) -> GridNavigationFunction:
     """Return the grid navigation function of ``goal`` on ``world``, built once (rule 3)."""
-    key = ('navigation', float(goal[0]), float(goal[1]))
+    key = _field_key(goal)
     field = world.cache.get(key)
     if field is None:
         field = GridNavigationFunction.build(

@@ -24,7 +24,7 @@ One module though just over 400 lines: one idea, the order in which one tick's j
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 from typing import Mapping, Optional
 
@@ -38,6 +38,7 @@ from .world_model import WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..config.planner_config import PlannerConfig
 from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP
+from ..fields.grid_kernel import has_navigation_field
 from ..robot.rollout import Rollout
 from ..world.world import InvalidWorldError, World
 
@@ -76,7 +77,11 @@ class Navigator:
         self.odometry: Optional[Pose2D] = None
         self._odometry_time: Optional[float] = None
         self.model = WorldModel(config, param_world)
+        self.model.map_source = ObstacleSource.MAP in set(values['obstacle_sources'])
         self._markers_time: Optional[float] = None
+        self._map_time: Optional[float] = None
+        self._map_refused: Optional[str] = None  # no good map yet: why the last one was not
+        self._map_notice: Optional[str] = None   # a map refused after a good one: why
         self._scan_time: Optional[float] = None
         self._refused: Optional[str] = None
         #: The recent poses, to place a scan at the pose it was taken at (pose_history.py).
@@ -148,15 +153,15 @@ class Navigator:
         the real free space is made now (the safety check's, cheap); the planning world is
         asked for (build_request) and built beside the control loop, which plans on the
         last one until install_build takes the new one.  Without a scan (markers and
-        parameters only) every build is made now, so the node's path is the CLI's.
+        parameters only) every build is made now, so the node's path is the CLI's.  With a
+        map every build runs beside the loop (a map's field takes up to seconds): until a
+        world with the new goal's field is installed the robot holds (the planning rule).
         """
         model = self.model
-        if self.background and model.scan is not None:
+        if self.background and (model.scan is not None or model.map is not None):
             model.update_free_space()
             self._wanted = remember if self._wanted is None else (self._wanted and remember)
-            if self.rollout is not None:
-                self.rollout.reconfigure(self.config, model.world, model.free_space,
-                                         model.sphere_world.pocket)
+            self._take_worlds()
             return
         model.build(self.pose.position if self.pose else None, self.goal, self._head(),
                     remember)
@@ -166,8 +171,7 @@ class Navigator:
         """Give the rollout the newest planning world and real free space."""
         model = self.model
         if self.rollout is not None:
-            self.rollout.reconfigure(self.config, model.world, model.free_space,
-                                     model.sphere_world.pocket)
+            self.rollout.reconfigure(self.config, model.world, model.free_space, model.pocket)
 
     def build_request(self):
         """
@@ -201,7 +205,7 @@ class Navigator:
         self.goal, self._goal_refused, self.rollout = goal, None, None
         remembered = len(self.memory)
         self.model.clear_memory()
-        if remembered or self.world.clearance(goal) <= 0.0:
+        if remembered or self.model.uses_grid() or self.world.clearance(goal) <= 0.0:
             # the last goal's memory goes, or a merge of the obstacles swallowed the new goal
             self._rebuild(remember=False)
 
@@ -222,6 +226,25 @@ class Navigator:
         self._markers_time, self._refused = now, None
         if self.model.set_markers(centers, radii):  # a re-sent, unchanged set costs nothing
             self._rebuild()
+
+    def set_map(self, grid, grid_space, now: float) -> None:
+        """
+        Replace the map by the newest good one (the map rule of world_model.py).
+
+        ``grid_space`` is its GridFreeSpace (built with it, beside the loop): every step is
+        checked against it at once (a map that covers the robot stops it: the covered rule);
+        the plan goes on to the same goal on the new map's world when it is built.
+        """
+        self._map_time, self._map_notice, self._map_refused = now, None, None
+        self.model.set_map(grid, grid_space)
+        self._rebuild()
+
+    def refuse_map(self, reason: str) -> None:
+        """Note an unusable map: the last good one stays in force, the state reason says so."""
+        if self.model.map is None:
+            self._map_refused = reason
+        else:
+            self._map_notice = f'{reason}; the last good map is used'
 
     def refuse_obstacles(self, reason: str, now: float) -> None:
         """Stop until a usable obstacle message arrives (the newest was unusable)."""
@@ -267,11 +290,10 @@ class Navigator:
             pose = self.pose_at(stamp, now)
         except StampError as error:
             return f'scan: {error}: scan unused'
-        config = self.config
+        center, radius = self.model.workspace()
         return ScanJob(sensor_pose(pose, self.values['scan.offset']),
-                       tuple(map(float, self.pose.position)),
-                       tuple(map(float, config.workspace_center)), config.workspace_radius,
-                       config.robot_radius, self.values['scan.cluster_tolerance'])
+                       tuple(map(float, self.pose.position)), center, radius,
+                       self.config.robot_radius, self.values['scan.cluster_tolerance'])
 
     def pose_at(self, stamp: float, now: float) -> Pose2D:
         """
@@ -373,6 +395,8 @@ class Navigator:
         output = self._step(now)
         if self.plant is not None:  # the simulated robot's pose at every tick, for scans
             self._history.add(now, self.plant.pose)
+        if self._map_notice is not None:
+            output = replace(output, reason=f'{output.reason} ({self._map_notice})')
         return output
 
     def _step(self, now: float) -> Output:
@@ -385,7 +409,7 @@ class Navigator:
         if new_plan:
             self.rollout = Rollout(self.config, self.world, self.goal, pose, self.free_space,
                                    self.values['path_max_poses'], start_name='robot position',
-                                   pocket=self.sphere_world.pocket)
+                                   pocket=self.model.pocket)
         rollout = self.rollout
         if rollout.done:
             return self._hold(rollout.state, self._end_reason)
@@ -425,17 +449,26 @@ class Navigator:
         stop = (stop_rules.goal_rule(self.goal, self._goal_refused)
                 or stop_rules.odometry_rule(self.plant is not None, self._odometry_time, now,
                                             values['odom_timeout'])
-                or stop_rules.stale_rule(self._refused, values['obstacle_sources'],
+                or stop_rules.stale_rule(self._refused or self._map_refused,
+                                         values['obstacle_sources'],
                                          self._scan_time, self._markers_time, now,
-                                         values['obstacle_timeout']))
+                                         values['obstacle_timeout'], self._map_time))
         if stop is not None:
             return stop
-        for name, point, state in (('robot', self.pose.position, State.ROBOT_COVERED),
-                                   ('goal', self.goal, State.GOAL_COVERED)):
+        points = (('robot', self.pose.position, State.ROBOT_COVERED),
+                  ('goal', self.goal, State.GOAL_COVERED))
+        for name, point, state in points:
             stop = stop_rules.covered_rule(name, point, state, self.free_space,
                                            self.config.robot_radius, self.model.where)
             if stop is not None:
                 return stop
+        if self.rollout is None and self.model.uses_grid() \
+                and not has_navigation_field(self.world, self.goal):
+            # the planning rule: the map's field of a new goal or map is computed beside the
+            # loop (the background rule); the robot holds until it is installed
+            return State.PLANNING, ('computing the navigation function of the map for the '
+                                    f'goal {point_text(self.goal)}, beside the control loop')
+        for name, point, state in points:
             # The planner starts from this point (the holonomic robot, the goal): it must be
             # free in the planner's world too.  A differential robot's plan starts at its head.
             if name == 'goal' or self.rollout is None or self.rollout.target is None:

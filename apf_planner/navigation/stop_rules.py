@@ -30,6 +30,7 @@ import numpy as np
 
 from ..config.enums import ObstacleSource, State
 from ..world.free_space import FreeSpace
+from ..world.grid_world import GridWorld
 from ..world.world import World
 from ..config.numbers import point as point_text
 
@@ -61,8 +62,12 @@ def odometry_rule(simulated: bool, odometry_time: Optional[float], now: float,
 
 def stale_rule(refused: Optional[str], sources, scan_time: Optional[float],
                markers_time: Optional[float], now: float,
-               timeout: float) -> Optional[tuple]:
-    """Apply the stale rule: an unusable newest obstacle message, or data older than timeout."""
+               timeout: float, map_time: Optional[float] = None) -> Optional[tuple]:
+    """
+    Apply the stale rule: an unusable newest obstacle message, or data older than timeout.
+
+    A map (latched, as map_server publishes it once) is never stale: only its absence stops.
+    """
     if refused:
         return State.OBSTACLES_STALE, refused
     sources = set(sources)
@@ -72,6 +77,8 @@ def stale_rule(refused: Optional[str], sources, scan_time: Optional[float],
         if timeout > 0.0 and now - scan_time > timeout:
             return State.OBSTACLES_STALE, (f'no scan for more than obstacle_timeout = '
                                            f'{timeout:g} s')
+    if ObstacleSource.MAP in sources and map_time is None:
+        return State.OBSTACLES_STALE, 'waiting for the first map'
     if (ObstacleSource.MARKERS in sources and timeout > 0.0
             and markers_time is not None and now - markers_time > timeout):
         return State.OBSTACLES_STALE, (f'no obstacles message for more than obstacle_timeout '
@@ -98,6 +105,9 @@ def covered_rule(name: str, point, state: State, free_space: FreeSpace, robot_ra
 def enclosed_rule(name: str, point, state: State, world: World) -> Optional[tuple]:
     """Apply the enclosed rule: ``point`` (planned from) inside the planning world's obstacles."""
     if world.clearance(np.asarray(point)) <= 0.0:
+        if isinstance(world, GridWorld):
+            return state, (f'the {name} {point_text(point)} is on an occupied cell of the '
+                           'planning grid')
         return state, (f'the {name} {point_text(point)} is inside the enclosing circle of '
                        'overlapping obstacles')
     return None

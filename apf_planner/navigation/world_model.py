@@ -23,11 +23,21 @@ sees no way as wide as the robot.  The robot's pocket, if any, goes to the plann
 The real free space.  Every step is checked against the real shapes (free_space.py): the
 circles as received, and what the lidar saw (its polylines; its circles are the planner's
 conservative belief, not observed geometry).
+
+The map rule.  With a map (obstacle_sources map, set_map) the workspace is the map: the real
+free space is the map's occupied cells and its edge (grid_world.GridFreeSpace) combined with
+the markers and the scan's polylines (free_space.CombinedFreeSpace), and with
+navigation.function grid or auto the planning world is a GridWorld: the map with the marker
+and scan circles occupied (those that would cover the robot, the goal or the plan's head
+left out, as the sphere world keeps them free), and the build computes the goal's grid
+navigation function with it (fields/grid_kernel.navigation_field), so that no tick ever
+computes a field.  Without a map nothing of this applies.
 """
 
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
@@ -35,14 +45,19 @@ import numpy as np
 
 from ..config.planner_config import PlannerConfig
 from ..perception.scan_memory import ScanMemory
-from ..world.builder import build_sphere_world
-from ..world.free_space import FreeSpace
-from ..world.builder import SphereWorld
-from ..world.world import World
+from ..fields.grid_kernel import navigation_field
+from ..world.builder import build_sphere_world, SphereWorld
+from ..world.free_space import CombinedFreeSpace, FreeSpace
+from ..world.grid_world import with_disks
+from ..world.occupancy import OccupancyGrid
+from ..world.world import Pocket, World
 
 #: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
 #: circle is an estimate, and the planner's descent hugs its surface.
 SCAN_MARGIN = 0.05
+#: A circle is left out of the map's planning grid when a kept-free point lies within this
+#: many cells of the body's reach (the cells it occupies reach half a diagonal beyond it).
+KEEP_FREE_CELLS = 2.0
 #: The parameters whose change replaces the markers by the obstacles.* circles (newest wins).
 OBSTACLE_PARAMETERS = {'obstacles.x', 'obstacles.y', 'obstacles.radius'}
 
@@ -59,6 +74,14 @@ class WorldModel:
         #: The scan groups remembered for this goal (scan_memory.py), planning only.
         self.memory = ScanMemory()
         self.sphere_world = self.world = self.free_space = None
+        #: The robot's pocket in the planning world (the pocket rule), or None.
+        self.pocket: Optional[Pocket] = None
+        #: The newest good map (OccupancyGrid) and its real free space, or None (the map rule).
+        self.map: Optional[OccupancyGrid] = None
+        self.map_space = None
+        #: Whether a map is an input (obstacle_sources map): until it comes, nothing bounds
+        #: the workspace (the robot waits for the map: the stale rule).
+        self.map_source = False
         #: The builds asked for and the newest installed (the freshness rule), the goal epoch.
         self.requested = self.installed = self.epoch = 0
         #: The newest scan (or None) and its beams, not yet applied to the memory, or None.
@@ -113,6 +136,27 @@ class WorldModel:
         self.scan = scan
         self._forget = (scan, beams)
 
+    def set_map(self, grid: OccupancyGrid, grid_space) -> None:
+        """Replace the map (and its GridFreeSpace, built with it) by the newest good one."""
+        self.map, self.map_space = grid, grid_space
+
+    def uses_grid(self) -> bool:
+        """Return whether the planning world is the map's GridWorld (the map rule)."""
+        return self.map is not None and self.config.uses_grid(has_map=True)
+
+    def workspace(self) -> tuple:
+        """
+        Return the workspace disk (centre, radius): the map's circumscribed disk with a map.
+
+        With a map source but no map yet, a disk of infinite radius (the map rule).
+        """
+        center = tuple(map(float, self.config.workspace_center))
+        if self.map is None:
+            return center, math.inf if self.map_source else self.config.workspace_radius
+        width, height = self.map.size
+        center = (self.map.origin[0] + 0.5 * width, self.map.origin[1] + 0.5 * height)
+        return center, 0.5 * float(np.hypot(width, height)) + self.config.robot_radius
+
     def clear_memory(self) -> None:
         """Forget the remembered scan groups (a new goal, or none): a new goal epoch."""
         self.memory.clear()
@@ -138,7 +182,8 @@ class WorldModel:
         return BuildInputs(self.config, centers, radii, tuple(keep), route,
                            copy.copy(self.memory), self._forget,
                            remember and goal is not None, self.scan_span(), self.epoch,
-                           self.requested)
+                           self.requested, self.map if self.uses_grid() else None,
+                           None if goal is None else tuple(map(float, goal)))
 
     def install(self, built: 'BuiltWorld') -> bool:
         """
@@ -151,8 +196,9 @@ class WorldModel:
         """
         if built.epoch != self.epoch or built.number <= self.installed:
             return False
-        self.sphere_world, self.world, self.memory = built.sphere_world, built.world, \
-            built.memory
+        self.sphere_world, self.world, self.pocket = built.sphere_world, built.world, \
+            built.pocket
+        self.memory = built.memory
         if built.forgot is self._forget:
             self._forget = None  # that scan has decided; a newer one has not yet
         self.installed = built.number
@@ -160,12 +206,14 @@ class WorldModel:
         return True
 
     def update_free_space(self) -> None:
-        """Make the real free space of the newest markers and scan (cheap: no merging)."""
+        """Make the real free space of the newest markers, scan and map (cheap: no merging)."""
         config = self.config
         marker_centers, marker_radii = self.marker_circles()
-        self.free_space = FreeSpace(config.workspace_center, config.workspace_radius,
-                                    marker_centers, marker_radii, config.robot_radius,
-                                    self.scan.segments if self.scan is not None else None)
+        center, radius = self.workspace()
+        shapes = FreeSpace(center, radius, marker_centers, marker_radii, config.robot_radius,
+                           self.scan.segments if self.scan is not None else None)
+        self.free_space = shapes if self.map is None else \
+            CombinedFreeSpace(self.map_space, shapes)
 
     def build(self, position, goal, head, remember: bool = True) -> None:
         """Make the real free space and the planning world of the newest data, now."""
@@ -191,6 +239,9 @@ class WorldModel:
                     f'y={centers[index, 1]:g}, radius={radii[index]:g})')
         if self.free_space.boundary_clearance(point[0], point[1]) <= 0.0:
             config = self.config
+            if self.map is not None:
+                return ('on an occupied cell of the map or outside it (robot_radius '
+                        f'{config.robot_radius:g} and half a cell diagonal included)')
             return (f'outside the workspace (centre {list(config.workspace_center)}, radius '
                     f'{config.workspace_radius:g}, robot_radius {config.robot_radius:g})')
         return 'within robot_radius of a scan point'
@@ -211,22 +262,21 @@ class BuildInputs:
     scan_span: Tuple[int, int]
     epoch: int
     number: int
+    grid: Optional[OccupancyGrid] = None  # the map, when the planning world is a grid
+    goal: Optional[Tuple[float, float]] = None
 
 
 @dataclass(frozen=True)
 class BuiltWorld:
     """A planning world built from a BuildInputs, and the memory after it."""
 
-    sphere_world: SphereWorld
+    world: object  # a sphere World or a GridWorld
+    pocket: Optional[Pocket]
+    sphere_world: Optional[SphereWorld]  # None for a GridWorld
     memory: ScanMemory
     forgot: Optional[tuple]
     epoch: int
     number: int
-
-    @property
-    def world(self) -> World:
-        """Return the planning world."""
-        return self.sphere_world.world
 
 
 def build_planning_world(inputs: BuildInputs) -> BuiltWorld:
@@ -238,6 +288,8 @@ def build_planning_world(inputs: BuildInputs) -> BuiltWorld:
     with the kept-free points cleared, and the new world's scan groups are remembered.
     """
     config, memory = inputs.config, inputs.memory
+    if inputs.grid is not None:
+        return _grid_world(inputs)
     if inputs.forget is not None and len(memory):
         scan, beams = inputs.forget
         memory.forget_unseen(scan.points if scan is not None else None, beams,
@@ -251,4 +303,28 @@ def build_planning_world(inputs: BuildInputs) -> BuiltWorld:
                                clear_keep_free=True, route=inputs.route)
     if inputs.remember:
         memory.remember(built, *inputs.scan_span)
-    return BuiltWorld(built, memory, inputs.forget, inputs.epoch, inputs.number)
+    return BuiltWorld(built.world, built.pocket, built, memory, inputs.forget, inputs.epoch,
+                      inputs.number)
+
+
+def _grid_world(inputs: BuildInputs) -> BuiltWorld:
+    """
+    Build the map's GridWorld with the circles occupied, and the goal's field (the map rule).
+
+    A circle that would cover a kept-free point (the robot, the goal, the plan's head: the
+    body at it would come within KEEP_FREE_CELLS cells of the circle) is left out, as the
+    sphere world clears them; the real free space still holds it.
+    """
+    config = inputs.config
+    centers, radii = inputs.centers, inputs.radii
+    if radii.size and inputs.keep_free:
+        keep = np.ones(radii.size, dtype=bool)
+        for point in inputs.keep_free:
+            reach = radii + config.robot_radius + KEEP_FREE_CELLS * config.grid_resolution
+            keep &= np.hypot(*(centers - np.asarray(point, float)).T) > reach
+        centers, radii = centers[keep], radii[keep]
+    world = config.grid_world(with_disks(inputs.grid, centers, radii))
+    if inputs.goal is not None and world.is_free(inputs.goal):
+        navigation_field(world, inputs.goal)  # computed here, beside the loop: in the cache
+    return BuiltWorld(world, None, None, inputs.memory, inputs.forget, inputs.epoch,
+                      inputs.number)

@@ -22,6 +22,7 @@ from std_msgs.msg import Header
 
 from .cdr_reader import MessageError
 from ..robot.plant import Pose2D
+from ..world.occupancy import OccupancyGrid
 
 #: A quaternion whose norm lies outside this open range is refused as no rotation: within
 #: it, a driver's rounding or a float32 round trip (norm 1 +- 1e-7) is accepted, and the yaw
@@ -134,3 +135,49 @@ def beams_problem(message) -> Optional[str]:
     if len(message.ranges) <= MAX_BEAMS:
         return None
     return f'scan: {len(message.ranges)} beams, more than {MAX_BEAMS}: scan unused'
+
+
+#: The bytes an OccupancyGrid takes besides its cells: the CDR header, stamp, info (load
+#: time, resolution, size, origin pose), the data length and a frame_id of up to about 4 kB.
+MAP_OTHER_BYTES = 4096
+#: A map origin whose yaw is farther than this from 0 (rad) is refused: without tf2 the node
+#: plans in the map's axes (map_server's maps are not rotated).
+MAX_MAP_YAW = 1e-6
+
+
+def map_size_problem(size: int, max_cells: int) -> Optional[str]:
+    """Return why a serialized OccupancyGrid of ``size`` bytes is refused undecoded, or None."""
+    if size <= MAP_OTHER_BYTES + max_cells:
+        return None
+    return (f'map: {size} bytes, more than {max_cells} cells (map.max_cells) can take: '
+            'refused before decoding')
+
+
+def grid_from_map(message, frame_id: str, max_cells: int) -> OccupancyGrid:
+    """
+    Return the core's OccupancyGrid of a nav_msgs/OccupancyGrid, or raise MessageError.
+
+    The map must be in ``frame_id``, hold width x height cells (at most ``max_cells``), have
+    a finite resolution > 0 and a finite origin whose yaw is 0 (MAX_MAP_YAW).  Row 0 is the
+    smallest y, as in the message (REP-103 map convention).
+    """
+    check_frame(message.header, frame_id, 'map')
+    info = message.info
+    width, height, resolution = int(info.width), int(info.height), float(info.resolution)
+    if width * height > max_cells:
+        raise MessageError(f'map: {width} x {height} cells, more than map.max_cells = '
+                           f'{max_cells}')
+    if len(message.data) != width * height:
+        raise MessageError(f'map: {len(message.data)} cells of data for width x height = '
+                           f'{width} x {height}')
+    if width < 2 or height < 2:
+        raise MessageError(f'map: {width} x {height} cells (at least 2 x 2)')
+    if not (math.isfinite(resolution) and resolution > 0.0):
+        raise MessageError(f'map: resolution {resolution:g} is not a positive number')
+    x, y = point_from_pose(info.origin, 'map origin')
+    yaw = yaw_from_quaternion(info.origin.orientation, 'map origin')
+    if abs(yaw) > MAX_MAP_YAW:
+        raise MessageError(f'map: origin yaw {yaw:.6g} rad (a rotated map needs tf2; the node '
+                           'plans in the map axes)')
+    data = np.array(message.data, dtype=np.int8).reshape(height, width)
+    return OccupancyGrid(data, resolution, (float(x), float(y)))

@@ -23,7 +23,7 @@ from __future__ import annotations
 import functools
 from typing import Optional
 
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid as OccupancyGridMessage, Odometry
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
@@ -37,7 +37,7 @@ from ..navigation.scan_placement import convert_scan, ScanJob
 from ..navigation.world_model import build_planning_world
 
 #: The background worker's kinds of job, the first served first (background.py).
-SCAN_JOB, WORLD_JOB = 'scan', 'world'
+SCAN_JOB, MAP_JOB, WORLD_JOB = 'scan', 'map', 'world'
 
 #: Warnings about input that repeats at the input's rate are throttled to one per this (s).
 THROTTLE = 2.0
@@ -54,13 +54,14 @@ class Inputs:
         #: receipt times): each tick takes them (take_pending).
         self.pending_obstacles: Optional[tuple] = None
         self.pending_scan: Optional[tuple] = None
+        self.pending_map: Optional[tuple] = None
         #: The background worker (the background rule), from start_background.
         self.background: Optional[Background] = None
 
     def start_background(self) -> None:
         """Start the background worker (the node's configure); the Navigator uses it."""
         self.stop_background()
-        self.background = Background((SCAN_JOB, WORLD_JOB))
+        self.background = Background((SCAN_JOB, MAP_JOB, WORLD_JOB))
         self._node._navigator.background = True
 
     def stop_background(self) -> None:
@@ -75,11 +76,15 @@ class Inputs:
 
     def clear(self) -> None:
         """Forget the pending obstacle message and scan."""
-        self.pending_obstacles = self.pending_scan = None
+        self.pending_obstacles = self.pending_scan = self.pending_map = None
 
     def on_obstacles(self, serialized: bytes) -> None:
         """Keep the newest obstacle message (and when it came) for the next tick."""
         self.pending_obstacles = (serialized, self._node._now())
+
+    def on_map(self, serialized: bytes) -> None:
+        """Keep the newest map, serialized (and when it came), for the next tick."""
+        self.pending_map = (serialized, self._node._now())
 
     def on_scan(self, serialized: bytes) -> None:
         """Keep the newest scan, serialized (and when it came), for the next tick."""
@@ -101,6 +106,9 @@ class Inputs:
         if self.pending_scan is not None:
             (serialized, received), self.pending_scan = self.pending_scan, None
             self._take_scan(serialized, received)
+        if self.pending_map is not None:
+            (serialized, received), self.pending_map = self.pending_map, None
+            self._take_map(serialized, received)
         if self.background is not None:
             self._take_background()
 
@@ -115,6 +123,9 @@ class Inputs:
         result = background.take(SCAN_JOB)
         if result is not None:
             self._use_scan(*result)
+        result = background.take(MAP_JOB)
+        if result is not None:
+            self._use_map(*result)
         built = background.take(WORLD_JOB)
         if isinstance(built, Exception):
             self.get_logger().error(f'planning world: building failed ({built!r}): the last '
@@ -125,6 +136,36 @@ class Inputs:
             request = navigator.build_request()
             if request is not None:
                 background.submit(WORLD_JOB, functools.partial(build_planning_world, request))
+
+    def _take_map(self, serialized: bytes, now: float) -> None:
+        """
+        Hand the newest map to the background worker (decoded, checked, its free space made).
+
+        A map too large for map.max_cells is refused from its length, undecoded.
+        """
+        values = self._node._values
+        why = conversions.map_size_problem(len(serialized), values['map.max_cells'])
+        if why is not None:
+            return self._use_map(why, now)
+        job = functools.partial(decoded_map, serialized, self._node._config,
+                                values['map.max_cells'])
+        if self.background is None:
+            return self._use_map(job(), now)
+        self.background.submit(MAP_JOB, lambda: (job(), now))
+
+    def _use_map(self, outcome, received: float) -> None:
+        """Give the Navigator a decoded map, or say why not (the last good map stays)."""
+        navigator = self._node._navigator
+        if isinstance(outcome, Exception):
+            outcome = f'map: decoding failed ({outcome!r})'
+        if isinstance(outcome, str):
+            self.get_logger().warning(f'{outcome}: map unused', throttle_duration_sec=THROTTLE)
+            return navigator.refuse_map(f'{outcome}: map unused')
+        grid, grid_space = outcome
+        navigator.set_map(grid, grid_space, received)
+        height, width = grid.shape
+        self.get_logger().info(f'map: {width} x {height} cells of {grid.resolution:g} m '
+                               f'from ({grid.origin[0]:g}, {grid.origin[1]:g})')
 
     def _use_scan(self, outcome, received: float) -> None:
         """Give the Navigator a converted scan, or say why it was not (it goes stale)."""
@@ -231,3 +272,21 @@ def decoded_scan(serialized: bytes, job: ScanJob):
         return why
     return convert_scan(job, message.ranges, message.angle_min, message.angle_increment,
                         message.range_min, message.range_max)
+
+
+def decoded_map(serialized: bytes, config, max_cells: int):
+    """
+    Decode and check a map (any thread): (OccupancyGrid, its real free space), or why not.
+
+    The free space is the map's GridWorld's (world/grid_world.py: its occupied cells by
+    grid.occupied_thresh and grid.unknown_is_free, and its edge).
+    """
+    try:
+        message = deserialize_message(serialized, OccupancyGridMessage)
+    except Exception as error:  # noqa: B902 - rmw's errors on a corrupt message
+        return f'map: message cannot be decoded ({error})'
+    try:
+        grid = conversions.grid_from_map(message, config.frame_id, max_cells)
+    except MessageError as error:
+        return str(error)
+    return grid, config.grid_world(grid).free_space

@@ -10,7 +10,7 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
                               ParameterException, ParameterUninitializedException)
 from rclpy.parameter import Parameter
 
-from ..config.enums import RobotSource
+from ..config.enums import NavigationFunction, ObstacleSource, RobotSource
 from ..config.planner_config import check_parameters
 from ..config.table import (BOOL, DOUBLE, DOUBLE_ARRAY, INTEGER, ParameterError, ParameterSpec,
                             SPECS, STRING, STRING_ARRAY)
@@ -98,6 +98,13 @@ def check_node_parameters(values: dict, start: bool = True) -> tuple:
     config, node_values = check_parameters(values)
     node_values = {**config.to_parameters(), **node_values}
     world = config.world()
+    if ObstacleSource.MAP in set(node_values['obstacle_sources']):
+        # The map rule: the workspace is the map, which comes later (the covered rule then
+        # stops a robot or refuses a goal that it covers).
+        if config.navigation_function == NavigationFunction.SPHERE_WORLD.value:
+            raise ParameterError('navigation.function: sphere_world cannot plan on a map '
+                                 '(obstacle_sources map): use grid or auto')
+        return config, node_values, world
     if start and node_values['robot.source'] == RobotSource.SIMULATED:
         world.check_free('start', config.start)
     if config.goal:

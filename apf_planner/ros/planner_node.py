@@ -19,7 +19,7 @@ import time
 from typing import Optional
 
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid, Odometry
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.duration import Duration
@@ -182,6 +182,10 @@ class PlannerNode(LifecycleNode):
             self._entities.append(subscribe(
                 MarkerArray, 'obstacles', self._on_obstacles, LATCHED, raw=True,
                 qos_overriding_options=QoSOverridingOptions.with_default_policies()))
+        if ObstacleSource.MAP in sources:
+            # map_server's QoS: reliable, transient local (the map is published once)
+            self._entities.append(subscribe(OccupancyGrid, 'map', self._inputs.on_map, LATCHED,
+                                            raw=True))
         if ObstacleSource.SCAN in sources:
             self._entities.append(subscribe(LaserScan, 'scan', self._on_scan,
                                             qos_profile_sensor_data, raw=True))

@@ -14,15 +14,18 @@ objects: the control loop pays a fraction of a millisecond for them.
 
 from __future__ import annotations
 
+import array
+import math
 from typing import Optional
 
-from nav_msgs.msg import Path
+from nav_msgs.msg import OccupancyGrid, Path
 import numpy as np
 from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from .cdr_writer import MarkerArrayWriter, serialized_path
 from .conversions import quaternion_from_yaw
+from ..world.grid_world import GridWorld
 
 #: Points of the workspace boundary ring.
 RING_POINTS = 48
@@ -30,6 +33,8 @@ RING_POINTS = 48
 MAX_ARROW_LENGTH = 2.0
 #: Obstacles (and scan circles) drawn at most: a world of 10^4 costs the loop nothing.
 MAX_DRAWN = 500
+#: ~/belief (the planning grid, a map's size) is published at most this often (s).
+BELIEF_PERIOD = 1.0
 
 
 def _ring(x: float, y: float, radius: float) -> np.ndarray:
@@ -59,13 +64,17 @@ def world_array(world, influence_distance: float, frame_id: str, workspace=None,
     planner's has grown over a straddling obstacle; ``scan_circles`` (centres, radii) are the
     scan's own circles.
     """
-    centers, radii = world.obstacle_centers[:MAX_DRAWN], world.obstacle_radii[:MAX_DRAWN]
+    if isinstance(world, GridWorld):  # a map's grid: drawn as ~/belief, no disks
+        centers, radii = np.zeros((0, 2)), np.zeros(0)
+    else:
+        centers, radii = world.obstacle_centers[:MAX_DRAWN], world.obstacle_radii[:MAX_DRAWN]
     discs = [(OBSTACLE_DISC, centers, radii),
              (INFLUENCE_DISC, centers, radii + world.robot_radius + influence_distance)]
     if scan_circles is not None:
         discs.append((SCAN_DISC, scan_circles[0][:MAX_DRAWN], scan_circles[1][:MAX_DRAWN]))
     counts = {ns: len(r) for (ns, _, _), _, r in discs}
-    counts['workspace'] = 1
+    center, radius = workspace if workspace is not None else (world.center, world.radius)
+    counts['workspace'] = int(math.isfinite(radius))  # none yet: a map source before its map
     writer = MarkerArrayWriter()
     for ns, count in sorted((previous or {}).items()):
         for marker_id in range(counts.get(ns, 0), count):
@@ -73,11 +82,11 @@ def world_array(world, influence_distance: float, frame_id: str, workspace=None,
     for (ns, height, rgba), c, r in discs:
         c = np.asarray(c, float).reshape(-1, 2)
         writer.discs(frame_id, ns, np.arange(len(r)), c[:, 0], c[:, 1], r, height, rgba)
-    center, radius = workspace if workspace is not None else (world.center, world.radius)
-    ring = _ring(center[0], center[1], radius)
-    writer.marker(frame_id, 'workspace', 0, Marker.LINE_STRIP, Marker.ADD,
-                  scale=(0.05, 0.0, 0.0), rgba=(0.1, 0.1, 0.1, 1.0),
-                  points=np.column_stack([ring, np.zeros(len(ring))]))
+    if counts['workspace']:
+        ring = _ring(center[0], center[1], radius)
+        writer.marker(frame_id, 'workspace', 0, Marker.LINE_STRIP, Marker.ADD,
+                      scale=(0.05, 0.0, 0.0), rgba=(0.1, 0.1, 0.1, 1.0),
+                      points=np.column_stack([ring, np.zeros(len(ring))]))
     return writer.data(), counts
 
 
@@ -168,12 +177,33 @@ class Visualization:
         """Create the path publisher and the marker publishers."""
         self.path_publisher = create_publisher(Path, 'path', qos)
         self.markers = MarkerPublisher(create_publisher, qos)
+        self.belief_publisher = create_publisher(OccupancyGrid, '~/belief', qos)
+        self._belief_time = -math.inf
         self._world_version = -1
 
     @property
     def publishers(self) -> tuple:
-        """Return the path and marker publishers, for the node to destroy."""
-        return (self.path_publisher, *self.markers.publishers)
+        """Return the path, marker and belief publishers, for the node to destroy."""
+        return (self.path_publisher, *self.markers.publishers, self.belief_publisher)
+
+    def _publish_belief(self, world, header: Header) -> None:
+        """
+        Publish the planning grid on ~/belief (a GridWorld only), at most every BELIEF_PERIOD.
+
+        The map with the marker and scan circles occupied, as the planner sees it.
+        """
+        now = header.stamp.sec + 1e-9 * header.stamp.nanosec
+        if not isinstance(world, GridWorld) or now - self._belief_time < BELIEF_PERIOD:
+            return
+        self._belief_time = now
+        grid = world.grid
+        message = OccupancyGrid(header=header)
+        message.info.resolution = float(grid.resolution)
+        message.info.height, message.info.width = (int(n) for n in grid.shape)
+        message.info.origin.position.x, message.info.origin.position.y = grid.origin
+        message.info.origin.orientation.w = 1.0
+        message.data = array.array('b', np.ascontiguousarray(grid.data, np.int8).tobytes())
+        self.belief_publisher.publish(message)
 
     def publish(self, navigator, config, header: Header) -> None:
         """Publish the path, the world if it changed, and the moving parts."""
@@ -186,8 +216,9 @@ class Visualization:
             scan = navigator.scan
             self.markers.publish_world(
                 navigator.world, config.influence_distance, config.frame_id,
-                (config.workspace_center, config.workspace_radius),
+                navigator.model.workspace(),
                 (scan.centers, scan.radii) if scan is not None else None)
+            self._publish_belief(navigator.world, header)
         pose = navigator.pose
         if pose is None:
             return

@@ -85,3 +85,38 @@ class FreeSpace:
             return None
         inside = np.flatnonzero(np.abs((x + 1j * y) - self._centers) <= self._radii)
         return int(inside[0]) if inside.size else None
+
+
+class CombinedFreeSpace:
+    """
+    The real free space of a map and the shapes beside it (markers, what the lidar saw).
+
+    The map's part (world/grid_world.GridFreeSpace: its occupied cells, and beyond its edge)
+    and the shapes' part (a FreeSpace, its workspace as large as the map's disk): a body
+    is clear by the smaller of the two clearances.
+    """
+
+    def __init__(self, grid_space, shapes: FreeSpace) -> None:
+        """Combine the map's free space and the shapes' (FreeSpace)."""
+        self.grid_space, self.shapes = grid_space, shapes
+
+    @property
+    def num_shapes(self) -> int:
+        """Return the number of shapes of both parts."""
+        return int(self.grid_space.num_shapes + self.shapes.num_shapes)
+
+    def boundary_clearance(self, x: float, y: float) -> float:
+        """Return the clearance from the map (its occupied cells and its edge)."""
+        return self.grid_space.clearance(x, y)
+
+    def clearance(self, x: float, y: float) -> float:
+        """Return the smaller clearance (m) of the two parts: > 0 free."""
+        return min(self.grid_space.clearance(x, y), self.shapes.clearance(x, y))
+
+    def is_free(self, x: float, y: float) -> bool:
+        """Return True when the robot centred at (x, y) touches no real shape."""
+        return self.clearance(x, y) > 0.0
+
+    def covering(self, x: float, y: float) -> Optional[int]:
+        """Return the index of the circle that covers (x, y), or None (FreeSpace.covering)."""
+        return self.shapes.covering(x, y)

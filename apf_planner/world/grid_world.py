@@ -256,3 +256,45 @@ def rasterize(world: World, resolution: float, margin: Optional[float] = None) -
         occupied |= np.hypot(xs - cx, ys - cy) <= r + half
     data = np.where(occupied, OCCUPIED, FREE).astype(np.int8)
     return OccupancyGrid(data, res, (float(low[0]), float(low[1])))
+
+
+def disk_cells(grid: OccupancyGrid, centers, radii) -> tuple:
+    """
+    Return (rows, cols) of the cells of ``grid`` whose square meets one of the disks.
+
+    Conservative as rasterize: a square meets a disk of radius r about c when its centre is
+    within r + resolution * sqrt(2)/2 of c.  Each disk visits the cells of its bounding
+    box only, so the cost is the disks' area in cells, not the grid's.
+    """
+    centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=float).reshape(-1)
+    res = float(grid.resolution)
+    height, width = grid.shape
+    half = HALF_DIAGONAL * res
+    rows, cols = [], []
+    for (cx, cy), r in zip(centers, radii):
+        reach = r + half
+        c0 = max(int(math.floor((cx - reach - grid.origin[0]) / res)), 0)
+        c1 = min(int(math.ceil((cx + reach - grid.origin[0]) / res)), width)
+        r0 = max(int(math.floor((cy - reach - grid.origin[1]) / res)), 0)
+        r1 = min(int(math.ceil((cy + reach - grid.origin[1]) / res)), height)
+        if c0 >= c1 or r0 >= r1:
+            continue
+        ys = grid.origin[1] + (np.arange(r0, r1) + 0.5) * res
+        xs = grid.origin[0] + (np.arange(c0, c1) + 0.5) * res
+        inside = np.hypot(xs[None, :] - cx, ys[:, None] - cy) <= reach
+        r_idx, c_idx = np.nonzero(inside)
+        rows.append(r_idx + r0)
+        cols.append(c_idx + c0)
+    if not rows:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.concatenate(rows), np.concatenate(cols)
+
+
+def with_disks(grid: OccupancyGrid, centers, radii) -> OccupancyGrid:
+    """Return ``grid`` with the cells that meet the disks occupied (disk_cells)."""
+    if np.asarray(radii).size == 0:
+        return grid
+    data = grid.data.copy()
+    data[disk_cells(grid, centers, radii)] = OCCUPIED
+    return OccupancyGrid(data, grid.resolution, grid.origin)

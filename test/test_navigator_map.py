@@ -1,0 +1,123 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The map rule (navigation/world_model.py, navigator.py), without ROS.
+
+A Navigator given a map (obstacle_sources map) plans on the map's grid and checks every step
+against its cells: across a generated building of rooms and doorways (not one of the shared
+maps), with the worlds built at once or beside the loop (the background rule, its builds
+installed as they come); a robot waits for the first map and for the goal's field; a map
+that covers the robot stops it; a refused map leaves the last good one in force.
+"""
+
+import numpy as np
+import pytest
+
+from apf_planner.config.enums import State
+from apf_planner.config.table import default_values
+from apf_planner.navigation.navigator import Navigator
+from apf_planner.navigation.world_model import build_planning_world
+from apf_planner.ros.node_parameters import check_node_parameters
+from apf_planner.config.table import ParameterError
+from apf_planner.sim.grid_clearance import true_clearance
+from apf_planner.sim.map_worlds import rooms_and_doorways
+from apf_planner.world.occupancy import OCCUPIED
+
+RADIUS = 0.22
+PERIOD = 0.05
+
+
+def centre(box):
+    x0, y0, x1, y1 = box
+    return [(x0 + x1) / 2.0, (y0 + y1) / 2.0]
+
+
+def map_navigator(building, background=False, **changes):
+    values = default_values()
+    values.update({'obstacle_sources': ['map'], 'robot_radius': RADIUS, 'max_speed': 0.5,
+                   'control_rate': 20.0, 'start': centre(building.start_region), 'goal': [],
+                   'obstacles.x': [], 'obstacles.y': [], 'obstacles.radius': [], **changes})
+    config, values, world = check_node_parameters(values)
+    nav = Navigator(config, values, world)
+    nav.background = background
+    return nav, config
+
+
+def give_map(nav, config, grid, now=0.0):
+    nav.set_map(grid, config.grid_world(grid).free_space, now)
+
+
+def drive(nav, seconds, background=False):
+    poses, out = [], None
+    for i in range(int(seconds / PERIOD)):
+        if background:
+            request = nav.build_request()
+            if request is not None:
+                nav.install_build(build_planning_world(request))
+        out = nav.tick(i * PERIOD)
+        poses.append(tuple(nav.pose.position))
+        if out.state.final:
+            break
+    return out, np.array(poses)
+
+
+@pytest.mark.parametrize('seed, background', [(5, False), (11, True)])
+def test_the_robot_crosses_a_building_on_its_map_without_touching(seed, background):
+    building = rooms_and_doorways(seed)
+    nav, config = map_navigator(building, background)
+    assert nav.tick(0.0).reason == 'no goal'
+    give_map(nav, config, building.grid)
+    nav.set_goal(centre(building.goal_region))
+    first = nav.tick(0.0)
+    if background:  # the goal's field is computed beside the loop: the robot waits
+        assert first.state is State.PLANNING and first.twist.linear_x == 0.0
+    out, poses = drive(nav, 120.0, background)
+    assert out.state is State.REACHED, out.reason
+    assert true_clearance(building.grid, RADIUS, poses).min() >= 0.0
+
+
+def test_the_robot_waits_for_the_first_map_and_a_refused_one_says_why():
+    building = rooms_and_doorways(5)
+    nav, config = map_navigator(building)
+    nav.set_goal(centre(building.goal_region))
+    out = nav.tick(0.0)
+    assert (out.state, out.reason) == (State.OBSTACLES_STALE, 'waiting for the first map')
+    nav.refuse_map('map: resolution 0 is not a positive number: map unused')
+    out = nav.tick(0.05)
+    assert out.state is State.OBSTACLES_STALE and 'resolution 0' in out.reason
+
+
+def test_a_refused_map_after_a_good_one_keeps_the_good_one_and_the_reason_says_so():
+    building = rooms_and_doorways(5)
+    nav, config = map_navigator(building)
+    give_map(nav, config, building.grid)
+    nav.set_goal(centre(building.goal_region))
+    assert nav.tick(0.0).state is State.MOVING
+    nav.refuse_map('map: 10 cells of data for width x height = 4 x 4: map unused')
+    out = nav.tick(0.05)
+    assert out.state is State.MOVING
+    assert out.reason.endswith('(map: 10 cells of data for width x height = 4 x 4: map '
+                               'unused; the last good map is used)')
+    assert nav.model.map is building.grid
+
+
+def test_a_new_map_that_covers_the_robot_stops_it():
+    building = rooms_and_doorways(5)
+    nav, config = map_navigator(building)
+    give_map(nav, config, building.grid)
+    nav.set_goal(centre(building.goal_region))
+    assert nav.tick(0.0).state is State.MOVING
+    covered = building.grid.data.copy()
+    (row, col), = building.grid.cell_of([nav.pose.position])
+    covered[row - 2:row + 3, col - 2:col + 3] = OCCUPIED
+    give_map(nav, config, type(building.grid)(covered, building.grid.resolution,
+                                             building.grid.origin))
+    out = nav.tick(0.05)
+    assert out.state is State.ROBOT_COVERED and out.twist.linear_x == 0.0
+    assert 'occupied cell of the map' in out.reason
+
+
+def test_the_sphere_world_function_cannot_plan_on_a_map():
+    building = rooms_and_doorways(5)
+    with pytest.raises(ParameterError, match='sphere_world cannot plan on a map'):
+        map_navigator(building, **{'navigation.function': 'sphere_world'})
