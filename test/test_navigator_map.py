@@ -110,8 +110,8 @@ def test_a_new_map_that_covers_the_robot_stops_it():
     covered = building.grid.data.copy()
     (row, col), = building.grid.cell_of([nav.pose.position])
     covered[row - 2:row + 3, col - 2:col + 3] = OCCUPIED
-    give_map(nav, config, type(building.grid)(covered, building.grid.resolution,
-                                             building.grid.origin))
+    grid = building.grid
+    give_map(nav, config, type(grid)(covered, grid.resolution, grid.origin))
     out = nav.tick(0.05)
     assert out.state is State.ROBOT_COVERED and out.twist.linear_x == 0.0
     assert 'occupied cell of the map' in out.reason
