@@ -218,7 +218,7 @@ SPECS: tuple = (
     ParameterSpec('map.max_cells', INTEGER, 4000000,
                   'obstacle_sources map: a map of more cells is refused from its message '
                   'length, undecoded (the field costs about 1 s per 10^6 cells here)', 4,
-                  2 ** 28, read_only=True, node_only=True),
+                  1e8, read_only=True, node_only=True),
     ParameterSpec('scan.frame_id', STRING, 'base_scan',
                   'Frame of the LaserScan (no tf2: others are refused)', read_only=True,
                   node_only=True),
