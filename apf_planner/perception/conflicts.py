@@ -55,19 +55,24 @@ def overlapping_circles(centers: np.ndarray, radii: np.ndarray) -> tuple:
     (O(K log K) for K circles whatever their layout), widened by _PAIR_SLACK so that the
     exact rule below decides every touching pair.
     """
-    none = np.empty(0, dtype=int)
-    finite = np.isfinite(radii) & np.all(np.isfinite(centers), axis=1)
-    if np.count_nonzero(finite) < 2:
-        return none, none, np.empty(0, dtype=bool)
-    index = np.flatnonzero(finite)
-    a, b = overlapping_pairs(centers[index], radii[index], _PAIR_SLACK)
-    a, b = index[a], index[b]
+    finite = np.isfinite(radii) & np.isfinite(centers).all(axis=1)
+    if finite.all():
+        a, b = overlapping_pairs(centers, radii, _PAIR_SLACK)
+    elif np.count_nonzero(finite) < 2:
+        a = b = np.empty(0, dtype=int)
+    else:
+        index = finite.nonzero()[0]
+        a, b = overlapping_pairs(centers[index], radii[index], _PAIR_SLACK)
+        a, b = index[a], index[b]
+    if a.size == 0:                  # nothing overlaps (the usual round of a clean scan)
+        return a, b, np.empty(0, dtype=bool)
     dist = np.hypot(centers[a, 0] - centers[b, 0], centers[a, 1] - centers[b, 1])
-    hit = dist - radii[a] - radii[b] <= 0.0
-    a, b, dist = a[hit], b[hit], dist[hit]
-    swap = (radii[a] > radii[b]) | ((radii[a] == radii[b]) & (a < b))
+    ra, rb = radii[a], radii[b]
+    hit = (dist - ra - rb <= 0.0).nonzero()[0]
+    a, b, dist, ra, rb = a[hit], b[hit], dist[hit], ra[hit], rb[hit]
+    swap = (ra > rb) | ((ra == rb) & (a < b))
     a, b = np.where(swap, b, a), np.where(swap, a, b)
-    return a, b, dist + radii[a] <= radii[b]
+    return a, b, dist + np.minimum(ra, rb) <= np.maximum(ra, rb)
 
 
 class Round:

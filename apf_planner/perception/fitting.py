@@ -175,25 +175,29 @@ def _piece_axes(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     The axis is the direction of the piece's least-squares line; for a piece of few points
     the mean smoothed tangent (the line through a few noisy points can point anywhere); it
     runs from the piece's first point towards its last.  Returns (mx, my, half, ax, ay, nx,
-    ny, flip), ``flip`` the sign that turns (-ay, ax) into the normal.
+    ny, flip, (fx, fy, lx, ly)), ``flip`` the sign that turns (-ay, ax) into the normal, then
+    the pieces' first and last points.
     """
     counts = ends - starts
-    fx, fy, lx, ly = px[starts], py[starts], px[ends - 1], py[ends - 1]
+    last = ends - 1
+    fx, fy, lx, ly = px[starts], py[starts], px[last], py[last]
     mx, my = 0.5 * (fx + lx), 0.5 * (fy + ly)
-    half = 0.5 * np.hypot(lx - fx, ly - fy)
+    cx, cy = lx - fx, ly - fy
+    half = 0.5 * np.hypot(cx, cy)
     ux = px - (np.add.reduceat(px, starts) / counts)[owner]
     uy = py - (np.add.reduceat(py, starts) / counts)[owner]
     ax, ay = principal_axis(np.add.reduceat(ux * uy, starts),
                             np.add.reduceat(ux * ux - uy * uy, starts))
     few = counts <= 2 * SMOOTHING
-    if few.any():
+    if np.count_nonzero(few):
         sx, sy = np.add.reduceat(tx, starts), np.add.reduceat(ty, starts)
         size = np.maximum(np.hypot(sx, sy), _TINY)
         ax, ay = np.where(few, sx / size, ax), np.where(few, sy / size, ay)
-    flip = np.where((lx - fx) * ax + (ly - fy) * ay < 0.0, -1.0, 1.0)
-    ax, ay = ax * flip, ay * flip
+    flip = np.where(cx * ax + cy * ay < 0.0, -1.0, 1.0)
+    ax *= flip
+    ay *= flip
     flip = np.where(ax * (my - sensor[1]) - ay * (mx - sensor[0]) < 0.0, -1.0, 1.0)
-    return mx, my, half, ax, ay, -ay * flip, ax * flip, flip
+    return mx, my, half, ax, ay, -ay * flip, ax * flip, flip, (fx, fy, lx, ly)
 
 
 def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
@@ -209,9 +213,8 @@ def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     """
     k = len(starts)
     counts = ends - starts
-    fx, fy, lx, ly = px[starts], py[starts], px[ends - 1], py[ends - 1]
-    mx, my, half, ax, ay, nx, ny, flip = _piece_axes(px, py, tx, ty, starts, ends, owner,
-                                                     sensor)
+    mx, my, half, ax, ay, nx, ny, flip, (fx, fy, lx, ly) = _piece_axes(
+        px, py, tx, ty, starts, ends, owner, sensor)
 
     # junction between piece p and the next one: the middle of the gap.  The two circles
     # stay on their sides of the line through it across the mean of the two axes when each
@@ -220,12 +223,14 @@ def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     index = np.arange(k)
     nxt, prv = index + 1, index - 1
     nxt[-1], prv[0] = (0, k - 1) if closed else (k - 1, 0)
-    jx, jy = 0.5 * (lx + fx[nxt]), 0.5 * (ly + fy[nxt])
-    gap = np.hypot(fx[nxt] - lx, fy[nxt] - ly)
-    cos_a = ax * ax[nxt] + ay * ay[nxt]
-    tan_half = np.abs(ax * ay[nxt] - ay * ax[nxt]) / np.maximum(1.0 + cos_a, _TINY)
-    margin_here = tan_half * (half + 0.5 * gap) + _ROUNDING_SHARE * gap     # this end
-    margin_next = tan_half * (half[nxt] + 0.5 * gap) + _ROUNDING_SHARE * gap  # next start
+    fxn, fyn, axn, ayn = fx[nxt], fy[nxt], ax[nxt], ay[nxt]
+    jx, jy = 0.5 * (lx + fxn), 0.5 * (ly + fyn)
+    gap = np.hypot(fxn - lx, fyn - ly)
+    cos_a = ax * axn + ay * ayn
+    tan_half = np.abs(ax * ayn - ay * axn) / np.maximum(1.0 + cos_a, _TINY)
+    rounding, half_gap = _ROUNDING_SHARE * gap, 0.5 * gap
+    margin_here = tan_half * (half + half_gap) + rounding                 # this end
+    margin_next = tan_half * (half[nxt] + half_gap) + rounding            # next start
     neighbour = nxt != index
     linked = neighbour & (part[nxt] == part) & (cos_a > _LINK_COS)
     # a free end gets ``slack`` beyond its last point; if another part of the object
@@ -253,11 +258,13 @@ def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     depth = np.where(fits, d_hi, 0.5 * (d_lo + d_hi))
     single = counts == 1
     cx[single] = depth[single] = 0.0
-    ccx = mx + cx * ax + depth * nx
-    ccy = my + cx * ay + depth * ny
+    centers = np.empty((k, 2))
+    ccx, ccy = centers[:, 0], centers[:, 1]
+    np.add(mx + cx * ax, depth * nx, out=ccx)
+    np.add(my + cx * ay, depth * ny, out=ccy)
     radii = np.sqrt(np.maximum.reduceat((px - ccx[owner]) ** 2 + (py - ccy[owner]) ** 2,
                                         starts))
-    return np.column_stack([ccx, ccy]), radii, half
+    return centers, radii, half
 
 
 def corners(px: np.ndarray, py: np.ndarray, starts: np.ndarray, ends: np.ndarray,

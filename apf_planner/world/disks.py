@@ -194,12 +194,24 @@ def _once_per_active_pair(chunks: Iterator[Tuple[np.ndarray, np.ndarray]],
         yield q[keep], g[keep]
 
 
-@functools.lru_cache(maxsize=4)
-def _upper_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
-    """Return (i, j) of every i < j < m, sorted by i then j (cached: M changes rarely)."""
-    i, j = np.triu_indices(m, 1)
+@functools.lru_cache(maxsize=2)
+def _lower_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
+    """Return (i, j) of every i < j < m, sorted by j then i (cached: built once)."""
+    j, i = np.tril_indices(m, -1)
     i.flags.writeable = j.flags.writeable = False
     return i, j
+
+
+def _upper_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return (i, j) of every i < j < m, sorted by j then i.
+
+    Sorted by j, the pairs of m disks are the first m (m - 1) / 2 pairs of any larger set:
+    one cached table of DENSE_MAX disks serves every m (slices, no copy).
+    """
+    i, j = _lower_pairs(max(int(m), DENSE_MAX))
+    count = m * (m - 1) // 2
+    return i[:count], j[:count]
 
 
 def _dense_pairs(centers: np.ndarray, radii: np.ndarray, margin: float,
@@ -213,7 +225,7 @@ def _dense_pairs(centers: np.ndarray, radii: np.ndarray, margin: float,
     dx, dy = x[i] - x[j], y[i] - y[j]
     reach = (radii[i] + radii[j]) + margin
     # Cheap squared test with slack first, then the exact hypot rule (as the grids do).
-    k = np.flatnonzero(dx * dx + dy * dy <= (reach * (1.0 + 1e-9)) ** 2)
+    k = ((dx * dx + dy * dy) <= (reach * (1.0 + 1e-9)) ** 2).nonzero()[0]
     k = k[np.hypot(dx[k], dy[k]) <= reach[k]]
     if k.size:
         yield i[k], j[k]
