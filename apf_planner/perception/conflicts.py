@@ -82,17 +82,18 @@ class Round:
                  join: float) -> None:
         """Compute the circles (slab rule, whole-object circles) and their conflicts."""
         m = len(p.x)
-        self.starts = starts = np.flatnonzero(p.is_start)
-        self.ends = ends = np.append(starts[1:], m)
+        self.starts = starts = p.is_start.nonzero()[0]
+        self.ends = ends = np.concatenate((starts[1:], [m]))
         self.counts = ends - starts
-        self.owner = np.repeat(np.arange(len(starts)), self.counts)
+        self.owner = np.cumsum(p.is_start) - 1       # p.is_start[0]: the first piece
         piece_part = p.part[starts]
         self.whole = whole = p.whole_at[starts]
         self.centers, self.radii, self.half = slab_circles(
             p.x, p.y, p.tx, p.ty, starts, ends, self.owner, piece_part, p.labels[starts],
             sensor, p.ring, SLACK_SHARE * join)
-        self.centers[whole] = p.whole_c[piece_part[whole]]
-        self.radii[whole] = p.whole_r[piece_part[whole]]
+        if np.count_nonzero(whole):
+            self.centers[whole] = p.whole_c[piece_part[whole]]
+            self.radii[whole] = p.whole_r[piece_part[whole]]
         self.pairs = overlapping_circles(self.centers, self.radii)
         near = np.logical_or.reduceat(p.robot_near, starts)
         self.robot_bad = (norm(self.centers - robot) <= self.radii + robot_radius) & ~near
@@ -123,15 +124,15 @@ class Round:
         starts, counts, whole, bad = self.starts, self.counts, self.whole, self.robot_bad
         p.whole_at[starts[(act | bad) & whole]] = False
         split = act & ~whole
-        if split.any():
+        if np.count_nonzero(split):
             p.is_start[split_points(p.x, p.y, starts, self.ends, self.owner, target,
                                     p.noise2, fit_tolerance)[split]] = True
         split = bad & ~whole
-        if split.any():
+        if np.count_nonzero(split):
             # cut into n equal parts, n = 2 r / (distance to the robot - robot_radius)
             room = np.minimum.reduceat(p.robot_dist, starts) - robot_radius
-            n = np.clip(np.ceil(2.0 * self.radii / np.maximum(room, _TINY)), _MIN_ROBOT_CUT,
-                        counts)
+            n = np.minimum(np.maximum(np.ceil(2.0 * self.radii / np.maximum(room, _TINY)),
+                                      _MIN_ROBOT_CUT), counts)
             n = np.where(split, n, 1).astype(int)
             piece = np.repeat(np.arange(len(starts)), n - 1)
             nth = np.arange(len(piece)) - np.repeat(np.cumsum(n - 1) - (n - 1), n - 1) + 1
@@ -143,11 +144,12 @@ def resolve(p: Pieces, sensor: np.ndarray, robot: np.ndarray, robot_radius: floa
     """Return the last round of the conflict rule: pieces re-cut until nothing conflicts."""
     for round_no in range(max_iterations + 1):
         now = Round(p, sensor, robot, robot_radius, join)
-        conflicts = np.count_nonzero(~now.pairs[2])
-        if (conflicts == 0 and not now.robot_bad.any()) or round_no == max_iterations:
+        conflicts = now.pairs[2].size - np.count_nonzero(now.pairs[2])
+        robot_bad = np.count_nonzero(now.robot_bad)
+        if (conflicts == 0 and not robot_bad) or round_no == max_iterations:
             break
         act, target = now.give_way(p)
-        if not (act.any() or now.robot_bad.any()):
+        if not (np.count_nonzero(act) or robot_bad):
             break
         now.cut(p, act, target, robot_radius, fit_tolerance)
     return now

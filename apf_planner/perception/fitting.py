@@ -65,8 +65,8 @@ def object_circles(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: n
 
     The fit is the algebraic (Kasa) least-squares circle of the centred points.
     """
-    ends = starts + counts
-    fx, fy, lx, ly = px[starts], py[starts], px[ends - 1], py[ends - 1]
+    last = starts + counts - 1
+    fx, fy, lx, ly = px[starts], py[starts], px[last], py[last]
     mx, my = 0.5 * (fx + lx), 0.5 * (fy + ly)
     cx, cy = lx - fx, ly - fy
     half = 0.5 * np.hypot(cx, cy)
@@ -98,12 +98,14 @@ def object_circles(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: n
     front = np.maximum.reduceat((mx[owner] - px) * nx[owner] + (my[owner] - py) * ny[owner],
                                 starts)
     depth = np.maximum(np.maximum(half, min_radius) - np.maximum(front, 0.0), 0.0)
-    ccx = np.where(round_, fit_x, mx + depth * nx)
-    ccy = np.where(round_, fit_y, my + depth * ny)
+    centers = np.empty((len(starts), 2))
+    ccx, ccy = centers[:, 0], centers[:, 1]
+    np.copyto(ccx, np.where(round_, fit_x, mx + depth * nx))
+    np.copyto(ccy, np.where(round_, fit_y, my + depth * ny))
     radius = np.sqrt(np.maximum.reduceat((px - ccx[owner]) ** 2 + (py - ccy[owner]) ** 2,
                                          starts))
     radius = np.where(round_, np.maximum(radius, rho), radius)
-    return np.column_stack([ccx, ccy]), radius, round_
+    return centers, radius, round_
 
 
 def along_object(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: np.ndarray,
@@ -130,7 +132,7 @@ def along_object(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: np.
     size = np.maximum(np.hypot(tx, ty), _TINY)
     tx /= size
     ty /= size
-    step = np.hypot(np.diff(qx), np.diff(qy))
+    step = np.hypot(qx[1:] - qx[:-1], qy[1:] - qy[:-1])
     step[labels[1:] != labels[:-1]] = 0.0
     arc = np.zeros(m)
     np.cumsum(step, out=arc[1:])
@@ -155,13 +157,15 @@ def parts_and_noise(px: np.ndarray, py: np.ndarray, labels: np.ndarray,
         return new, noise2
     same = labels[1:] == labels[:-1]
     new[1:] = ~same
-    dx, dy = np.diff(px), np.diff(py)
+    dx, dy = px[1:] - px[:-1], py[1:] - py[:-1]
     if m > 2:
         inner = same[:-1] & same[1:]
         ddx, ddy = dx[:-1] - dx[1:], dy[:-1] - dy[1:]
         noise2[1:-1] = np.where(inner, (ddx * ddx + ddy * ddy) * _NOISE_OF_BEND, 0.0)
     gap = np.where(same, np.hypot(dx, dy), np.inf)           # gap[i]: from point i to i + 1
-    near = np.minimum(np.append(np.inf, gap[:-1]), np.append(gap[1:], np.inf))
+    near = np.full(m - 1, np.inf)    # near[i]: the narrower of the gaps next to gap[i]
+    near[1:] = gap[:-1]
+    np.minimum(near[:-1], gap[1:], out=near[:-1])
     new[1:] |= np.isfinite(gap) & (gap > jump) & (gap > _JUMP_RATIO * near)
     return new, noise2
 
@@ -303,5 +307,6 @@ def split_points(px: np.ndarray, py: np.ndarray, starts: np.ndarray, ends: np.nd
     m = len(px)
     nearest = np.minimum.reduceat(
         np.where(dist <= np.minimum.reduceat(dist, starts)[owner], np.arange(m), m), starts)
-    nearest = np.clip(nearest, starts + counts // _MIDDLE, ends - counts // _MIDDLE)
-    return np.clip(np.where(is_corner, corner, nearest), starts + 1, ends - 1)
+    quarter = counts // _MIDDLE
+    nearest = np.minimum(np.maximum(nearest, starts + quarter), ends - quarter)
+    return np.minimum(np.maximum(np.where(is_corner, corner, nearest), starts + 1), ends - 1)

@@ -61,39 +61,43 @@ def cut_pieces(pts: np.ndarray, labels: np.ndarray, obj_starts: np.ndarray,
     m = len(pts)
     px, py = pts[:, 0].copy(), pts[:, 1].copy()
     along, tx, ty = along_object(px, py, obj_starts, obj_counts, labels)
-    order = np.argsort(labels * (2.0 * np.abs(along).max() + 1.0) + along, kind='stable')
-    spx, spy, along, tx, ty = px[order], py[order], along[order], tx[order], ty[order]
+    key = labels * (2.0 * np.abs(along).max() + 1.0) + along
+    if np.count_nonzero(key[1:] < key[:-1]):
+        order = np.argsort(key, kind='stable')
+        spx, spy, along, tx, ty = px[order], py[order], along[order], tx[order], ty[order]
+    else:                       # already in along order (a stable sort is the identity)
+        order, spx, spy = np.arange(m), px, py
     robot_dist = np.hypot(spx - robot[0], spy - robot[1])
     robot_near = robot_dist <= robot_radius
     local = np.where(robot_near, max_piece_length,
                      np.minimum(max_piece_length, robot_dist - robot_radius))
     units = np.zeros(m)
-    units[1:] = np.maximum(np.diff(along), 0.0) / np.maximum(local[1:], _TINY)
+    units[1:] = np.maximum(along[1:] - along[:-1], 0.0) / np.maximum(local[1:], _TINY)
     units[obj_starts] = 0.0
     units = np.cumsum(units)
     new_part, noise2 = parts_and_noise(spx, spy, labels, JUMP_SHARE * join)
     part = np.cumsum(new_part) - 1
-    part_starts = np.flatnonzero(new_part)
-    part_counts = np.diff(np.append(part_starts, m))
+    part_starts = new_part.nonzero()[0]
+    part_ends = np.concatenate((part_starts[1:], [m]))
+    part_counts = part_ends - part_starts
     whole_c, whole_r, round_ = object_circles(spx, spy, part_starts, part_counts, part,
                                               sensor, min_radius, max_fit_radius,
                                               fit_tolerance)
-    part_units = units[part_starts + part_counts - 1] - units[part_starts]
+    part_units = units[part_ends - 1] - units[part_starts]
     ring = closed and len(part_starts) == 1
     if ring:
         part_units = part_units + norm(pts[-1] - pts[0]) / max(local[-1], _TINY)
     whole_part = round_ | (whole_r <= np.minimum.reduceat(local, part_starts) / _SQRT2)
     n_pieces = np.where(whole_part, 1, np.maximum(1, np.ceil(part_units))).astype(int)
-    index = np.clip(np.floor((units - units[part_starts][part])
-                             * (n_pieces / np.maximum(part_units, _TINY))[part]),
-                    0, (n_pieces - 1)[part])
+    index = np.minimum(np.maximum(np.floor((units - units[part_starts][part])
+                                           * (n_pieces / np.maximum(part_units, _TINY))[part]),
+                                  0), (n_pieces - 1)[part])
     is_start = new_part.copy()
     is_start[1:] |= index[1:] != index[:-1]
     whole_at = is_start & whole_part[part]   # a whole part: its whole-object circle
-    starts = np.flatnonzero(is_start)      # pieces cut at their corners (not whole parts)
-    ends = np.append(starts[1:], m)
-    at, corner = corners(spx, spy, starts, ends,
-                         np.repeat(np.arange(len(starts)), ends - starts), noise2,
+    starts = is_start.nonzero()[0]         # pieces cut at their corners (not whole parts)
+    ends = np.concatenate((starts[1:], [m]))
+    at, corner = corners(spx, spy, starts, ends, np.cumsum(is_start) - 1, noise2,
                          fit_tolerance)
     is_start[at[corner & ~whole_at[starts]]] = True
     return Pieces(spx, spy, tx, ty, order, labels, part, noise2, robot_dist, robot_near,

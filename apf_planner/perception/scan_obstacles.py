@@ -223,9 +223,10 @@ def scan_to_obstacles(ranges: Sequence[float], angle_min: float, angle_increment
 
     join = max(float(cluster_tolerance), 2.0 * robot_radius)
     pts, beams, breaks, closed = objects(pts, beams, join, is_full_scan(r.size, increment))
-    obj_starts = np.concatenate([[0], np.flatnonzero(breaks) + 1])
-    obj_counts = np.diff(np.append(obj_starts, len(pts)))
-    labels = np.repeat(np.arange(len(obj_starts)), obj_counts)
+    obj_starts = np.concatenate(([0], breaks.nonzero()[0] + 1))
+    obj_counts = np.concatenate((obj_starts[1:], [len(pts)])) - obj_starts
+    labels = np.zeros(len(pts), dtype=int)
+    np.cumsum(breaks, out=labels[1:])
     segments = polylines(pts, breaks, closed, obj_starts, obj_counts)
 
     pieces = cut_pieces(pts, labels, obj_starts, obj_counts, closed, sensor, robot,

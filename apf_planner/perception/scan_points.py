@@ -61,13 +61,18 @@ def scan_points(ranges: np.ndarray, angle_min: float, increment: float, range_mi
                 radius: float) -> tuple:
     """Return the valid points (N, 2) and their beam indices (free-space, workspace rules)."""
     with np.errstate(invalid='ignore'):
-        beams = np.flatnonzero((ranges >= range_min) & (ranges < range_max))
+        beams = ((ranges >= range_min) & (ranges < range_max)).nonzero()[0]
     theta = (angle_min + yaw) + increment * beams
-    x = sensor[0] + ranges[beams] * np.cos(theta)
-    y = sensor[1] + ranges[beams] * np.sin(theta)
+    r = ranges[beams]
+    pts = np.empty((beams.size, 2))
+    x, y = pts[:, 0], pts[:, 1]
+    np.add(sensor[0], r * np.cos(theta), out=x)
+    np.add(sensor[1], r * np.sin(theta), out=y)
     dx, dy = x - center[0], y - center[1]
     inside = dx * dx + dy * dy <= radius * radius
-    return np.column_stack([x[inside], y[inside]]), beams[inside]
+    if np.count_nonzero(inside) == beams.size:
+        return pts, beams
+    return pts[inside], beams[inside]
 
 
 def bin_points(pts: np.ndarray, beams: np.ndarray, ranges: np.ndarray, n_beams: int,
@@ -84,32 +89,46 @@ def bin_points(pts: np.ndarray, beams: np.ndarray, ranges: np.ndarray, n_beams: 
     group = -(-int(n_beams) // int(max_bins))
     if group <= 1 or len(beams) == 0:
         return pts, beams, np.empty((0, 2, 2))
-    bins = beams // group
-    distance = ranges[beams]
-    order = np.lexsort((distance, bins))        # by bin, then range (ties: beam order)
-    bins, distance = bins[order], distance[order]
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = bins[1:] != bins[:-1]
-    kept = order[first]
-    return pts[kept], beams[kept], _covers(pts[order], bins, distance, first)
+    # one row per bin, one column per beam of the bin: its range, inf without a point; each
+    # row sorted by range (ties: beam order) with one small sort per row, not a global one
+    n_bins = -(-int(n_beams) // group)
+    table = np.full(n_bins * group, np.inf)
+    table[beams] = ranges[beams]
+    table = table.reshape(n_bins, group)
+    column = np.argsort(table, axis=1, kind='stable')
+    table = np.take_along_axis(table, column, axis=1)
+    valid = table < np.inf                       # the valid points, nearest first per row
+    point_of_beam = np.empty(n_bins * group, dtype=np.intp)
+    point_of_beam[beams] = np.arange(len(beams))
+    beam = column + (group * np.arange(n_bins))[:, None]
+    order = point_of_beam[beam[valid]]          # by bin, then range (ties: beam order)
+    kept = point_of_beam[beam[:, 0][valid[:, 0]]]    # the nearest point of every bin
+    return pts[kept], beams[kept], _covers(pts[order], table, valid)
 
 
-def _covers(pts: np.ndarray, bins: np.ndarray, distance: np.ndarray,
-            first: np.ndarray) -> np.ndarray:
-    """Cover segments of the layers of every bin (points sorted by bin, then range)."""
+def _covers(pts: np.ndarray, table: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """
+    Cover segments of the layers of every bin.
+
+    ``pts`` are the valid points sorted by bin, then range; ``table`` (bins, beams per bin)
+    their ranges in the same order, row by row (inf after the last point of a row).
+    """
     m = len(pts)
-    gap = np.diff(distance)
-    inner = np.flatnonzero(~first[1:] & (gap > 0.0))   # cut candidates: i | i + 1
-    # the MAX_LAYERS - 1 widest gaps of every bin cut it: rank the gaps within their bin
-    by_gap = inner[np.lexsort((-gap[inner], bins[inner]))]
-    new_bin = np.ones(len(by_gap), dtype=bool)
-    new_bin[1:] = bins[by_gap][1:] != bins[by_gap][:-1]
-    start = np.flatnonzero(new_bin)
-    rank = np.arange(len(by_gap)) - np.repeat(start, np.diff(np.append(start, len(by_gap))))
-    cut = first.copy()
-    cut[by_gap[rank < MAX_LAYERS - 1] + 1] = True
-    starts = np.flatnonzero(cut)
-    ends = np.append(starts[1:], m)
+    # the MAX_LAYERS - 1 widest gaps of every bin cut it (ties: the nearer gap first)
+    with np.errstate(invalid='ignore'):         # inf - inf after a row's last point
+        gap = table[:, 1:] - table[:, :-1]
+    candidate = valid[:, 1:] & (gap > 0.0)
+    by_gap = np.argsort(np.where(candidate, -gap, np.inf), axis=1, kind='stable')
+    rank = np.empty_like(by_gap)
+    np.put_along_axis(rank, by_gap, np.arange(by_gap.shape[1]), axis=1)
+    cut = np.zeros(table.shape, dtype=bool)
+    cut[:, 0] = True
+    cut[:, 1:] = candidate & (rank < MAX_LAYERS - 1)
+    first = np.zeros(table.shape, dtype=bool)
+    first[:, 0] = True
+    first = first[valid]
+    starts = cut[valid].nonzero()[0]
+    ends = np.concatenate((starts[1:], [m]))
     layer = np.repeat(np.arange(len(starts)), ends - starts)
     a, b = pts[starts], pts[ends - 1]
     need = np.maximum.reduceat(point_segment_distance(pts, a[layer], b[layer]), starts)
@@ -144,7 +163,7 @@ def objects(pts: np.ndarray, beams: np.ndarray, join: float, full: bool) -> tupl
 def polylines(pts: np.ndarray, breaks: np.ndarray, closed: bool, starts: np.ndarray,
               counts: np.ndarray) -> np.ndarray:
     """Return the polyline of every object as (S, 2, 2) segments (the object rule)."""
-    joined = np.flatnonzero(~breaks)
+    joined = (~breaks).nonzero()[0]
     single = starts[counts == 1]
     a = np.concatenate([joined, [len(pts) - 1] if closed else [], single]).astype(int)
     b = np.concatenate([joined + 1, [0] if closed else [], single]).astype(int)
