@@ -232,14 +232,29 @@ def _dense_pairs(centers: np.ndarray, radii: np.ndarray, margin: float,
 
 
 def _exact(x: np.ndarray, y: np.ndarray, radii: np.ndarray, margin: float, q: np.ndarray,
-           g: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """Keep the candidate pairs (q, g) that obey the exact rule, as (min, max)."""
-    dx, dy = x[q] - x[g], y[q] - y[g]
+           g: np.ndarray, index: Optional[np.ndarray] = None,
+           across: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Keep the candidate pairs (q, g) that obey the exact rule, as (min, max).
+
+    ``index`` (optional) maps the positions q, g to disk numbers (the sweep works on sorted
+    copies).  ``across`` (optional: ``x`` or ``y``) is tested first, |across_q - across_g|
+    <= reach: a necessary condition (the distance is at least that difference) that drops
+    most of a sweep's candidates, which lie side by side only along the sweep's axis, with
+    one difference instead of the squared distance; the pairs kept are the same.
+    """
     reach = (radii[q] + radii[g]) + margin
+    grown = reach * (1.0 + _SLACK)
+    if across is not None:
+        keep = (np.abs(across[q] - across[g]) <= grown).nonzero()[0]
+        q, g, reach, grown = q[keep], g[keep], reach[keep], grown[keep]
+    dx, dy = x[q] - x[g], y[q] - y[g]
     # Cheap squared test with slack first, then the exact hypot rule.
-    keep = np.flatnonzero(dx * dx + dy * dy <= (reach * (1.0 + _SLACK)) ** 2)
+    keep = (dx * dx + dy * dy <= grown ** 2).nonzero()[0]
     keep = keep[np.hypot(dx[keep], dy[keep]) <= reach[keep]]
     q, g = q[keep], g[keep]
+    if index is not None:
+        q, g = index[q], index[g]
     return np.minimum(q, g), np.maximum(q, g)
 
 
@@ -247,8 +262,9 @@ def _sweep(centers: np.ndarray, radii: np.ndarray, margin: float,
            active: Optional[np.ndarray]) -> Optional[list]:
     """Return the sweep's pair chunks, or None when it would test too many candidates."""
     m = radii.shape[0]
-    spread = np.ptp(centers, axis=0)
-    u = centers[:, 0 if spread[0] >= spread[1] else 1]
+    spread = centers.max(axis=0) - centers.min(axis=0)
+    axis = 0 if spread[0] >= spread[1] else 1
+    u = centers[:, axis]
     tiny = 1e-15 * float(np.abs(u).max()) + np.finfo(float).tiny
     half = (radii + 0.5 * margin) * (1.0 + _SLACK) + tiny
     order = np.argsort(u - half, kind='stable')
@@ -257,14 +273,15 @@ def _sweep(centers: np.ndarray, radii: np.ndarray, margin: float,
     rank = np.arange(1, m + 1)
     if int(np.sum(end - rank)) > SWEEP_CANDIDATES * m:
         return None
-    x, y = np.ascontiguousarray(centers[:, 0]), np.ascontiguousarray(centers[:, 1])
+    # sorted copies: candidates are positions in sweep order (neighbours in memory)
+    xs, ys, rs = centers[order, 0], centers[order, 1], radii[order]
+    live = None if active is None else active[order]
     found = []
-    for q, pos in _chunks(order, rank, end):
-        g = order[pos]
-        if active is not None:
-            keep = active[q] | active[g]
+    for q, g in _chunks(rank - 1, rank, end):
+        if live is not None:
+            keep = live[q] | live[g]
             q, g = q[keep], g[keep]
-        q, g = _exact(x, y, radii, margin, q, g)
+        q, g = _exact(xs, ys, rs, margin, q, g, index=order, across=ys if axis == 0 else xs)
         if q.size:
             found.append((q, g))
     return found
