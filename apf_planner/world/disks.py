@@ -69,6 +69,10 @@ DENSE_MAX = 200
 #: of about 100 candidates per disk; a wall of tiny circles across the axis gives hundreds.
 SWEEP_CANDIDATES = 96
 
+#: Disks in the cached table of the dense comparison's pairs (DENSE_MAX's default): smaller
+#: sets use a slice of it.
+_PAIR_TABLE = 200
+
 #: Grid cells per level are this many times finer than the largest reach in the level.
 _CELLS_PER_REACH = 2.0
 
@@ -207,9 +211,9 @@ def _upper_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
     Return (i, j) of every i < j < m, sorted by j then i.
 
     Sorted by j, the pairs of m disks are the first m (m - 1) / 2 pairs of any larger set:
-    one cached table of DENSE_MAX disks serves every m (slices, no copy).
+    one cached table of _PAIR_TABLE disks serves every m up to it (slices, no copy).
     """
-    i, j = _lower_pairs(max(int(m), DENSE_MAX))
+    i, j = _lower_pairs(max(int(m), _PAIR_TABLE))
     count = m * (m - 1) // 2
     return i[:count], j[:count]
 
