@@ -8,6 +8,7 @@ from hypothesis import assume, given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 
+from apf_planner.perception.pieces import cut_pieces
 from apf_planner.perception.scan_obstacles import (scan_to_obstacles, ScanObstacles,
                                                    segment_clearance)
 from apf_planner.sim.scan_simulation import simulate_scan
@@ -159,6 +160,20 @@ def test_a_box_comes_out_as_one_circle_around_the_whole_box(turn):
     assert len(obstacles.radii) == 1
     assert_points_covered(obstacles)
     assert covered_share(obstacles, inside, center - 0.5, center + 0.5) > 0.95
+
+
+def test_pieces_follow_the_object_not_the_beam_order():
+    # a straight wall whose beam order zigzags along it (range noise at a grazing angle
+    # swaps neighbours): the piece rule sorts the points along the object
+    x = np.linspace(0.0, 3.0, 61)
+    for k in (10, 30, 47):
+        x[k], x[k + 1] = x[k + 1], x[k]
+    pts = np.column_stack([x, np.ones_like(x)])
+    one = np.zeros(1, dtype=int)
+    pieces = cut_pieces(pts, np.zeros(61, dtype=int), one, one + 61, False,
+                        np.zeros(2), np.zeros(2), ROBOT_RADIUS, 0.4, 0.8, 0.05, 1.0, 0.03)
+    assert np.all(np.diff(pieces.x) > 0.0)
+    assert np.array_equal(pts[pieces.order, 0], pieces.x)
 
 
 def test_a_long_wall_becomes_a_row_of_bounded_circles():
