@@ -32,8 +32,9 @@ A scan's ranges as points and objects: the free-space, workspace, bin and object
   polyline of every object joins its consecutive points (a ring closed; an isolated point is
   a zero-length segment).
 
-Cost: O(n) memory and O(n log n) time in the n beams (one sort, for the bin rule), then
-O(B) with B <= max_bins points for everything after it.
+Cost: O(n) memory and O(n log g) time in the n beams (the bin rule sorts the g beams of each
+bin, one row of a (bins, g) table per bin), then O(B) with B <= max_bins points for
+everything after it.
 """
 
 from __future__ import annotations
