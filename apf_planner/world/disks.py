@@ -69,6 +69,10 @@ DENSE_MAX = 200
 #: of about 100 candidates per disk; a wall of tiny circles across the axis gives hundreds.
 SWEEP_CANDIDATES = 96
 
+#: Disks in the cached table of the dense comparison's pairs (DENSE_MAX's default): smaller
+#: sets use a slice of it.
+_PAIR_TABLE = 200
+
 #: Grid cells per level are this many times finer than the largest reach in the level.
 _CELLS_PER_REACH = 2.0
 
@@ -194,12 +198,24 @@ def _once_per_active_pair(chunks: Iterator[Tuple[np.ndarray, np.ndarray]],
         yield q[keep], g[keep]
 
 
-@functools.lru_cache(maxsize=4)
-def _upper_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
-    """Return (i, j) of every i < j < m, sorted by i then j (cached: M changes rarely)."""
-    i, j = np.triu_indices(m, 1)
+@functools.lru_cache(maxsize=2)
+def _lower_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
+    """Return (i, j) of every i < j < m, sorted by j then i (cached: built once)."""
+    j, i = np.tril_indices(m, -1)
     i.flags.writeable = j.flags.writeable = False
     return i, j
+
+
+def _upper_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return (i, j) of every i < j < m, sorted by j then i.
+
+    Sorted by j, the pairs of m disks are the first m (m - 1) / 2 pairs of any larger set:
+    one cached table of _PAIR_TABLE disks serves every m up to it (slices, no copy).
+    """
+    i, j = _lower_pairs(max(int(m), _PAIR_TABLE))
+    count = m * (m - 1) // 2
+    return i[:count], j[:count]
 
 
 def _dense_pairs(centers: np.ndarray, radii: np.ndarray, margin: float,
@@ -213,21 +229,36 @@ def _dense_pairs(centers: np.ndarray, radii: np.ndarray, margin: float,
     dx, dy = x[i] - x[j], y[i] - y[j]
     reach = (radii[i] + radii[j]) + margin
     # Cheap squared test with slack first, then the exact hypot rule (as the grids do).
-    k = np.flatnonzero(dx * dx + dy * dy <= (reach * (1.0 + 1e-9)) ** 2)
+    k = ((dx * dx + dy * dy) <= (reach * (1.0 + 1e-9)) ** 2).nonzero()[0]
     k = k[np.hypot(dx[k], dy[k]) <= reach[k]]
     if k.size:
         yield i[k], j[k]
 
 
 def _exact(x: np.ndarray, y: np.ndarray, radii: np.ndarray, margin: float, q: np.ndarray,
-           g: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """Keep the candidate pairs (q, g) that obey the exact rule, as (min, max)."""
-    dx, dy = x[q] - x[g], y[q] - y[g]
+           g: np.ndarray, index: Optional[np.ndarray] = None,
+           across: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Keep the candidate pairs (q, g) that obey the exact rule, as (min, max).
+
+    ``index`` (optional) maps the positions q, g to disk numbers (the sweep works on sorted
+    copies).  ``across`` (optional: ``x`` or ``y``) is tested first, |across_q - across_g|
+    <= reach: a necessary condition (the distance is at least that difference) that drops
+    most of a sweep's candidates, which lie side by side only along the sweep's axis, with
+    one difference instead of the squared distance; the pairs kept are the same.
+    """
     reach = (radii[q] + radii[g]) + margin
+    grown = reach * (1.0 + _SLACK)
+    if across is not None:
+        keep = (np.abs(across[q] - across[g]) <= grown).nonzero()[0]
+        q, g, reach, grown = q[keep], g[keep], reach[keep], grown[keep]
+    dx, dy = x[q] - x[g], y[q] - y[g]
     # Cheap squared test with slack first, then the exact hypot rule.
-    keep = np.flatnonzero(dx * dx + dy * dy <= (reach * (1.0 + _SLACK)) ** 2)
+    keep = (dx * dx + dy * dy <= grown ** 2).nonzero()[0]
     keep = keep[np.hypot(dx[keep], dy[keep]) <= reach[keep]]
     q, g = q[keep], g[keep]
+    if index is not None:
+        q, g = index[q], index[g]
     return np.minimum(q, g), np.maximum(q, g)
 
 
@@ -235,8 +266,9 @@ def _sweep(centers: np.ndarray, radii: np.ndarray, margin: float,
            active: Optional[np.ndarray]) -> Optional[list]:
     """Return the sweep's pair chunks, or None when it would test too many candidates."""
     m = radii.shape[0]
-    spread = np.ptp(centers, axis=0)
-    u = centers[:, 0 if spread[0] >= spread[1] else 1]
+    spread = centers.max(axis=0) - centers.min(axis=0)
+    axis = 0 if spread[0] >= spread[1] else 1
+    u = centers[:, axis]
     tiny = 1e-15 * float(np.abs(u).max()) + np.finfo(float).tiny
     half = (radii + 0.5 * margin) * (1.0 + _SLACK) + tiny
     order = np.argsort(u - half, kind='stable')
@@ -245,14 +277,15 @@ def _sweep(centers: np.ndarray, radii: np.ndarray, margin: float,
     rank = np.arange(1, m + 1)
     if int(np.sum(end - rank)) > SWEEP_CANDIDATES * m:
         return None
-    x, y = np.ascontiguousarray(centers[:, 0]), np.ascontiguousarray(centers[:, 1])
+    # sorted copies: candidates are positions in sweep order (neighbours in memory)
+    xs, ys, rs = centers[order, 0], centers[order, 1], radii[order]
+    live = None if active is None else active[order]
     found = []
-    for q, pos in _chunks(order, rank, end):
-        g = order[pos]
-        if active is not None:
-            keep = active[q] | active[g]
+    for q, g in _chunks(rank - 1, rank, end):
+        if live is not None:
+            keep = live[q] | live[g]
             q, g = q[keep], g[keep]
-        q, g = _exact(x, y, radii, margin, q, g)
+        q, g = _exact(xs, ys, rs, margin, q, g, index=order, across=ys if axis == 0 else xs)
         if q.size:
             found.append((q, g))
     return found
