@@ -55,6 +55,8 @@ apf_planner:
     odom_timeout: 0.5              # s (robot.source odometry)
     obstacle_timeout: 0.0          # s; 0.0 = off
     obstacle_sources: [markers]    # markers and/or scan
+    tracking:
+      enabled: true                # markers tracked by (ns, id): moving ones avoided by velocity
     scan:
       frame_id: base_scan
       offset: [0.0, 0.0, 0.0]      # x, y, yaw of the scan frame in the base frame

@@ -192,6 +192,12 @@ SPECS: tuple = (
                   'on scan); with both, the world is their union',
                   choices=tuple(s.value for s in ObstacleSource), read_only=True,
                   node_only=True),
+    ParameterSpec('tracking.enabled', BOOL, True,
+                  'Track the markers by (ns, id) across messages (their header stamps; unset: '
+                  'the receipt time): an obstacle the tracker reports moving is avoided with '
+                  'its velocity (predictive safety check, dynamic repulsion) and may cover the '
+                  'goal for a while (goal_covered, waited for); every other one is static at '
+                  'its newest position (off: all are)', read_only=True, node_only=True),
     ParameterSpec('scan.frame_id', STRING, 'base_scan',
                   'Frame of the LaserScan (no tf2: others are refused)', read_only=True,
                   node_only=True),

@@ -12,6 +12,10 @@ its clock (s), so every rule is tested without ROS.  The jobs are split:
   rule; here also the odometry stamp rule, which keeps odometry of another clock out of it);
 * stop_rules.py: when the robot must not move (the goal, odometry, stale, covered and
   enclosed rules, in that order), pure functions of the state;
+* tracks.py: the markers tracked across messages (``tracking.enabled``): the moving ones
+  leave the static world and go to the rollout with their velocities (its predictive safety
+  check and dynamic repulsion), each tick predicted to its time; a goal that only a moving
+  obstacle covers is accepted and waited for (goal_covered), not refused;
 * this module: the inputs, and the tick: the stop rules, else one step of the rollout, and
   the simulated plant moves.
 
@@ -33,7 +37,8 @@ import numpy as np
 from . import stop_rules
 from ..config.numbers import number, point as point_text
 from .pose_history import PoseHistory, STAMP_TOLERANCE, StampError
-from .world_model import WorldModel
+from .tracks import MarkerTracks
+from .world_model import OBSTACLE_PARAMETERS, WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..config.planner_config import PlannerConfig
 from ..perception.scan_obstacles import scan_to_obstacles
@@ -76,6 +81,8 @@ class Navigator:
         self.odometry: Optional[Pose2D] = None
         self._odometry_time: Optional[float] = None
         self.model = WorldModel(config, param_world)
+        #: The markers tracked across messages (tracks.py), None with tracking off.
+        self.tracks = MarkerTracks() if values.get('tracking.enabled') else None
         self._markers_time: Optional[float] = None
         self._scan_time: Optional[float] = None
         self._refused: Optional[str] = None
@@ -173,11 +180,38 @@ class Navigator:
         if self.goal is None:
             self.rollout, self._goal_refused = None, reason
 
-    def set_markers(self, centers, radii, now: float) -> None:
-        """Replace the marker obstacles (and the obstacles.* circles) by the newest message."""
+    def set_markers(self, centers, radii, now: float, keys=None, stamp: float = 0.0) -> None:
+        """
+        Replace the marker obstacles (and the obstacles.* circles) by the newest message.
+
+        ``keys`` (ns, id) and ``stamp`` (s, the newest header stamp; 0 = unset) feed the
+        tracker (tracks.py): its moving markers leave the static world.
+        """
         self._markers_time, self._refused = now, None
+        tracks = self.tracks
+        if tracks is not None:
+            if keys is None:
+                tracks.forget()
+            elif tracks.update(centers, radii, keys, stamp, now).any():
+                static = ~tracks.moving_mask
+                centers, radii = tracks.centers[static], tracks.radii[static]
         if self.model.set_markers(centers, radii):  # a re-sent, unchanged set costs nothing
             self._rebuild()
+
+    def moving(self, now: float):
+        """Return the moving marker obstacles at ``now`` (tracks.py), or None."""
+        return self.tracks.moving(now) if self.tracks is not None else None
+
+    def _track(self, now: float):
+        """Apply the tracks' expiry rule (moving markers back to static); return moving(now)."""
+        tracks = self.tracks
+        if tracks is None or not tracks.any_moving:
+            return None
+        if tracks.expire(now):
+            if self.model.set_markers(tracks.centers, tracks.radii):
+                self._rebuild()
+            return None
+        return tracks.moving(now)
 
     def refuse_obstacles(self, reason: str, now: float) -> None:
         """Stop until a usable obstacle message arrives (the newest was unusable)."""
@@ -301,6 +335,8 @@ class Navigator:
         """Apply an accepted parameter change; restart the plan only if it needs it."""
         self.config, self.values = config, dict(values)
         self.model.reconfigure(config, param_world, changed)
+        if self.tracks is not None and changed & OBSTACLE_PARAMETERS:
+            self.tracks.forget()  # the obstacles.* circles replaced the markers
         if changed - OUTPUT_PARAMETERS:
             self._rebuild()  # first: a goal of the same change is checked in the new world
         if 'goal' in changed:
@@ -334,7 +370,8 @@ class Navigator:
 
     def _step(self, now: float) -> Output:
         """Return the stop of the first stop rule that holds, else step the rollout once."""
-        stop = self._stop(now)
+        moving = self._track(now)
+        stop = self._stop(now) or self._moving_goal_stop(moving)
         if stop is not None:
             return self._hold(*stop)
         pose = self.pose
@@ -346,6 +383,8 @@ class Navigator:
         rollout = self.rollout
         if rollout.done:
             return self._hold(rollout.state, self._end_reason)
+        if moving is not None or rollout.moving is not None:
+            rollout.set_moving(moving)
         tick = rollout.step(pose)
         ended = tick.state.final
         if self.plant is not None and not ended:
@@ -370,6 +409,13 @@ class Navigator:
         self.hold()
         self.state, self.reason = state, reason
         return Output(STOP, state, reason)
+
+    def _moving_goal_stop(self, moving) -> Optional[tuple]:
+        """Return goal_covered while a moving obstacle covers the goal (stop_rules), or None."""
+        if moving is None:
+            return None
+        return stop_rules.moving_covered_rule(self.goal, moving, self.config.robot_radius,
+                                              self.tracks.moving_keys)
 
     def _stop(self, now: float) -> Optional[tuple]:
         """

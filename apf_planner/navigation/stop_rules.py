@@ -17,7 +17,11 @@ them in this order, the first that stops wins:
 * the enclosed rule: a point the planner starts from (the goal, the holonomic robot) inside
   the planning world's enclosing circle of overlapping obstacles (robot_covered,
   goal_covered).  The planning world was built for where the robot or the goal was then:
-  the Navigator rebuilds it once and asks again before it stops.
+  the Navigator rebuilds it once and asks again before it stops;
+* the moving-cover rule: a moving obstacle (navigation/tracks.py) on the goal, where it is
+  now: goal_covered, the robot holds and goes on when it has passed (a goal it covers is
+  accepted, not refused: it covers it only for a while).  A moving obstacle on the robot is
+  no stop: the rollout's predictive check lets the robot move out of its way.
 
 No rule changes anything: the Navigator, not a rule, rebuilds the world.
 """
@@ -30,6 +34,7 @@ import numpy as np
 
 from ..config.enums import ObstacleSource, State
 from ..world.free_space import FreeSpace
+from ..world.moving import MovingObstacles
 from ..world.world import World
 from ..config.numbers import point as point_text
 
@@ -101,3 +106,22 @@ def enclosed_rule(name: str, point, state: State, world: World) -> Optional[tupl
         return state, (f'the {name} {point_text(point)} is inside the enclosing circle of '
                        'overlapping obstacles')
     return None
+
+
+def moving_covered_rule(goal, moving: MovingObstacles, robot_radius: float,
+                        keys: Callable) -> Optional[tuple]:
+    """
+    Apply the moving-cover rule: a moving obstacle within its radius + robot_radius of the goal.
+
+    The goal's clearance to obstacle i is |g - c_i| - r_i - robot_radius (c_i where it is
+    now); at <= 0 a robot at the goal would touch it, as the covered rule's.  ``keys()``
+    names the obstacles (ns, id), called only when one covers the goal.
+    """
+    gaps = (np.hypot(moving.centers[:, 0] - goal[0], moving.centers[:, 1] - goal[1])
+            - moving.radii - robot_radius)
+    index = int(np.argmin(gaps))
+    if gaps[index] > 0.0:
+        return None
+    ns, marker_id = keys()[index]
+    return State.GOAL_COVERED, (f"the goal {point_text(goal)} is under moving obstacle (ns "
+                                f"'{ns}', id {marker_id}): waiting until it has passed")

@@ -239,6 +239,11 @@ class Tracker:
         """Return (T,) unique track ids; a reset gives a new one."""
         return self._ids.copy()
 
+    @property
+    def keys(self) -> list:
+        """Return (T,) the key of each track (None if unkeyed), row by row."""
+        return list(self._keys)
+
     def __len__(self) -> int:
         """Return the number of tracks."""
         return int(self._ids.size)

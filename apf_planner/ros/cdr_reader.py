@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import struct
-from typing import List, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -37,7 +37,8 @@ class UnsupportedEncoding(Exception):
     """A CDR encapsulation this module does not read (the caller deserializes instead)."""
 
 
-#: The fields of a marker that the obstacles use, as read from a message or its CDR.
+#: The fields of a marker that the obstacles use, as read from a message or its CDR (and its
+#: header stamp, MarkerColumns.stamps, for the tracker).
 FIELDS = ('frame_id', 'ns', 'id', 'type', 'action', 'x', 'y', 'scale_x', 'scale_y')
 #: At least this many markers before the columns are read at once (fewer: walked).
 COLUMNS_FROM = 8
@@ -86,18 +87,21 @@ class MarkerColumns:
     y: np.ndarray
     scale_x: np.ndarray
     scale_y: np.ndarray
+    #: header.stamp of every marker (s: sec + 1e-9 nanosec); None: not read (all 0).
+    stamps: Optional[np.ndarray] = None
 
     def __len__(self) -> int:
         """Return the number of markers."""
         return int(self.ids.size)
 
     @staticmethod
-    def from_rows(rows: Sequence[tuple]) -> 'MarkerColumns':
-        """Return the columns of one tuple of FIELDS per marker."""
+    def from_rows(rows: Sequence[tuple], stamps: Optional[Sequence[float]] = None
+                  ) -> 'MarkerColumns':
+        """Return the columns of one tuple of FIELDS per marker (and their stamps, s)."""
         if not rows:
             empty_i, empty_f = np.zeros(0, np.int64), np.zeros(0)
             return MarkerColumns(empty_i, [], empty_i, [], empty_i, empty_i, empty_i,
-                                 empty_f, empty_f, empty_f, empty_f)
+                                 empty_f, empty_f, empty_f, empty_f, empty_f)
         frames, ns, ids, types, actions, x, y, sx, sy = zip(*rows)
         frame_names, frame_codes = np.unique(np.array(frames, dtype=object),
                                              return_inverse=True)
@@ -105,7 +109,8 @@ class MarkerColumns:
         return MarkerColumns(frame_codes, list(frame_names), ns_codes, list(ns_names),
                              np.array(ids, np.int64), np.array(types, np.int64),
                              np.array(actions, np.int64), np.array(x, float),
-                             np.array(y, float), np.array(sx, float), np.array(sy, float))
+                             np.array(y, float), np.array(sx, float), np.array(sy, float),
+                             None if stamps is None else np.array(stamps, float))
 
     def rows(self) -> List[tuple]:
         """Return one tuple of FIELDS per marker (for tests and the per-marker reader)."""
@@ -143,6 +148,8 @@ class _Walker:
         self.u32 = struct.Struct(f'{self.order}I').unpack_from
         self.ints3 = struct.Struct(f'{self.order}iii').unpack_from
         self.doubles = struct.Struct(f'{self.order}10d').unpack_from
+        self.stamp = struct.Struct(f'{self.order}iI').unpack_from
+        self.last_stamp = 0.0  # header.stamp (s) of the marker walked last
         self._strings: dict = {}
 
     def marker(self, start: int) -> Tuple[tuple, _Layout]:
@@ -175,7 +182,10 @@ class _Walker:
                 pos = ((pos + 3) & ~7) + 4
             return pos + count * size
 
-        pos = ((start + 3) & ~3) + 8                         # header.stamp
+        pos = (start + 3) & ~3                               # header.stamp
+        sec, nanosec = self.stamp(data, pos)
+        self.last_stamp = sec + 1e-9 * nanosec
+        pos += 8
         frame_id, frame, pos = string(pos)                   # header.frame_id
         ns, ns_at, pos = string(pos)
         pos = (pos + 3) & ~3
@@ -217,16 +227,27 @@ def marker_rows(serialized: bytes) -> List[tuple]:
     Raise MessageError for a truncated or malformed message and UnsupportedEncoding for
     another encapsulation.
     """
+    return _walk(serialized)[0]
+
+
+def _walk(serialized: bytes) -> Tuple[List[tuple], List[float]]:
+    """Return (marker_rows, the header stamp (s) of every marker), walking the CDR."""
     walker = _Walker(bytes(serialized))
     try:
-        rows, pos = [], 8
+        rows, stamps, pos = [], [], 8
         for _ in range(_announced(walker.data, walker.u32)):
             fields, layout = walker.marker(pos)
             rows.append(fields)
+            stamps.append(walker.last_stamp)
             pos += layout.stride
     except (struct.error, IndexError) as error:
         raise MessageError('obstacles: truncated or malformed message') from error
-    return rows
+    return rows, stamps
+
+
+def _walked_columns(serialized: bytes) -> MarkerColumns:
+    """Return the MarkerColumns of a serialized MarkerArray walked marker by marker."""
+    return MarkerColumns.from_rows(*_walk(serialized))
 
 
 def marker_columns(serialized: bytes) -> MarkerColumns:
@@ -244,7 +265,7 @@ def marker_columns(serialized: bytes) -> MarkerColumns:
     try:
         count = _announced(data, walker.u32)
         if count < COLUMNS_FROM:
-            return MarkerColumns.from_rows(marker_rows(data))
+            return _walked_columns(data)
         _, first = walker.marker(8)
         layouts = [first]
         if first.stride % 8:
@@ -252,7 +273,7 @@ def marker_columns(serialized: bytes) -> MarkerColumns:
         columns = _read_columns(data, walker.order, count, layouts)
     except (struct.error, IndexError) as error:
         raise MessageError('obstacles: truncated or malformed message') from error
-    return columns if columns is not None else MarkerColumns.from_rows(marker_rows(data))
+    return columns if columns is not None else _walked_columns(data)
 
 
 def _read_columns(data: bytes, order: str, count: int, layouts: list):
@@ -305,7 +326,11 @@ def _read_columns(data: bytes, order: str, count: int, layouts: list):
         namespaces[g] = np.ascontiguousarray(block[:, cut[3]:cut[4]])
     frame_codes, frame_names = _codes(frames, group)
     ns_codes, ns_names = _codes(namespaces, group)
-    return MarkerColumns(frame_codes, frame_names, ns_codes, ns_names, **fields)
+    # header.stamp: the first 8 bytes of every marker (starts are 4-aligned), int32 + uint32
+    stamp = buffer[starts[:, None] + np.arange(8)[None, :]].copy()
+    stamps = stamp[:, :4].copy().view(i32)[:, 0] + 1e-9 * stamp[:, 4:].copy().view(u32)[:, 0]
+    return MarkerColumns(frame_codes, frame_names, ns_codes, ns_names, **fields,
+                         stamps=stamps.astype(float))
 
 
 def _codes(rows: list, group: np.ndarray) -> Tuple[np.ndarray, List[str]]:

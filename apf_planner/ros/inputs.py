@@ -102,7 +102,8 @@ class Inputs:
         if result.duplicates:
             self.get_logger().warning(f'obstacles: {result.duplicates} repeated (ns, id): the '
                                       'last of each is used (as RViz)', once=True)
-        self._node._navigator.set_markers(result.centers, result.radii, now)
+        self._node._navigator.set_markers(result.centers, result.radii, now, result.keys,
+                                          result.stamp)
         count = (len(result.radii), self._node._navigator.world.num_obstacles)
         log = self.get_logger().info if count != self._obstacle_count else \
             self.get_logger().debug

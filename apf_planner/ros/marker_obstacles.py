@@ -10,6 +10,8 @@ the complete set).  A repeated (ns, id) replaces the earlier marker (as RViz doe
 with another action or type, another frame, a position that is not finite or a scale that is
 not a positive finite diameter is dropped alone and named; the rest is used.  Every marker is
 judged at once with numpy; only a dropped one costs Python work (the sentence naming it).
+Each kept obstacle keeps its key (ns, id) and the message its newest header stamp, for the
+tracker (navigation/tracks.py): the same obstacle across messages, and when it was there.
 """
 
 from __future__ import annotations
@@ -30,17 +32,25 @@ def _message_columns(message: MarkerArray) -> MarkerColumns:
     """Return the MarkerColumns of a MarkerArray message."""
     return MarkerColumns.from_rows([
         (m.header.frame_id, m.ns, m.id, m.type, m.action, m.pose.position.x,
-         m.pose.position.y, m.scale.x, m.scale.y) for m in message.markers])
+         m.pose.position.y, m.scale.x, m.scale.y) for m in message.markers],
+        [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in message.markers])
 
 
 @dataclass
 class MarkerObstacles:
-    """The obstacles of one MarkerArray: the circles and what was dropped, marker by marker."""
+    """
+    The obstacles of one MarkerArray: the circles and what was dropped, marker by marker.
+
+    ``keys`` are the kept markers' (ns, id), row by row; ``stamp`` the newest header stamp
+    (s) of the kept markers, 0.0 when none is set.
+    """
 
     centers: np.ndarray
     radii: np.ndarray
     problems: list = field(default_factory=list)
     duplicates: int = 0
+    keys: list = field(default_factory=list)
+    stamp: float = 0.0
 
 
 def obstacles_from_markers(message: MarkerArray, frame_id: str) -> MarkerObstacles:
@@ -113,9 +123,14 @@ def obstacles_from_columns(columns: MarkerColumns, frame_id: str) -> MarkerObsta
     last = order[np.append(key_changes, True)] if order.size else order
     duplicates = obstacles.size - last.size
     kept = np.sort(obstacles[last[segment[last] == delete_all.sum()]])
+    names = columns.ns_names
+    keys = list(zip([names[code] for code in columns.ns_codes[kept].tolist()],
+                    columns.ids[kept].tolist()))
+    stamps = columns.stamps
+    stamp = float(stamps[kept].max()) if stamps is not None and kept.size else 0.0
     return MarkerObstacles(np.stack([x[kept], y[kept]], axis=1).astype(float).reshape(-1, 2),
                            0.5 * np.maximum(sx[kept], sy[kept]).astype(float), problems,
-                           int(duplicates))
+                           int(duplicates), keys, stamp)
 
 
 def _circle(frame: str, marker_type: int, action: int, x: float, y: float, sx: float,

@@ -305,7 +305,8 @@ class PlannerNode(LifecycleNode):
         now = self.get_clock().now().nanoseconds
         if now >= self._next_visualization or output.ended:
             self._next_visualization = now + int(1e9 / self._values['visualization_rate'])
-            self._visualization.publish(self._navigator, self._config, self._header())
+            self._visualization.publish(self._navigator, self._config, self._header(),
+                                        self._values['max_obstacles'])
 
     def _log_summary(self, output) -> None:
         rollout = self._navigator.rollout

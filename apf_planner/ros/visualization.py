@@ -5,8 +5,8 @@ The node's visualization: the MarkerArray of the world and of the moving parts.
 
 Two latched publishers share the ``markers`` topic: the world (the planner's obstacles, their
 influence discs, the scan's circles, the workspace) is published when it changes, at most at
-the visualization rate; the moving parts (robot, goal, force arrows, mode text) at the
-visualization rate.  A late subscriber (depth 2 or more) gets the last of both.  Markers that
+the visualization rate; the moving parts (robot, goal, force arrows, mode text, the tracked
+obstacles' velocity arrows) at the visualization rate.  A late subscriber (depth 2 or more) gets the last of both.  Markers that
 went away are deleted (DELETE with their ns and id).  At most MAX_DRAWN obstacles are drawn.
 Both arrays are written as CDR by numpy (cdr_writer.MarkerArrayWriter), not built from message
 objects: the control loop pays a fraction of a millisecond for them.
@@ -30,6 +30,10 @@ RING_POINTS = 48
 MAX_ARROW_LENGTH = 2.0
 #: Obstacles (and scan circles) drawn at most: a world of 10^4 costs the loop nothing.
 MAX_DRAWN = 500
+#: A track's velocity arrow is the way it goes in this time (s): 1 m long per m/s.
+TRACK_ARROW_SECONDS = 1.0
+#: The velocity arrows' colour (r, g, b, a): cyan, apart from the force arrows.
+TRACK_RGBA = (0.0, 0.8, 0.8, 1.0)
 
 
 def _ring(x: float, y: float, radius: float) -> np.ndarray:
@@ -82,7 +86,8 @@ def world_array(world, influence_distance: float, frame_id: str, workspace=None,
 
 
 def moving_array(position, goal, forces, mode_text: str, frame_id: str, stamp: tuple,
-                 yaw: float = 0.0, previous: frozenset = frozenset()) -> tuple:
+                 yaw: float = 0.0, previous: frozenset = frozenset(), tracks=None,
+                 max_tracks: int = MAX_DRAWN) -> tuple:
     """
     Return (the serialized MarkerArray of the moving parts, their (ns, id) keys).
 
@@ -90,7 +95,11 @@ def moving_array(position, goal, forces, mode_text: str, frame_id: str, stamp: t
     1 repulsive, 2 total; at most MAX_ARROW_LENGTH long) and the mode text, written as CDR
     (cdr_writer.MarkerArrayWriter), each stamped ``stamp`` (sec, nanosec).  ``goal`` and ``forces``
     may be None (no goal): those markers are then left out, as is an arrow whose force is not
-    finite.  ``previous`` (the keys of the last call) gives a DELETE for each that went away.
+    finite.  ``tracks`` (track ids, centres (M, 2), velocities (M, 2)) of the moving obstacles
+    gives one ARROW each in namespace ``tracks`` (id: the track's, so a reset track is a new
+    arrow), from its centre along its velocity for TRACK_ARROW_SECONDS, at most
+    ``max_tracks``.  ``previous`` (the keys of the last call) gives a DELETE for each that
+    went away (a track gone).
     """
     x, y = float(position[0]), float(position[1])
     q = quaternion_from_yaw(yaw)
@@ -115,6 +124,15 @@ def moving_array(position, goal, forces, mode_text: str, frame_id: str, stamp: t
             tip = (x + force[0], y + force[1], 0.0)
             parts.append(('forces', marker_id, Marker.ARROW, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
                           (0.04, 0.1, 0.1), rgba, np.array([(x, y, 0.0), tip]), ''))
+    if tracks is not None:
+        ids, centers, velocities = tracks
+        tips = centers + TRACK_ARROW_SECONDS * velocities
+        for track, (cx, cy), (tx, ty) in zip(ids[:max_tracks].tolist(),
+                                             centers[:max_tracks].tolist(),
+                                             tips[:max_tracks].tolist()):
+            parts.append(('tracks', track % 2 ** 31, Marker.ARROW,
+                          (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), (0.05, 0.12, 0.12), TRACK_RGBA,
+                          np.array([(cx, cy, 0.0), (tx, ty, 0.0)]), ''))
     keys = frozenset((ns, marker_id) for ns, marker_id, *_ in parts)
     writer = MarkerArrayWriter()
     for ns, marker_id in sorted(previous - keys):
@@ -148,11 +166,12 @@ class MarkerPublisher:
         self.world_publisher.publish(data)
 
     def publish_moving(self, position, goal, forces, mode_text: str, header: Header,
-                       yaw: float = 0.0) -> None:
+                       yaw: float = 0.0, tracks=None, max_tracks: int = MAX_DRAWN) -> None:
         """Publish the moving parts' markers, moving_array (and DELETE those that went away)."""
         data, self._moving_keys = moving_array(
             position, goal, forces, mode_text, header.frame_id,
-            (header.stamp.sec, header.stamp.nanosec), yaw, self._moving_keys)
+            (header.stamp.sec, header.stamp.nanosec), yaw, self._moving_keys, tracks,
+            max_tracks)
         self.moving_publisher.publish(data)
 
 
@@ -175,8 +194,8 @@ class Visualization:
         """Return the path and marker publishers, for the node to destroy."""
         return (self.path_publisher, *self.markers.publishers)
 
-    def publish(self, navigator, config, header: Header) -> None:
-        """Publish the path, the world if it changed, and the moving parts."""
+    def publish(self, navigator, config, header: Header, max_tracks: int = MAX_DRAWN) -> None:
+        """Publish the path, the world if it changed, and the moving parts (tracks too)."""
         rollout = navigator.rollout
         points = rollout.points if rollout is not None else []
         self.path_publisher.publish(serialized_path(points, header.stamp.sec,
@@ -198,5 +217,7 @@ class Visualization:
             navigator.world.clearance(np.asarray(pose.position)) > 0.0 else None
         state = navigator.state.value
         mode = state if planner is None else f'{state} ({planner.mode.value}, k = {planner.k:g})'
+        tracks = navigator.tracks
+        drawn = tracks.drawn() if tracks is not None and tracks.any_moving else None
         self.markers.publish_moving(pose.position, navigator.goal, forces, mode, header,
-                                    pose.yaw)
+                                    pose.yaw, drawn, max_tracks)
