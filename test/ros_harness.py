@@ -190,11 +190,11 @@ class Probe:
 
     def send_obstacles(self, obstacles, frame_id: str = 'map',
                        marker_type: int = Marker.CYLINDER, delete_all_first: bool = False,
-                       bad_index=None):
+                       bad_index=None, stamp=None):
         """Publish a latched obstacle set [(x, y, radius), ...].
 
         ``frame_id`` and ``marker_type`` apply to every marker, or only to the marker
-        ``bad_index`` when it is given.
+        ``bad_index`` when it is given.  ``stamp`` (s) stamps every marker's header (else 0).
         """
         markers = [Marker(action=Marker.DELETEALL)] if delete_all_first else []
         for i, (x, y, radius) in enumerate(obstacles):
@@ -202,6 +202,10 @@ class Probe:
             marker = Marker(ns='obstacles', id=i, type=marker_type if odd else Marker.CYLINDER,
                             action=Marker.ADD)
             marker.header.frame_id = frame_id if odd else 'map'
+            if stamp is not None:
+                nanoseconds = int(round(stamp * 1e9))
+                marker.header.stamp.sec, marker.header.stamp.nanosec = divmod(nanoseconds,
+                                                                              10 ** 9)
             marker.pose.position.x, marker.pose.position.y = float(x), float(y)
             marker.pose.orientation.w = 1.0
             marker.scale.x = marker.scale.y = 2.0 * float(radius)
@@ -333,13 +337,15 @@ class ObstaclePlayer:
     ``trajectory(t)`` returns [(x, y, radius), ...] (the same ns and ids in every message) for
     t seconds after ``start()`` (t = 0 until then).  Each message is recorded with the time of
     the probe's clock when it was published, so that a test can interpolate where every
-    obstacle really was at any stamp (``position_at``).
+    obstacle really was at any stamp (``position_at``).  ``stamped``: every marker's header
+    carries that time (else its stamp is 0, unset).
     """
 
-    def __init__(self, probe: 'Probe', trajectory, rate: float = 25.0):
+    def __init__(self, probe: 'Probe', trajectory, rate: float = 25.0, stamped: bool = False):
         """Publish the obstacles at t = 0 at once, then every 1 / ``rate`` s."""
         self.probe = probe
         self.trajectory = trajectory
+        self.stamped = stamped
         self.samples = []  # (clock time s, [(x, y, radius), ...])
         self._started = None
         self._publish()
@@ -362,7 +368,7 @@ class ObstaclePlayer:
         obstacles = [tuple(map(float, o)) for o in
                      self.trajectory(0.0 if self._started is None else now - self._started)]
         self.samples.append((now, obstacles))
-        self.probe.send_obstacles(obstacles)
+        self.probe.send_obstacles(obstacles, stamp=now if self.stamped else None)
 
     def position_at(self, index: int, times):
         """Return the (N, 2) positions of obstacle ``index`` at ``times`` (interpolated)."""

@@ -71,3 +71,27 @@ def test_the_moving_parts_that_went_away_are_deleted():
                                    previous=keys)[0])
     assert sorted((m.ns, m.id) for m in markers if m.action == Marker.DELETE) == [
         ('forces', 0), ('forces', 1), ('forces', 2), ('goal', 0)]
+
+
+def test_each_moving_track_is_an_arrow_along_its_velocity_and_a_gone_one_is_deleted():
+    tracks = (np.array([4, 9]), np.array([[1.0, 2.0], [3.0, -1.0]]),
+              np.array([[0.5, 0.0], [0.0, -1.5]]))
+    data, keys = moving_array((0.0, 0.0), None, None, 'moving', 'map', (0, 0), tracks=tracks)
+    arrows = {m.id: m for m in decoded(data) if m.ns == 'tracks'}
+    assert sorted(arrows) == [4, 9] and {('tracks', 4), ('tracks', 9)} <= keys
+    assert all(m.type == Marker.ARROW and m.action == Marker.ADD for m in arrows.values())
+    tail, tip = arrows[9].points
+    assert (tail.x, tail.y, tip.x - tail.x, tip.y - tail.y) == pytest.approx((3.0, -1.0, 0.0,
+                                                                              -1.5))
+    data, _ = moving_array((0.0, 0.0), None, None, 'moving', 'map', (0, 0), previous=keys,
+                           tracks=tuple(a[1:] for a in tracks))
+    markers = [(m.ns, m.id, m.action) for m in decoded(data) if m.ns == 'tracks']
+    assert markers == [('tracks', 4, Marker.DELETE), ('tracks', 9, Marker.ADD)]
+
+
+def test_at_most_max_tracks_arrows_are_drawn():
+    n = 30
+    tracks = (np.arange(n), np.zeros((n, 2)), np.ones((n, 2)))
+    data, _ = moving_array((0.0, 0.0), None, None, 'moving', 'map', (0, 0), tracks=tracks,
+                           max_tracks=7)
+    assert sum(m.ns == 'tracks' for m in decoded(data)) == 7

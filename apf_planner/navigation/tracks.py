@@ -10,7 +10,9 @@ marker, which obstacle the planner may treat as moving.  The rules:
 - the stamp rule: a message's time is the newest header stamp of its markers, or its
   receipt time when no marker sets one (a stamp of 0 is "unset" in ROS); the tracker drops
   an update whose time is not newer than the last (its rule 2: a repeat, a stamp going
-  backwards), and then no marker of that message is moving (the split rule).
+  backwards), and then no marker of that message is moving (the split rule), unless the
+  message is the previous one again (the same keys, circles and stamp: a re-sent set), which
+  changes nothing.
 - the split rule: a marker is *moving* when the tracker took its message and reports a
   velocity for its track (rule 6 of the tracker: confirmed, certain, significant; never above
   its physical limit).  Every other marker, a new, unconfirmed, reset (an id that jumped),
@@ -70,13 +72,17 @@ class MarkerTracks:
         The message's circles, their keys (ns, id) and its newest stamp (s, 0 if unset),
         received at ``now``: the stamp and split rules.
         """
-        self.centers = np.asarray(centers, dtype=float).reshape(-1, 2)
-        self.radii = np.asarray(radii, dtype=float).reshape(-1)
-        self.keys = list(keys)
+        centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+        radii = np.asarray(radii, dtype=float).reshape(-1)
+        keys = list(keys)
         time = float(stamp) if stamp else float(now)
+        if (stamp and time == self._time and keys == self.keys
+                and np.array_equal(centers, self.centers) and np.array_equal(radii, self.radii)):
+            return self.moving_mask  # the previous message again: nothing new
+        self.centers, self.radii, self.keys = centers, radii, keys
         tracker = self.tracker
         dropped = tracker.dropped_updates
-        tracker.update(time, self.centers, self.radii, self.keys)
+        tracker.update(time, centers, radii, keys)
         self.moving_mask = np.zeros(self.radii.size, dtype=bool)
         self._rows = np.zeros(0, dtype=np.int64)
         if tracker.dropped_updates != dropped:
