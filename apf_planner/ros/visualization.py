@@ -6,10 +6,11 @@ The node's visualization: the MarkerArray of the world and of the moving parts.
 Two latched publishers share the ``markers`` topic: the world (the planner's obstacles, their
 influence discs, the scan's circles, the workspace) is published when it changes, at most at
 the visualization rate; the moving parts (robot, goal, force arrows, mode text, the tracked
-obstacles' velocity arrows) at the visualization rate.  A late subscriber (depth 2 or more) gets the last of both.  Markers that
-went away are deleted (DELETE with their ns and id).  At most MAX_DRAWN obstacles are drawn.
-Both arrays are written as CDR by numpy (cdr_writer.MarkerArrayWriter), not built from message
-objects: the control loop pays a fraction of a millisecond for them.
+obstacles' velocity arrows) at the visualization rate.  A late subscriber (depth 2 or more)
+gets the last of both.  Markers that went away are deleted (DELETE with their ns and id).
+At most MAX_DRAWN obstacles are drawn.  Both arrays are written as CDR by numpy
+(cdr_writer.MarkerArrayWriter), not built from message objects: the control loop pays a
+fraction of a millisecond for them.
 """
 
 from __future__ import annotations
