@@ -78,6 +78,36 @@ def test_markers_alike_keep_their_namespaces_and_frames_apart(monkeypatch):
     assert cdr.marker_columns(serialized).rows() == decoded_rows(serialized)
 
 
+def stamped(markers: list) -> list:
+    """Give every marker its own header stamp (sec may be negative, nanosec < 10^9)."""
+    for i, m in enumerate(markers):
+        m.header.stamp.sec, m.header.stamp.nanosec = 1000 * i - 3, 123456789 * (i % 8)
+    return markers
+
+
+def decoded_stamps(serialized: bytes) -> list:
+    """The header stamps (s) of every marker as rclpy decodes them."""
+    return [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+            for m in deserialize_message(serialized, MarkerArray).markers]
+
+
+@pytest.mark.parametrize('ns, count', [('obstacles', 20), ('ob', 20), ('o', 3)],
+                         ids=['columns', 'alternating columns', 'walked'])
+def test_the_header_stamps_are_read_as_rclpy_decodes_them(ns, count):
+    markers = stamped([marker(i, -i, ns=ns, marker_id=i) for i in range(count)])
+    serialized = serialize_message(MarkerArray(markers=markers))
+    assert cdr.marker_columns(serialized).stamps.tolist() == pytest.approx(
+        decoded_stamps(serialized), abs=1e-9)
+
+
+def test_the_header_stamps_of_markers_walked_one_by_one_are_read(monkeypatch):
+    markers = stamped([marker(i, -i, ns='n' * (i % 3), marker_id=i) for i in range(12)])
+    serialized = serialize_message(MarkerArray(markers=markers))
+    monkeypatch.setattr(cdr, '_read_columns', lambda *args: None)
+    assert cdr.marker_columns(serialized).stamps.tolist() == pytest.approx(
+        decoded_stamps(serialized), abs=1e-9)
+
+
 def unterminate(serialized: bytes, text: bytes, index: int) -> bytes:
     """Overwrite the NUL after the ``index``-th occurrence of ``text`` + NUL with an X."""
     data, at = bytearray(serialized), -1

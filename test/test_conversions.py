@@ -144,7 +144,7 @@ def is_obstacle(m: Marker) -> bool:
 
 
 def model(markers) -> tuple:
-    """Return (circles, indices named in problems, duplicates) by the module's rules."""
+    """Return (circles, indices named in problems, duplicates, keys) by the module's rules."""
     kept, named, duplicates = {}, [], 0
     for index, m in enumerate(markers):
         if m.action == Marker.DELETEALL:
@@ -158,16 +158,29 @@ def model(markers) -> tuple:
             duplicates += key in kept
             kept.pop(key, None)
             kept[key] = (m.pose.position.x, m.pose.position.y, max(m.scale.x, m.scale.y) / 2)
-    return list(kept.values()), named, duplicates
+    return list(kept.values()), named, duplicates, list(kept)
 
 
 # ------------------------------------------------------------------ obstacles_from_markers
+def test_the_stamp_is_the_newest_of_the_kept_markers_and_zero_when_none_is_set():
+    def at(seconds, **fields):
+        return marker(more={'stamp': Time(sec=seconds)}, **fields)
+
+    markers = [at(7, marker_id=1), at(9, marker_id=2), at(30, marker_type=Marker.ARROW),
+               at(8, marker_id=1)]
+    result = marker_obstacles.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
+    assert (result.keys, result.stamp) == ([('', 2), ('', 1)], 9.0)  # the ARROW is dropped
+    unset = marker_obstacles.obstacles_from_markers(MarkerArray(markers=[marker()]), FRAME)
+    assert unset.stamp == 0.0
+
+
 @SETTINGS
 @given(st.lists(ANY, max_size=8))
 def test_every_marker_is_judged_by_the_rules_and_nothing_else_escapes(markers):
     result = marker_obstacles.obstacles_from_markers(MarkerArray(markers=markers), FRAME)
-    expected, named, duplicates = model(markers)
+    expected, named, duplicates, keys = model(markers)
     assert circles(result) == expected
+    assert result.keys == keys  # each kept circle's (ns, id), for the tracker
     assert len(result.problems) == len(named)
     for index, problem in zip(named, result.problems):
         assert problem.startswith(label(index, markers[index]) + ':')
@@ -279,6 +292,7 @@ def test_the_cdr_reader_agrees_with_the_decoded_message(markers, more):
     np.testing.assert_array_equal(fast.centers, slow.centers)
     np.testing.assert_array_equal(fast.radii, slow.radii)
     assert (fast.problems, fast.duplicates) == (slow.problems, slow.duplicates)
+    assert (fast.keys, fast.stamp) == (slow.keys, pytest.approx(slow.stamp, abs=1e-9))
 
 
 @SERIALIZED
