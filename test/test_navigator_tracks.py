@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from apf_planner.config.enums import State
-from apf_planner.navigation.tracks import MarkerTracks
+from apf_planner.navigation.tracks import MarkerTracks, REPREDICT_S
 from apf_planner.perception.kalman import MAX_OBSTACLE_SPEED
 from apf_planner.perception.tracking import MAX_GAP_S
 from apf_planner.world.world import InvalidWorldError
@@ -253,3 +253,17 @@ def test_the_split_is_by_key_whatever_the_order_of_the_markers():
                              [k for _, _, k in obstacles], t, t)
     assert mask.tolist() == [True, False]  # i = SETTLE - 1 is odd: the walker first
     assert tracks.moving_keys() == [('people', 7)]
+
+
+def test_a_moving_obstacle_is_predicted_to_the_time_asked_at_most_every_repredict_s():
+    nav = empty_room()
+    for i in range(SETTLE):
+        send(nav, i * PERIOD, [walker(i * PERIOD)])
+    last = (SETTLE - 1) * PERIOD
+    later = nav.moving(last + 0.2)
+    np.testing.assert_allclose(later.centers[0], walker(last + 0.2)[0], atol=0.02)
+    assert nav.moving(last + 0.2 + 0.5 * REPREDICT_S) is later  # not predicted again yet
+    again = nav.moving(last + 0.2 + REPREDICT_S)
+    assert again is not later
+    np.testing.assert_allclose(again.centers[0], walker(last + 0.2 + REPREDICT_S)[0],
+                               atol=0.02)

@@ -383,7 +383,7 @@ class Navigator:
         rollout = self.rollout
         if rollout.done:
             return self._hold(rollout.state, self._end_reason)
-        if moving is not None or rollout.moving is not None:
+        if moving is not rollout.moving:  # a new prediction (tracks.py), or none now
             rollout.set_moving(moving)
         tick = rollout.step(pose)
         ended = tick.state.final

@@ -20,9 +20,10 @@ marker, which obstacle the planner may treat as moving.  The rules:
   without tracking.  So walls never move, and an uncertain track is never treated less
   conservatively than a static obstacle where it was last seen.
 - the prediction rule: a moving obstacle is at its newest measured centre plus its velocity
-  times the time since its message (tracker.predict), with the tracker's radius (the
+  times the time since its message (as tracker.predict), with the tracker's radius (the
   largest of its recent ones); the rollout then predicts it at constant velocity
-  (world/moving.py).
+  (world/moving.py).  The set is predicted again at most every REPREDICT_S (between two,
+  the rollout's set is at most that old).
 - the expiry rule: when no message was taken for more than the tracker's max_gap_s, every
   marker is static again (a publisher that died leaves its obstacles where they were last
   seen, not moving on by a guess).
@@ -40,6 +41,11 @@ import numpy as np
 
 from ..perception.tracking import Tracker, TrackerConfig
 from ..world.moving import MovingObstacles
+
+#: s: the moving set is predicted again at most this often: at the tracker's 3 m/s limit an
+#: obstacle moves 1.5 cm in it, well inside the predictive check's 0.1 m margin, and a
+#: 1 kHz control loop predicts 200 times a second, not 1000.
+REPREDICT_S = 0.005
 
 
 class MarkerTracks:
@@ -59,6 +65,8 @@ class MarkerTracks:
         self.moving_mask = np.zeros(0, dtype=bool)
         self._rows = np.zeros(0, dtype=np.int64)  # tracker rows of the moving markers
         self._time = -math.inf                    # the newest message's time (the stamp rule)
+        self._moving = None                       # (centres, velocities, radii) of the rows
+        self._predicted = (-math.inf, None)       # (time, MovingObstacles) predicted last
 
     @property
     def any_moving(self) -> bool:
@@ -85,6 +93,7 @@ class MarkerTracks:
         tracker.update(time, centers, radii, keys)
         self.moving_mask = np.zeros(self.radii.size, dtype=bool)
         self._rows = np.zeros(0, dtype=np.int64)
+        self._predicted = (-math.inf, None)
         if tracker.dropped_updates != dropped:
             return self.moving_mask  # the tracker does not describe this message
         self._time = time
@@ -99,7 +108,9 @@ class MarkerTracks:
             rows = np.fromiter((row_of[key] for key in self.keys), dtype=np.int64,
                                count=len(self.keys))
         self.moving_mask = np.any(velocities[rows] != 0.0, axis=1)
-        self._rows = rows[self.moving_mask]
+        self._rows = rows = rows[self.moving_mask]
+        # every keyed track was hit at this message's time: the prediction starts there
+        self._moving = (tracker.positions[rows], velocities[rows], tracker.radii[rows])
         return self.moving_mask
 
     def expire(self, now: float) -> bool:
@@ -116,12 +127,16 @@ class MarkerTracks:
 
     def moving(self, now: float) -> Optional[MovingObstacles]:
         """Return the moving obstacles at ``now`` (the prediction rule), None if there are none."""
-        rows = self._rows
-        if not rows.size:
+        if not self._rows.size:
             return None
-        tracker = self.tracker
-        return MovingObstacles(tracker.predict(0.0, now)[rows], tracker.velocities[rows],
-                               tracker.radii[rows])
+        last, predicted = self._predicted
+        if predicted is not None and 0.0 <= now - last < REPREDICT_S:
+            return predicted
+        centers, velocities, radii = self._moving
+        predicted = MovingObstacles(centers + max(now - self._time, 0.0) * velocities,
+                                    velocities, radii)
+        self._predicted = (now, predicted)
+        return predicted
 
     def moving_keys(self) -> list:
         """Return the (ns, id) of the moving markers, in the order of ``moving``."""

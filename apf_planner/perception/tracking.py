@@ -71,7 +71,6 @@ import math
 from typing import Hashable, Optional, Sequence, Union
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from . import kalman
 from .kalman import (ACCEL_PSD, MAX_OBSTACLE_SPEED, MEASUREMENT_SIGMA, P11, STATE_ROWS, VX, VY,
@@ -346,6 +345,8 @@ class Tracker:
         """Return the admissible pairs of least total d2 among ``rows`` x ``cols``."""
         if rows.size == 0 or cols.size == 0:
             return rows[:0], cols[:0]
+        # imported here: a keyed tracker (the node's markers) never loads scipy (~40 MB RSS)
+        from scipy.optimize import linear_sum_assignment
         ok = ok[rows][:, cols]
         big = self.config.gate_chi2 * (min(ok.shape) + 1.0)  # more than any admissible set
         t, d = linear_sum_assignment(np.where(ok, d2[rows][:, cols], big))
