@@ -3,7 +3,7 @@
 """
 CrowdNav's circle crossing through the node's topics: the humans as stamped markers at 20 Hz.
 
-    python -m benchmarks.crowd_node [--cases 5] [--first 0] [--tracking on off]
+    python -m benchmarks.crowd_node [--cases 5] [--first 0] [--tracking on off] [--core]
                                     [--out benchmarks/results/crowd_node.md]
 
 Each case is CrowdNav's test case i (apf_planner/sim/crowd.py: seed 1000 + i, 5 ORCA humans,
@@ -19,11 +19,16 @@ goal, success = ``reached`` within the time limit (25 s; CrowdNav's timeout once
 else timeout.  The time is the node's reach time from the goal's send.  DDS on this machine
 (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), in ROS_DOMAIN_ID if set, else a domain of its own.
 Wall-clock driven: a loaded machine delays the node's ticks and the figures with them.
+
+``--core``: the same cases through the node's core in-process (navigation/navigator.py, no
+ROS): one markers message per tick at the tick's time, stamped, the simulated robot, the same
+scoring on the robot's poses (simulated time: fast, deterministic).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import math
 from pathlib import Path
@@ -168,7 +173,47 @@ def run_case(case: int, tracking: bool, scenario_kind: str = 'circle') -> dict:
     stamps = np.array([o[0] for o in odom]) - started
     poses = np.array([o[1:] for o in odom])
     keep = stamps >= 0.0
-    stamps, poses = stamps[keep], poses[keep]
+    return _score(case, tracking, scenario, times, positions, stamps[keep], poses[keep],
+                  reached_at, states[seen:])
+
+
+def run_core(case: int, tracking: bool, scenario_kind: str = 'circle') -> dict:
+    """Run one case through an in-process Navigator (--core); the result as run_case's."""
+    from apf_planner.config.enums import State
+    from apf_planner.navigation.navigator import Navigator
+    from apf_planner.ros.node_parameters import check_node_parameters
+    from apf_planner.config.params_file import load_params_file
+
+    scenario, times, positions = human_motion(case, scenario_kind)
+    radii = np.asarray(scenario.human_radii, dtype=float)
+    with tempfile.TemporaryDirectory() as directory:
+        values = load_params_file(str(write_params(Path(directory), scenario, tracking)))
+    config, node_values, param_world = check_node_parameters(values)
+    navigator = Navigator(config, node_values, param_world)
+    keys = [('humans', h) for h in range(len(radii))]
+    navigator.set_markers(humans_at(times, positions, 0.0)[0], radii, 0.0, keys, 0.0)
+    navigator.set_goal(tuple(map(float, scenario.robot_goal)))
+    period = config.period
+    stamps, poses, states, reached_at = [0.0], [navigator.pose.position], [], None
+    for i in range(int(TIME_LIMIT / period) + 2):
+        t = i * period
+        navigator.set_markers(humans_at(times, positions, t)[0], radii, t, keys, t)
+        out = navigator.tick(t)
+        stamps.append(t + period)
+        poses.append(navigator.pose.position)
+        if not states or states[-1] != out.state.value:
+            states.append(out.state.value)
+        if out.state is State.REACHED:
+            reached_at = t
+            break
+    return _score(case, tracking, scenario, times, positions, np.array(stamps),
+                  np.array(poses), reached_at, states)
+
+
+def _score(case, tracking, scenario, times, positions, stamps, poses, reached_at,
+           states) -> dict:
+    """Return the case's status, time and smallest gap from the robot's stamped poses."""
+    radii = np.asarray(scenario.human_radii, dtype=float)
     fractions = np.linspace(0.0, 1.0, SUBSAMPLES, endpoint=False)
     t = (stamps[:-1, None] + fractions * np.diff(stamps)[:, None]).reshape(-1)
     p = (poses[:-1, None, :] + fractions[None, :, None] * np.diff(poses, axis=0)[:, None, :]
@@ -217,24 +262,31 @@ def main(argv=None) -> int:
     parser.add_argument('--first', type=int, default=0)
     parser.add_argument('--scenario', choices=sorted(crowd.SCENARIOS), default='circle')
     parser.add_argument('--tracking', nargs='+', choices=('on', 'off'), default=['on', 'off'])
-    parser.add_argument('--out', default=str(RESULTS / 'crowd_node.md'))
+    parser.add_argument('--core', action='store_true',
+                        help='through an in-process Navigator (no ROS, simulated time)')
+    parser.add_argument('--out', default=None,
+                        help="markdown file (default benchmarks/results/crowd_node[_core].md; "
+                        "'-' for none)")
     args = parser.parse_args(argv)
+    out = args.out or str(RESULTS / f"crowd_node{'_core' if args.core else ''}.md")
     rows = []
-    with ros_session():
+    with contextlib.nullcontext() if args.core else ros_session():
         for case in range(args.first, args.first + args.cases):
             for mode in args.tracking:  # interleaved: both modes see the same machine load
                 began = time.monotonic()
-                rows.append(run_case(case, mode == 'on', args.scenario))
+                rows.append((run_core if args.core else run_case)(case, mode == 'on',
+                                                                  args.scenario))
                 r = rows[-1]
                 print(f"case {case} tracking {mode}: {r['status']} time {r['time']} "
                       f"gap {r['min_gap']:+.3f} states {r['states']} "
                       f'({time.monotonic() - began:.0f} s)', flush=True)
-    text = (f'## CrowdNav {args.scenario} crossing through the node (`python -m '
-            f'benchmarks.crowd_node --cases {args.cases} --first {args.first}`)\n\n'
-            + table(rows) + '\n')
+    where = "the node's core in-process" if args.core else "the node's topics"
+    text = (f'## CrowdNav {args.scenario} crossing through {where} (`python -m '
+            f"benchmarks.crowd_node --cases {args.cases} --first {args.first}"
+            f"{' --core' if args.core else ''}`)\n\n" + table(rows) + '\n')
     print(text)
-    if args.out != '-':
-        Path(args.out).write_text(text)
+    if out != '-':
+        Path(out).write_text(text)
     return 0
 
 

@@ -16,7 +16,7 @@ import pytest
 from apf_planner.config.enums import State
 from apf_planner.navigation.tracks import MarkerTracks, REPREDICT_S
 from apf_planner.perception.kalman import MAX_OBSTACLE_SPEED
-from apf_planner.perception.tracking import MAX_GAP_S
+from apf_planner.perception.tracking import CONFIRM_HITS, MAX_GAP_S
 from apf_planner.world.world import InvalidWorldError
 from test_navigator import navigator, PERIOD
 
@@ -25,6 +25,9 @@ ROBOT_RADIUS = 0.3
 WALL = ((5.0, 5.0), 0.5, ('walls', 0))
 #: Messages after which a track moving at about 1 m/s is reported moving (and margin).
 SETTLE = 10
+#: tracking.position_noise of the slowest walker below: 0.6 m/s is reported moving at 0.01 m
+#: (the default), not at 0.03 m (the lidar tracker's default).
+SLOW = (0.45, 0.45)
 
 
 def empty_room(**changes):
@@ -71,7 +74,7 @@ def test_markers_with_ids_moving_across_ticks_give_a_track_with_their_velocity()
 
 def test_a_new_track_is_static_at_its_newest_position_until_it_is_confirmed_moving():
     nav = empty_room()
-    for i in range(3):
+    for i in range(CONFIRM_HITS - 1):  # not yet confirmed
         t = i * PERIOD
         send(nav, t, [walker(t)])
         assert nav.moving(t) is None
@@ -267,3 +270,11 @@ def test_a_moving_obstacle_is_predicted_to_the_time_asked_at_most_every_repredic
     assert again is not later
     np.testing.assert_allclose(again.centers[0], walker(last + 0.2 + REPREDICT_S)[0],
                                atol=0.02)
+
+
+@pytest.mark.parametrize('noise, moving', [(0.01, True), (0.03, False)])
+def test_position_noise_sets_the_slowest_motion_reported_moving(noise, moving):
+    nav = empty_room(tracking__position_noise=noise)
+    for i in range(4 * SETTLE):
+        send(nav, i * PERIOD, [walker(i * PERIOD, SLOW)])
+    assert (nav.moving(4 * SETTLE * PERIOD) is not None) is moving

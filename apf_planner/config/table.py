@@ -198,6 +198,11 @@ SPECS: tuple = (
                   'its velocity (predictive safety check, dynamic repulsion) and may cover the '
                   'goal for a while (goal_covered, waited for); every other one is static at '
                   'its newest position (off: all are)', read_only=True, node_only=True),
+    ParameterSpec('tracking.position_noise', DOUBLE, 0.01,
+                  'Standard deviation (m) of a marker\'s centre, for the tracker: the slowest '
+                  'motion reported moving at 20 Hz is about 0.6 m/s at 0.01 (0.8 at 0.03, '
+                  '0.47 at 0.005); below the real noise, noisy static markers may be taken '
+                  'for moving', 0.0, 1.0, True, read_only=True, node_only=True),
     ParameterSpec('scan.frame_id', STRING, 'base_scan',
                   'Frame of the LaserScan (no tf2: others are refused)', read_only=True,
                   node_only=True),

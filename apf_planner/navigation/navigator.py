@@ -42,6 +42,7 @@ from .world_model import OBSTACLE_PARAMETERS, WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..config.planner_config import PlannerConfig
 from ..perception.scan_obstacles import scan_to_obstacles
+from ..perception.tracking import TrackerConfig
 from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP
 from ..robot.rollout import Rollout
 from ..world.world import InvalidWorldError, World
@@ -82,7 +83,9 @@ class Navigator:
         self._odometry_time: Optional[float] = None
         self.model = WorldModel(config, param_world)
         #: The markers tracked across messages (tracks.py), None with tracking off.
-        self.tracks = MarkerTracks() if values.get('tracking.enabled') else None
+        self.tracks = MarkerTracks(TrackerConfig(
+            measurement_sigma=values['tracking.position_noise'])) \
+            if values.get('tracking.enabled') else None
         self._markers_time: Optional[float] = None
         self._scan_time: Optional[float] = None
         self._refused: Optional[str] = None
