@@ -237,7 +237,7 @@ def _score(case, tracking, scenario, times, positions, stamps, poses, reached_at
 def table(rows: list) -> str:
     """Return the markdown table of the runs, one line per tracking mode."""
     lines = ['| tracking | cases | success | collision | timeout | mean success time (s) '
-             '| smallest gap (m) | per case (status, time s, gap m) |',
+             '| smallest gap (m) | cases (status, time s, gap m; of more than 10, the failures) |',
              '|---|---|---|---|---|---|---|---|']
     for tracking in sorted({r['tracking'] for r in rows}, reverse=True):
         mine = [r for r in rows if r['tracking'] is tracking]
@@ -247,7 +247,8 @@ def table(rows: list) -> str:
         times = [r['time'] for r in mine if r['status'] == crowd.SUCCESS]
         cases = ', '.join(f"{r['case']}: {r['status']}"
                           + (f" {r['time']:.2f}" if r['time'] is not None else '')
-                          + f" {r['min_gap']:+.3f}" for r in mine)
+                          + f" {r['min_gap']:+.3f}" for r in mine
+                          if r['status'] != crowd.SUCCESS or n <= 10) or 'none'
         lines.append(f"| {'on' if tracking else 'off'} | {n} | {rate[crowd.SUCCESS]:.2f} | "
                      f"{rate[crowd.COLLISION]:.2f} | {rate[crowd.TIMEOUT]:.2f} | "
                      f"{np.mean(times) if times else float('nan'):.2f} | "
