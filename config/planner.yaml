@@ -55,6 +55,9 @@ apf_planner:
     odom_timeout: 0.5              # s (robot.source odometry)
     obstacle_timeout: 0.0          # s; 0.0 = off
     obstacle_sources: [markers]    # markers and/or scan
+    tracking:
+      enabled: true                # markers tracked by (ns, id): moving ones avoided by velocity
+      position_noise: 0.01         # m: std of a marker's centre (slowest motion seen: 0.6 m/s)
     scan:
       frame_id: base_scan
       offset: [0.0, 0.0, 0.0]      # x, y, yaw of the scan frame in the base frame
