@@ -3,7 +3,8 @@
 """
 The planner in real maps and generated buildings (issue 16, section 5), through the rollout.
 
-    python -m benchmarks.maps [--pairs 3] [--seeds 1 2 3] [--processes 2] [--quick]
+    python -m benchmarks.maps [--pairs 3] [--map-pairs 4] [--seeds 1 2 3] [--processes 2]
+    python -m benchmarks.maps --choice 10     # navigation.function on random sphere worlds
 
 Worlds: the two published maps of ../shared/maps (the TurtleBot3 world; Nav2's warehouse, at
 its own 0.03 m) and generated buildings (sim/map_worlds.py: rooms_and_doorways, long_corridor,
@@ -23,16 +24,25 @@ over the exact grid shortest path (sim/grid_paths.py), simulated time, wall time
 field builds, failure kinds; and the time to build the world (clearance field, safety index)
 and the navigation function per map size.  Nothing here asserts; the table goes to
 benchmarks/results/maps.md (and is copied into docs/benchmarks.md).
+
+``--choice N``: the default of navigation.function measured: N random sphere worlds per
+obstacle count (sim/random_worlds.py, the seeds of benchmarks/run.py, robot radius 0), each
+planned by plan_path's loop with sphere_world and with grid (the world rasterised at
+grid.resolution, every step checked against its circles); reached, path length over the exact
+shortest (sim/shortest_path.py), least clearance, time per plan; written to
+benchmarks/results/navigation_function.md.
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import json
 import math
 import multiprocessing
 import os
 import platform
+import sys
 import time
 from typing import List, Tuple
 
@@ -214,6 +224,50 @@ def summarise(results: List[dict]) -> List[str]:
     return lines
 
 
+def choice(worlds: int, out: str) -> None:
+    """Write the sphere_world / grid table of ``--choice`` (module docstring)."""
+    from apf_planner.offline.planning import plan
+    from apf_planner.sim.random_worlds import random_scenario
+    from apf_planner.sim.shortest_path import visibility_shortest_path
+    lines = ['# navigation.function on random sphere worlds (python -m benchmarks.maps '
+             f'--choice {worlds})', '',
+             f'{worlds} worlds per N (seeds of benchmarks/run.py), robot radius 0, defaults; '
+             'grid: the world rasterised at grid.resolution 0.05 m, every step checked '
+             'against its circles. Ratio: length over the exact shortest path (reached runs).',
+             '', '| N | navigation.function | reached | mean ratio | max ratio | '
+             'min clearance (m) | mean time per plan (ms) |', '|---|---|---|---|---|---|---|']
+    for n in (5, 20, 50):
+        rows = {'sphere_world': [], 'grid': []}
+        for index in range(worlds):
+            scenario = random_scenario(n, 10000 + 1000 * n + index)
+            shortest = visibility_shortest_path(scenario.world, scenario.start, scenario.goal)
+            for function, runs in rows.items():
+                values = {**default_values(), 'start': scenario.start.tolist(),
+                          'goal': scenario.goal.tolist(), 'navigation.function': function,
+                          'obstacles.x': scenario.world.obstacle_centers[:, 0].tolist(),
+                          'obstacles.y': scenario.world.obstacle_centers[:, 1].tolist(),
+                          'obstacles.radius': scenario.world.obstacle_radii.tolist()}
+                clock = time.perf_counter()
+                result = plan(PlannerConfig.from_parameters(values))
+                elapsed = time.perf_counter() - clock
+                path = np.array(result.path)
+                clearance = min(scenario.world.surface_distances(path).min(),
+                                scenario.world.boundary_distance(path).min())
+                runs.append((result.status == 'reached', result.path_length / shortest,
+                             float(clearance), elapsed))
+        for function, runs in rows.items():
+            ratios = [r[1] for r in runs if r[0]]
+            lines.append(f'| {n} | {function} | {len(ratios)}/{len(runs)} | '
+                         f'{np.mean(ratios):.3f} | {max(ratios):.3f} | '
+                         f'{min(r[2] for r in runs):.3f} | '
+                         f'{1e3 * np.mean([r[3] for r in runs]):.0f} |')
+    lines += ['', f'Load average {os.getloadavg()[0]:.1f} at the end (shared 2-core machine).']
+    text = '\n'.join(lines) + '\n'
+    with open(out, 'w', encoding='utf-8') as stream:
+        stream.write(text)
+    print(text)
+
+
 def main(argv=None) -> None:
     """Run the benchmark and write the tables."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
@@ -223,9 +277,23 @@ def main(argv=None) -> None:
     parser.add_argument('--processes', type=int, default=2)
     parser.add_argument('--cases', nargs='+', default=['known', 'lidar', 'lidar-scan'])
     parser.add_argument('--out', default=RESULTS)
+    parser.add_argument('--log', default=RESULTS.replace('.md', '.jsonl'),
+                        help='every run as a JSON line, written as it ends')
+    parser.add_argument('--from-log', action='store_true',
+                        help='tabulate the runs of --log (e.g. of an interrupted run)')
+    parser.add_argument('--choice', type=int, default=0, metavar='N',
+                        help='only the navigation.function table, N worlds per size')
     args = parser.parse_args(argv)
+    if args.choice:
+        choice(args.choice, os.path.join(os.path.dirname(RESULTS), 'navigation_function.md'))
+        return
     names_seeds = [(name, seed) for name in GENERATED for seed in args.seeds]
     names_seeds += [(name, 0) for name in MAPS]
+    if args.from_log:
+        with open(args.log, encoding='utf-8') as log:
+            results = [json.loads(line) for line in log if line.strip()]
+        write_tables(args, names_seeds, results, math.nan)
+        return
     tasks = []
     for name, seed in names_seeds:
         count = args.map_pairs if name in MAPS else args.pairs
@@ -234,11 +302,24 @@ def main(argv=None) -> None:
                 continue       # the other replanning policy, on the smaller worlds only
             for kinematics in ('holonomic', 'differential'):
                 tasks += [(name, seed, i, count, case, kinematics) for i in range(count)]
-    tasks.sort(key=lambda t: t[0] != 'warehouse')  # the longest first
+    tasks.sort(key=lambda t: t[0] == 'warehouse')  # the longest last
     clock = time.perf_counter()
-    with multiprocessing.get_context('fork').Pool(args.processes) as pool:
-        results = pool.map(one_run, tasks, chunksize=1)
+    results = []
+    with multiprocessing.get_context('fork').Pool(args.processes) as pool, \
+            open(args.log, 'w', encoding='utf-8') as log:
+        for result in pool.imap_unordered(one_run, tasks, chunksize=1):
+            results.append(result)
+            log.write(json.dumps(result) + '\n')
+            log.flush()
+            print(f'{len(results)}/{len(tasks)} {result["world"]} {result["case"]} '
+                  f'{result["drive"]}: {result["status"]} ({result["wall"]:.0f} s)',
+                  file=sys.stderr, flush=True)
     total = time.perf_counter() - clock
+    write_tables(args, names_seeds, results, total)
+
+
+def write_tables(args, names_seeds, results, total) -> None:
+    """Write the results' tables to ``args.out`` and print them."""
     redrawn = {f'{n} {s}': pairs(n, s, args.map_pairs if n in MAPS else args.pairs)[1]
                for n, s in names_seeds}
     builds = build_times([(n, s) for n, s in names_seeds if s in (0, args.seeds[0])])
