@@ -39,8 +39,8 @@ def map_yaml(tmp_path_factory):
 
 
 @pytest.mark.parametrize('kinematics', ['holonomic', 'differential'])
-def test_plan_path_crosses_a_map_of_rooms_and_doorways_without_touching(capsys, map_yaml,
-                                                                         kinematics):
+def test_plan_path_crosses_a_map_of_rooms_and_doorways_without_touching(
+        capsys, map_yaml, kinematics):
     status, out = run(capsys, '--map', map_yaml, '--json', '-p', f'robot_radius:={RADIUS}',
                       '-p', 'max_speed:=0.5', '-p', f'robot.kinematics:={kinematics}',
                       '-p', f'start:={START}', '-p', f'goal:={GOAL}')
@@ -53,8 +53,8 @@ def test_plan_path_crosses_a_map_of_rooms_and_doorways_without_touching(capsys, 
     assert shortest - 1e-6 <= result['path_length'] <= 1.3 * shortest
 
 
-def test_a_map_with_the_sphere_world_function_or_a_start_off_the_map_is_refused(capsys,
-                                                                                map_yaml):
+def test_a_map_with_the_sphere_world_function_or_a_start_off_the_map_is_refused(
+        capsys, map_yaml):
     status, out = run(capsys, '--map', map_yaml, '-p', 'navigation.function:=sphere_world',
                       '-p', f'start:={START}', '-p', f'goal:={GOAL}')
     assert status == 2 and 'navigation.function: sphere_world cannot plan on a map' in out
