@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from apf_planner.world.map_file import load_map, MapFileError, read_pnm
-from apf_planner.world.occupancy import FREE, OCCUPIED, UNKNOWN
+from apf_planner.world.map_file import load_map, MapFileError, read_pnm, save_map
+from apf_planner.world.occupancy import FREE, OCCUPIED, OccupancyGrid, UNKNOWN
 
 MAPS = '/work/shared/maps'
 shared = pytest.mark.skipif(not os.path.isdir(MAPS), reason='the shared maps are not here')
@@ -237,3 +237,12 @@ def test_bad_files_are_refused_with_their_reason(tmp_path):
     (tmp_path / 'garbage.png').write_bytes(b'not an image at all')
     with pytest.raises(MapFileError, match='garbage.png'):
         load_map(path)
+
+
+def test_a_saved_map_reads_back_cell_for_cell(tmp_path):
+    rng = np.random.default_rng(3)
+    data = rng.choice(np.array([-1, 0, 100], dtype=np.int8), (7, 11))
+    grid = OccupancyGrid(data, 0.05, (-1.25, 2.5))
+    back = load_map(save_map(grid, tmp_path / 'saved.yaml'))
+    assert np.array_equal(back.data, data)
+    assert back.resolution == 0.05 and back.origin == (-1.25, 2.5)
