@@ -67,6 +67,8 @@ GENERATED = ('rooms_and_doorways', 'long_corridor', 'rack_between')
 MAP_MIN_DISTANCE = 3.0
 #: The published maps are cropped to their known cells and this margin (m): unknown beyond.
 CROP_MARGIN = 0.5
+#: The worlds where the field is also rebuilt on every change of the belief (lidar-scan).
+SCAN_POLICY_WORLDS = {('rooms_and_doorways', 1), ('turtlebot3_world', 0)}
 #: The pairs' seed (the worlds' seeds are --seeds).
 PAIR_SEED = 7
 RESULTS = os.path.join(os.path.dirname(__file__), 'results', 'maps.md')
@@ -112,13 +114,17 @@ def pairs(name: str, seed: int, count: int) -> Tuple[np.ndarray, int]:
     truth, start_region, goal_region, min_distance = world(name, seed)
     drawn = reachable_pairs(truth, ROBOT_RADIUS, 4 * count, PAIR_SEED + seed, min_distance,
                             start_region, goal_region, graph=graph(name, seed))
-    planning = config('holonomic').grid_world(truth)
+    cfg = config('holonomic')
+    planning = [cfg.grid_world(truth)]
+    if not math.isclose(truth.resolution, cfg.grid_resolution):   # the lidar's belief too
+        planning.append(cfg.grid_world(coarse(truth, cfg.grid_resolution)))
     kept, examined = [], 0
     for start, goal in drawn:
         examined += 1
         try:
-            planning.check_free('start', start)
-            planning.check_free('goal', goal)
+            for world_ in planning:
+                world_.check_free('start', start)
+                world_.check_free('goal', goal)
         except InvalidWorldError:
             continue
         kept.append((start, goal))
@@ -127,6 +133,22 @@ def pairs(name: str, seed: int, count: int) -> Tuple[np.ndarray, int]:
     if len(kept) < count:
         raise RuntimeError(f'{name} {seed}: only {len(kept)} of {count} pairs are clear')
     return np.array(kept), examined - len(kept)
+
+
+def coarse(truth: OccupancyGrid, resolution: float) -> OccupancyGrid:
+    """Return ``truth``'s occupied cells at ``resolution``: every cell a square overlaps."""
+    belief = unknown_at(truth, resolution)
+    data = np.zeros(belief.shape, dtype=np.int8)
+    rows, cols = np.nonzero(truth.data >= 65)
+    inset = 1e-6
+    for dx in (inset, truth.resolution - inset):
+        for dy in (inset, truth.resolution - inset):
+            points = np.stack([truth.origin[0] + cols * truth.resolution + dx,
+                               truth.origin[1] + rows * truth.resolution + dy], axis=1)
+            cells = belief.cell_of(points)
+            cells = cells[belief.inside(cells)]
+            data[cells[:, 0], cells[:, 1]] = 100
+    return OccupancyGrid(data, resolution, belief.origin)
 
 
 def failure_kind(status: str, events: List[str]) -> str:
@@ -147,9 +169,15 @@ def one_run(task) -> dict:
     lidar = case.startswith('lidar')
     cfg = config(kinematics)
     clock = time.perf_counter()
-    run = run_on_grid(cfg, truth, start, goal, lidar=lidar,
-                      replan='scan' if case == 'lidar-scan' else 'blocked',
-                      belief=(unknown_at(truth, cfg.grid_resolution) if lidar else None))
+    try:
+        run = run_on_grid(cfg, truth, start, goal, lidar=lidar,
+                          replan='scan' if case == 'lidar-scan' else 'blocked',
+                          belief=(unknown_at(truth, cfg.grid_resolution) if lidar else None))
+    except InvalidWorldError as error:
+        return {'world': name, 'seed': seed, 'case': case, 'drive': kinematics,
+                'status': 'invalid', 'ratio': math.nan, 'clearance': math.inf,
+                'time': 0.0, 'wall': 0.0, 'world_builds': 0, 'field_builds': 0,
+                'kind': f'invalid: {error}'[:60]}
     wall = time.perf_counter() - clock
     shortest = graph(name, seed).length(start, goal)
     return {'world': name, 'seed': seed, 'case': case, 'drive': kinematics,
@@ -279,6 +307,8 @@ def main(argv=None) -> None:
     parser.add_argument('--out', default=RESULTS)
     parser.add_argument('--log', default=RESULTS.replace('.md', '.jsonl'),
                         help='every run as a JSON line, written as it ends')
+    parser.add_argument('--resume', action='store_true',
+                        help='append to --log, skipping the runs it already holds')
     parser.add_argument('--from-log', action='store_true',
                         help='tabulate the runs of --log (e.g. of an interrupted run)')
     parser.add_argument('--choice', type=int, default=0, metavar='N',
@@ -298,20 +328,36 @@ def main(argv=None) -> None:
     for name, seed in names_seeds:
         count = args.map_pairs if name in MAPS else args.pairs
         for case in args.cases:
-            if case == 'lidar-scan' and name not in ('rooms_and_doorways', 'turtlebot3_world'):
+            if case == 'lidar-scan' and (name, seed) not in SCAN_POLICY_WORLDS:
                 continue       # the other replanning policy, on the smaller worlds only
             for kinematics in ('holonomic', 'differential'):
                 tasks += [(name, seed, i, count, case, kinematics) for i in range(count)]
-    tasks.sort(key=lambda t: t[0] == 'warehouse')  # the longest last
-    clock = time.perf_counter()
+    order = {'lidar': 1, 'lidar-scan': 0, 'known': 2}
+    tasks.sort(key=lambda t: (t[0] != 'warehouse', order[t[4]]))  # the longest first
     results = []
+    if args.resume:   # skip as many tasks of each (world, seed, case, drive) as the log holds
+        with open(args.log, encoding='utf-8') as log:
+            results = [json.loads(line) for line in log if line.strip()]
+        done = {}
+        for r in results:
+            key = (r['world'], r['seed'], r['case'], r['drive'])
+            done[key] = done.get(key, 0) + 1
+        left = []
+        for task in tasks:
+            key = (task[0], task[1], task[4], task[5])
+            if done.get(key, 0):
+                done[key] -= 1
+            else:
+                left.append(task)
+        tasks = left
+    clock = time.perf_counter()
     with multiprocessing.get_context('fork').Pool(args.processes) as pool, \
-            open(args.log, 'w', encoding='utf-8') as log:
+            open(args.log, 'a' if args.resume else 'w', encoding='utf-8') as log:
         for result in pool.imap_unordered(one_run, tasks, chunksize=1):
             results.append(result)
             log.write(json.dumps(result) + '\n')
             log.flush()
-            print(f'{len(results)}/{len(tasks)} {result["world"]} {result["case"]} '
+            print(f'{len(results)} {result["world"]} {result["case"]} '
                   f'{result["drive"]}: {result["status"]} ({result["wall"]:.0f} s)',
                   file=sys.stderr, flush=True)
     total = time.perf_counter() - clock
