@@ -94,7 +94,7 @@ def crop(grid: OccupancyGrid, margin: float = CROP_MARGIN) -> OccupancyGrid:
 
 @functools.lru_cache(maxsize=None)
 def world(name: str, seed: int):
-    """Return (truth grid, start region, goal region, min distance) of a world (cached)."""
+    """Return a named world: its truth grid, start and goal regions, least pair distance."""
     if name in MAPS:
         grid = crop(load_map(os.path.join(MAPS_DIR, f'{name}.yaml')))
         return grid, None, None, MAP_MIN_DISTANCE
@@ -332,8 +332,8 @@ def main(argv=None) -> None:
                 continue       # the other replanning policy, on the smaller worlds only
             for kinematics in ('holonomic', 'differential'):
                 tasks += [(name, seed, i, count, case, kinematics) for i in range(count)]
-    order = {'lidar': 1, 'lidar-scan': 0, 'known': 2}
-    tasks.sort(key=lambda t: (t[0] != 'warehouse', order[t[4]]))  # the longest first
+    order = {'known': 0, 'lidar': 1, 'lidar-scan': 2}
+    tasks.sort(key=lambda t: (order[t[4]], t[0] == 'warehouse'))  # the quickest first
     results = []
     if args.resume:   # skip as many tasks of each (world, seed, case, drive) as the log holds
         with open(args.log, encoding='utf-8') as log:
