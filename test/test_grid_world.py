@@ -100,3 +100,21 @@ def test_the_rollout_checks_its_steps_against_the_grid_world_by_default():
     start, goal = (0.3, 0.3), (2.7, 0.3)
     rollout = Rollout(config, world, goal, Pose2D(*start))
     assert rollout.free_space is world.free_space
+
+
+@settings(max_examples=60, deadline=None)
+@given(cx=st.floats(-1.0, 3.0), cy=st.floats(-1.0, 3.0), r=st.floats(0.0, 1.0),
+       res=st.sampled_from([0.05, 0.1, 0.25]))
+def test_every_cell_whose_square_meets_a_disk_is_occupied_by_with_disks(cx, cy, r, res):
+    """with_disks is conservative: the exact square-disk test never finds a free cell."""
+    from apf_planner.world.grid_world import with_disks
+    from apf_planner.world.occupancy import FREE, OCCUPIED, OccupancyGrid
+    grid = OccupancyGrid(np.full((20, 24), FREE, np.int8), res, (0.0, 0.0))
+    burnt = with_disks(grid, [[cx, cy]], [r])
+    rows, cols = np.mgrid[0:20, 0:24]
+    x0, y0 = cols * res, rows * res
+    nearest_x = np.clip(cx, x0, x0 + res)
+    nearest_y = np.clip(cy, y0, y0 + res)
+    meets = np.hypot(nearest_x - cx, nearest_y - cy) <= r
+    assert np.all(burnt.data[meets] == OCCUPIED)
+    assert np.all(grid.data == FREE)  # the input is not changed

@@ -250,17 +250,11 @@ def rasterize(world: World, resolution: float, margin: Optional[float] = None) -
     n = int(math.ceil((2.0 * (world.radius + margin)) / res))
     steps = (np.arange(n) + 0.5) * res
     xs, ys = np.meshgrid(low[0] + steps, low[1] + steps)  # rows: y, columns: x
-    half = HALF_DIAGONAL * res
-    occupied = np.hypot(xs - world.center[0], ys - world.center[1]) > world.radius - half
-    for (cx, cy), r in zip(world.obstacle_centers, world.obstacle_radii):  # its box only
-        c0, r0 = (int(max(math.floor((v - r - half - o) / res), 0)) for v, o in
-                  ((cx, low[0]), (cy, low[1])))
-        c1, r1 = (int(min(math.ceil((v + r + half - o) / res) + 1, n)) for v, o in
-                  ((cx, low[0]), (cy, low[1])))
-        box = (slice(r0, r1), slice(c0, c1))
-        occupied[box] |= np.hypot(xs[box] - cx, ys[box] - cy) <= r + half
-    data = np.where(occupied, OCCUPIED, FREE).astype(np.int8)
-    return OccupancyGrid(data, res, (float(low[0]), float(low[1])))
+    outside = np.hypot(xs - world.center[0], ys - world.center[1]) > \
+        world.radius - HALF_DIAGONAL * res
+    grid = OccupancyGrid(np.where(outside, OCCUPIED, FREE).astype(np.int8), res,
+                         (float(low[0]), float(low[1])))
+    return with_disks(grid, world.obstacle_centers, world.obstacle_radii)
 
 
 def disk_cells(grid: OccupancyGrid, centers, radii) -> tuple:
