@@ -142,7 +142,9 @@ def test_an_obstacle_centred_on_a_robot_with_a_plan_gives_robot_covered_without_
         start_node, fast_params):
     node, probe = start_node('--params-file', fast_params, '-p', 'goal:=[-2.0, 6.0]')
     probe.wait_state('reached')
-    wait_ticks(probe, 5)
+    # the robot's final pose: odom queued during the run arrives after 'reached' at 400 Hz
+    probe.spin_until(lambda: len(probe.odom) > 5 and len(
+        {odom_point(m) for m in probe.odom[-5:]}) == 1, what='odom at rest')
     x, y = odom_point(probe.odom[-1])
     probe.send_obstacles([(x, y, 0.3)])  # the gradient at an obstacle's centre is 0/0
     probe.wait_state('robot_covered')

@@ -110,7 +110,7 @@ class CombinedFreeSpace:
         return self.grid_space.clearance(x, y)
 
     def clearance(self, x: float, y: float) -> float:
-        """Return the smaller clearance (m) of the two parts: > 0 free."""
+        """Return the smaller of the two parts' clearances (m): > 0 free."""
         return min(self.grid_space.clearance(x, y), self.shapes.clearance(x, y))
 
     def is_free(self, x: float, y: float) -> bool:
