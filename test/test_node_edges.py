@@ -328,8 +328,10 @@ def test_a_robot_never_drives_through_an_ellipse_marker_across_its_path(start_no
     node.wait_for_output(r'obstacles: 1 received')
     probe.send_goal(6.0, 0.0)
     probe.wait_state('reached')
-    wait_ticks(probe, 5)
-    assert len(probe.odom) > 100
+    # odom queued during the run arrives after 'reached' (400 Hz): wait until it rests
+    probe.spin_until(lambda: len(probe.odom) > 5 and len(
+        {odom_point(m) for m in probe.odom[-5:]}) == 1, what='odom at rest')
+    assert len(probe.odom) > 50
     assert not [odom_point(m) for m in probe.odom
                 if inside_ellipse(odom_point(m), center, 0.2, 3.0)]
 

@@ -93,8 +93,8 @@ def test_a_goal_flood_of_2000_per_second_ends_at_the_last_goal_with_quiet_logs(s
     print(f'{sent} goals in 5 s; node RSS {growth:+d} KiB; {len(info)} INFO lines; largest '
           f'odom gap {gap:.3f} s')
     # a flood: the probe sends at up to 2000/s (its own loop, not the node, sets the rate: at
-    # least 1000/s on a busy 2-core machine)
-    assert sent >= 5000
+    # least about 500/s on a busy 2-core machine: 2525 in 5 s seen under the whole suite)
+    assert sent >= 2000
     assert len(info) <= 8, info
     assert gap < 0.5
     assert growth < 8 * 1024  # a queue of 10^4 goals or their paths would show

@@ -155,7 +155,7 @@ class Navigator:
         head = rollout.target
         return head if math.hypot(head[0] - self.pose.x, head[1] - self.pose.y) > 0.0 else None
 
-    def _rebuild(self, remember: bool = True) -> None:
+    def _rebuild(self, remember: bool = True, at_once: bool = False) -> None:
         """
         Rebuild the worlds of the newest data (world_model.py); the rollout takes them.
 
@@ -166,9 +166,12 @@ class Navigator:
         parameters only) every build is made now, so the node's path is the CLI's.  With a
         map every build runs beside the loop (a map's field takes up to seconds): until a
         world with the new goal's field is installed the robot holds (the planning rule).
+        ``at_once``: build now whatever the rule (the enclosed rule's rebuild, rare: a world
+        built for where the robot was must not stop it where it is).
         """
         model = self.model
-        if self.background and (model.scan is not None or model.map is not None):
+        if self.background and not at_once and (model.scan is not None
+                                                or model.map is not None):
             model.update_free_space()
             self._wanted = remember if self._wanted is None else (self._wanted and remember)
             self._take_worlds()
@@ -522,7 +525,7 @@ class Navigator:
             # free in the planner's world too.  A differential robot's plan starts at its head.
             if name == 'goal' or self.rollout is None or self.rollout.target is None:
                 if stop_rules.enclosed_rule(name, point, state, self.world) is not None:
-                    self._rebuild()
+                    self._rebuild(at_once=True)  # rare: a world built for where it was
                     stop = stop_rules.enclosed_rule(name, point, state, self.world)
                     if stop is not None:
                         return stop
