@@ -13,9 +13,11 @@ import math
 
 import numpy as np
 
+from apf_planner.config.enums import State
 from apf_planner.config.params_file import load_params_file
 from apf_planner.navigation.navigator import Navigator
 from apf_planner.navigation.world_model import build_planning_world
+from apf_planner.robot.plant import Pose2D
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.sim.scan_simulation import simulate_scan
 from scenarios import CONFIG_DIR
@@ -110,3 +112,18 @@ def drive(background: bool, seconds: float = 12.0) -> list:
 
 def test_worlds_installed_at_once_give_the_decisions_of_builds_made_at_once():
     assert drive(True) == drive(False)
+
+
+def test_the_enclosed_rule_rebuilds_at_once_under_the_background_rule():
+    """A world built for where the robot was must not stop it where it is (robot_covered)."""
+    nav = lidar_navigator(False, obstacle_sources=['scan', 'markers'])
+    nav.tick(0.0)
+    nav.set_markers([[0.0, 0.3], [0.0, -0.3]], [0.4, 0.4], 0.0)  # merged: one circle of 0.7
+    scan(nav, 0.05, pillar=(3.0, -3.0, 0.2))                      # a scan: the background rule
+    here = np.array([0.68, 0.0])  # inside the merge's circle, off both real markers
+    assert nav.world.clearance(here) <= 0.0 < nav.free_space.clearance(*here)
+    nav.background = True
+    nav.teleport(Pose2D(float(here[0]), float(here[1]), 0.0))
+    out = nav.tick(0.1)
+    assert out.state is State.MOVING, out.reason
+    assert nav.world.clearance(here) > 0.0  # the merge was given up for the robot, at once

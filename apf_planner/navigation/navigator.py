@@ -8,8 +8,8 @@ its clock (s), so every rule is tested without ROS.  The jobs are split:
 
 * world_model.py: the obstacle inputs made into the planning world and the real free space
   (the newest-data rule, the scan memory);
-* pose_history.py: the robot's recent poses, to place a scan where it was taken (the stamp
-  rule; here also the odometry stamp rule, which keeps odometry of another clock out of it);
+* robot_pose.py: where the robot is (simulated or odometry) and was (pose_history.py: the
+  stamp rule, to place a scan where it was taken; the odometry stamp rule);
 * stop_rules.py: when the robot must not move (the goal, odometry, stale, covered and
   enclosed rules, in that order), pure functions of the state;
 * tracks.py: the markers tracked across messages (``tracking.enabled``): the moving ones
@@ -23,7 +23,9 @@ A stop holds the robot (a zero command, a state and its reason); it ends by itse
 cause does: the plan goes on to the same goal.  The enclosed rule's world was built for where
 the robot or the goal was then: the tick (not the rule) rebuilds it once and asks again.
 
-One module though just over 400 lines: one idea, the order in which one tick's jobs run.
+One idea, the order in which one tick's jobs run and the inputs that feed them; each rule
+lives in the module named above, this one only calls them (about 500 lines, most of them the
+docstrings of the inputs).
 """
 
 from __future__ import annotations
@@ -35,8 +37,9 @@ from typing import Mapping, Optional
 import numpy as np
 
 from . import stop_rules
-from ..config.numbers import number, point as point_text
-from .pose_history import PoseHistory, STAMP_TOLERANCE, StampError
+from ..config.numbers import point as point_text
+from .pose_history import StampError
+from .robot_pose import RobotPose
 from .scan_placement import convert_scan, ScanJob, sensor_pose
 from .tracks import MarkerTracks
 from .world_model import OBSTACLE_PARAMETERS, WorldModel
@@ -77,11 +80,8 @@ class Navigator:
     def __init__(self, config: PlannerConfig, values: Mapping, param_world: World) -> None:
         """Start idle at ``start`` (simulated) or waiting for odometry."""
         self.config, self.values = config, dict(values)
-        self.source = RobotSource(values['robot.source'])
-        self.plant = SimulatedPlant(start_pose(config)) \
-            if self.source is RobotSource.SIMULATED else None
-        self.odometry: Optional[Pose2D] = None
-        self._odometry_time: Optional[float] = None
+        #: Where the robot is and was (robot_pose.py).
+        self.robot = RobotPose(RobotSource(values['robot.source']), start_pose(config))
         self.model = WorldModel(config, param_world)
         self.model.map_source = ObstacleSource.MAP in set(values['obstacle_sources'])
         #: The markers tracked across messages (tracks.py), None with tracking off.
@@ -94,8 +94,6 @@ class Navigator:
         self._map_notice: Optional[str] = None   # a map refused after a good one: why
         self._scan_time: Optional[float] = None
         self._refused: Optional[str] = None
-        #: The recent poses, to place a scan at the pose it was taken at (pose_history.py).
-        self._history = PoseHistory()
         self.goal: Optional[np.ndarray] = None
         self._goal_refused: Optional[str] = None
         self.rollout: Optional[Rollout] = None
@@ -111,7 +109,17 @@ class Navigator:
     @property
     def pose(self) -> Optional[Pose2D]:
         """Return where the robot is: simulated, or the newest odometry (None before any)."""
-        return self.plant.pose if self.plant is not None else self.odometry
+        return self.robot.pose
+
+    @property
+    def source(self) -> RobotSource:
+        """Return where the robot's pose comes from (``robot.source``)."""
+        return self.robot.source
+
+    @property
+    def plant(self) -> Optional[SimulatedPlant]:
+        """Return the simulated robot (robot.source simulated), or None."""
+        return self.robot.plant
 
     @property
     def scan(self):
@@ -337,51 +345,35 @@ class Navigator:
 
     def pose_at(self, stamp: float, now: float) -> Pose2D:
         """
-        Return the robot's pose at time ``stamp`` (s), interpolated in the recent history.
+        Return the robot's pose at time ``stamp`` (s) by the stamp rule (robot_pose.py).
 
-        Raise StampError unless the history knows that time (the stamp rule of
-        pose_history.py).  The simulated robot's history starts at the first clock reading.
+        With ``scan.time_source`` receive the time is ``now``.
         """
         if self.values['scan.time_source'] == 'receive':
             stamp = now
-        if self.plant is not None and not len(self._history):
-            self._history.add(now, self.plant.pose)
-        return self._history.pose_at(stamp, now, self.pose)
+        return self.robot.pose_at(stamp, now)
 
     def set_odometry(self, pose: Pose2D, now: float,
                      stamp: Optional[float] = None) -> Optional[str]:
         """
         Take the robot's pose from odometry (robot.source odometry), stamped ``stamp``.
 
-        The pose is the robot's now (odom_timeout counts from ``now``, its receipt).  Its
-        time in the pose history is ``stamp`` (``now`` if None or with ``scan.time_source``
-        receive), by the odometry stamp rule: a stamp more than STAMP_TOLERANCE after ``now``
-        or more than odom_timeout before it is not the ROS clock's; the history then restarts
-        (no scan is placed among poses of another clock).  Return why, when scans use the
-        history (the scan source), else None.
+        The odometry stamp rule of robot_pose.py (with ``scan.time_source`` receive the
+        stamp is the receipt).  Return why the pose is kept out of the pose history when
+        scans use it (the scan source), else None.
         """
-        self.odometry, self._odometry_time = pose, now
-        if stamp is None or self.values['scan.time_source'] == 'receive':
-            stamp = now
-        timeout = self.values['odom_timeout']
-        if now - timeout <= stamp <= now + STAMP_TOLERANCE:
-            self._history.add(stamp, pose)
-            return None
-        self._history.clear()
+        receive = stamp is None or self.values['scan.time_source'] == 'receive'
+        problem = self.robot.set_odometry(pose, now, None if receive else stamp,
+                                          self.values['odom_timeout'])
         if ObstacleSource.SCAN not in set(self.values['obstacle_sources']):
             return None
-        when = (f'{number(stamp - now)} s after' if stamp > now else
-                f'{number(now - stamp)} s (more than odom_timeout = {timeout:g} s) before')
-        return (f'odom: stamped {when} its receipt: not the ROS clock, pose not kept for '
-                'placing scans (scan.time_source receive uses the receipt time)')
+        return problem
 
     def teleport(self, pose: Pose2D) -> None:
         """Move the simulated robot (initialpose); raise InvalidWorldError if refused."""
-        if self.plant is None:
-            raise InvalidWorldError('initialpose: the robot is not simulated (robot.source '
-                                    'odometry): its pose comes from odom')
-        self._check_point('initialpose', pose.position)
-        self.plant.teleport(pose)
+        if self.plant is not None:
+            self._check_point('initialpose', pose.position)
+        self.robot.teleport(pose)
         if self.rollout is not None:
             if self.rollout.done:
                 self.rollout = None
@@ -435,8 +427,7 @@ class Navigator:
     def tick(self, now: float) -> Output:
         """One control period: the stop rules, else one rollout step."""
         output = self._step(now)
-        if self.plant is not None:  # the simulated robot's pose at every tick, for scans
-            self._history.add(now, self.plant.pose)
+        self.robot.record(now)  # the simulated robot's pose at every tick, for scans
         if self._map_notice is not None:
             output = replace(output, reason=f'{output.reason} ({self._map_notice})')
         return output
@@ -460,8 +451,8 @@ class Navigator:
             rollout.set_moving(moving)
         tick = rollout.step(pose)
         ended = tick.state.final
-        if self.plant is not None and not ended:
-            self.plant.apply(tick.twist, self.config.period)
+        if not ended:
+            self.robot.drive(tick.twist, self.config.period)
         same = tick.state is self.state and not new_plan  # else the reason names the new goal
         reason = tick.event or (self.reason if same else
                                 f'{tick.state.value} towards {point_text(self.goal)}')
@@ -474,8 +465,7 @@ class Navigator:
         """Stop the robot (deactivated, or a stop rule): the next command starts from rest."""
         if self.rollout is not None:
             self.rollout.hold()
-        if self.plant is not None:
-            self.plant.twist = STOP
+        self.robot.hold()
 
     def _hold(self, state: State, reason: str) -> Output:
         """Hold the robot with a state and its reason."""
@@ -499,7 +489,7 @@ class Navigator:
         """
         values = self.values
         stop = (stop_rules.goal_rule(self.goal, self._goal_refused)
-                or stop_rules.odometry_rule(self.plant is not None, self._odometry_time, now,
+                or stop_rules.odometry_rule(self.plant is not None, self.robot.odometry_time, now,
                                             values['odom_timeout'])
                 or stop_rules.stale_rule(self._refused or self._map_refused,
                                          values['obstacle_sources'],
