@@ -67,6 +67,7 @@ apf_planner:
     tracking:
       enabled: true                # markers tracked by (ns, id): moving ones avoided by velocity
       position_noise: 0.01         # m: std of a marker's centre (slowest motion seen: 0.6 m/s)
+      scan: true                   # the scan's compact objects (people, robots) tracked too
     scan:
       frame_id: base_scan
       offset: [0.0, 0.0, 0.0]      # x, y, yaw of the scan frame in the base frame

@@ -225,6 +225,11 @@ SPECS: tuple = (
                   'its velocity (predictive safety check, dynamic repulsion) and may cover the '
                   'goal for a while (goal_covered, waited for); every other one is static at '
                   'its newest position (off: all are)', read_only=True, node_only=True),
+    ParameterSpec('tracking.scan', BOOL, True,
+                  'Track the scan\'s round objects (a fitted circle of at most 0.6 m: people, '
+                  'round robots, posts; never walls or boxes) from scan to scan: one seen '
+                  'moving is avoided where the scan saw it and with its predicted motion (off: '
+                  'the scan is static)', read_only=True, node_only=True),
     ParameterSpec('tracking.position_noise', DOUBLE, 0.01,
                   'Standard deviation (m) of a marker\'s centre, for the tracker: the slowest '
                   'motion reported moving at 20 Hz is about 0.6 m/s at 0.01 (0.8 at 0.03, '

@@ -41,7 +41,7 @@ from ..config.numbers import point as point_text
 from .pose_history import StampError
 from .robot_pose import RobotPose
 from .scan_placement import convert_scan, ScanJob, sensor_pose
-from .tracks import MarkerTracks
+from .tracks import MarkerTracks, ScanTracks
 from .world_model import OBSTACLE_PARAMETERS, WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..config.planner_config import PlannerConfig
@@ -49,6 +49,7 @@ from ..perception.tracking import TrackerConfig
 from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP
 from ..fields.grid_kernel import has_navigation_field
 from ..robot.rollout import Rollout
+from ..world.moving import MovingObstacles
 from ..world.world import InvalidWorldError, World
 
 #: Parameters whose change restarts the plan from where the robot is (the method's own state).
@@ -88,6 +89,10 @@ class Navigator:
         self.tracks = MarkerTracks(TrackerConfig(
             measurement_sigma=values['tracking.position_noise'])) \
             if values.get('tracking.enabled') else None
+        #: The scan's compact objects tracked (tracks.py), None with tracking.scan off.
+        self.scan_tracks = ScanTracks() if values.get('tracking.scan') \
+            and ObstacleSource.SCAN in set(values['obstacle_sources']) else None
+        self._moving = (None, None, None)  # (marker set, scan set, their union) last given
         self._markers_time: Optional[float] = None
         self._map_time: Optional[float] = None
         self._map_refused: Optional[str] = None  # no good map yet: why the last one was not
@@ -280,32 +285,61 @@ class Navigator:
             self._map_notice = f'{reason}; the last good map is used'
 
     def moving(self, now: float):
-        """Return the moving marker obstacles at ``now`` (tracks.py), or None."""
-        return self.tracks.moving(now) if self.tracks is not None else None
+        """Return the moving obstacles at ``now`` (markers and scan tracks: tracks.py), or None."""
+        markers = self.tracks.moving(now) if self.tracks is not None else None
+        scans = self.scan_tracks.moving(now) if self.scan_tracks is not None else None
+        if scans is None or markers is None:
+            return scans if markers is None else markers
+        last_markers, last_scans, union = self._moving
+        if markers is not last_markers or scans is not last_scans:
+            # the same object for the same two sets: the rollout takes a new set only when new
+            union = MovingObstacles(np.concatenate([markers.centers, scans.centers]),
+                                    np.concatenate([markers.velocities, scans.velocities]),
+                                    np.concatenate([markers.radii, scans.radii]))
+            self._moving = (markers, scans, union)
+        return union
+
+    def moving_keys(self, now: float) -> list:
+        """Return the keys of the moving obstacles ((ns, id); ('scan', track)), as moving."""
+        keys = self.tracks.moving_keys() if self.tracks is not None \
+            and self.tracks.any_moving else []
+        if self.scan_tracks is not None and self.scan_tracks.any_moving:
+            keys += self.scan_tracks.moving_keys(now)
+        return keys
+
+    def drawn_tracks(self) -> Optional[tuple]:
+        """Return (ids, centres, velocities) of every moving track, for RViz, or None."""
+        drawn = [tracks.drawn() for tracks in (self.tracks, self.scan_tracks)
+                 if tracks is not None and tracks.any_moving]
+        if not drawn:
+            return None
+        return tuple(np.concatenate(parts) for parts in zip(*drawn))
 
     def _track(self, now: float):
         """Apply the tracks' expiry rule (moving markers back to static); return moving(now)."""
         tracks = self.tracks
-        if tracks is None or not tracks.any_moving:
-            return None
-        if tracks.expire(now):
+        if tracks is not None and tracks.any_moving and tracks.expire(now):
             if self.model.set_markers(tracks.centers, tracks.radii):
                 self._rebuild()
-            return None
-        return tracks.moving(now)
+        return self.moving(now)
 
     def refuse_obstacles(self, reason: str, now: float) -> None:
         """Stop until a usable obstacle message arrives (the newest was unusable)."""
         self._refused = reason
 
-    def set_scan(self, scan, now: float, beams: Optional[tuple] = None) -> None:
+    def set_scan(self, scan, now: float, beams: Optional[tuple] = None,
+                 time: Optional[float] = None) -> None:
         """
         Replace the scan obstacles by the newest scan (scan_obstacles.ScanObstacles).
 
         ``beams`` (sensor position, beam angles, ranges with inf for no return) lets the
         scan forget the remembered groups it sees through (ScanMemory.forget_unseen).
+        ``time`` (s; default ``now``) is the scan's, by the stamp rule: its compact objects
+        are tracked at it (tracks.ScanTracks).
         """
         self._scan_time = now
+        if self.scan_tracks is not None and beams is not None:
+            self.scan_tracks.update(scan, beams[0], now if time is None else time)
         self.model.set_scan(scan, beams)
         self._rebuild()
 
@@ -323,7 +357,7 @@ class Navigator:
             return job
         obstacles, beams = convert_scan(job, ranges, angle_min, angle_increment, range_min,
                                         range_max)
-        self.set_scan(obstacles, now, beams)
+        self.set_scan(obstacles, now, beams, job.time)
         return None
 
     def scan_job(self, stamp: float, now: float):
@@ -339,9 +373,11 @@ class Navigator:
         except StampError as error:
             return f'scan: {error}: scan unused'
         center, radius = self.model.workspace()
+        time = now if self.values['scan.time_source'] == 'receive' else stamp
         return ScanJob(sensor_pose(pose, self.values['scan.offset']),
                        tuple(map(float, self.pose.position)), center, radius,
-                       self.config.robot_radius, self.values['scan.cluster_tolerance'])
+                       self.config.robot_radius, self.values['scan.cluster_tolerance'],
+                       float(time))
 
     def pose_at(self, stamp: float, now: float) -> Pose2D:
         """
@@ -435,7 +471,7 @@ class Navigator:
     def _step(self, now: float) -> Output:
         """Return the stop of the first stop rule that holds, else step the rollout once."""
         moving = self._track(now)
-        stop = self._stop(now) or self._moving_goal_stop(moving)
+        stop = self._stop(now) or self._moving_goal_stop(moving, now)
         if stop is not None:
             return self._hold(*stop)
         pose = self.pose
@@ -473,12 +509,12 @@ class Navigator:
         self.state, self.reason = state, reason
         return Output(STOP, state, reason)
 
-    def _moving_goal_stop(self, moving) -> Optional[tuple]:
+    def _moving_goal_stop(self, moving, now: float) -> Optional[tuple]:
         """Return goal_covered while a moving obstacle covers the goal (stop_rules), or None."""
         if moving is None:
             return None
         return stop_rules.moving_covered_rule(self.goal, moving, self.config.robot_radius,
-                                              self.tracks.moving_keys)
+                                              lambda: self.moving_keys(now))
 
     def _stop(self, now: float) -> Optional[tuple]:
         """

@@ -35,6 +35,7 @@ class ScanJob:
     workspace_radius: float
     robot_radius: float
     cluster_tolerance: float
+    time: float = 0.0  # s: the scan's time (its stamp, or its receipt: scan.time_source)
 
 
 def sensor_pose(pose: Pose2D, offset: Sequence[float]) -> Tuple[float, float, float]:

@@ -30,6 +30,19 @@ marker, which obstacle the planner may treat as moving.  The rules:
 
 Costs: no Python loop over the markers but the key map, built only when the set of keys
 changed (as the tracker's own); nothing at all per tick without a moving obstacle.
+
+The scan's objects are tracked too (ScanTracks, ``tracking.scan``), unkeyed: the tracker
+associates the circles of one scan with the tracks of the last (its assignment and gates).
+Only *compact* objects are tracked (the round rule, compact_objects): an object whose points
+fit a circle of at most MAX_TRACKED_RADIUS (a person's legs or body, a round robot, a post),
+whose centre is where it is from any view.  Walls, racks, rooms and boxes, whose circles are
+re-cut or re-guessed as the robot moves, are never tracked, so that their circles' drift can
+never become a velocity.  A scan track is *additive*: the scan's circles and segments stay
+in the planning world and in the safety check where the scan saw them (the newest scan
+decides), and a moving track adds its predicted motion (the rollout's predictive check and
+dynamic repulsion): an obstacle seen moving is avoided where it is and where it goes, never
+less conservatively than a static one.  Its prediction starts at its last hit (the scan's
+time by the stamp rule); the expiry rule is the tracker's max_gap_s.
 """
 
 from __future__ import annotations
@@ -39,6 +52,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ..perception.fitting import object_circles
+from ..perception.scan_obstacles import ScanObstacles
 from ..perception.tracking import Tracker, TrackerConfig
 from ..world.moving import MovingObstacles
 
@@ -46,6 +61,17 @@ from ..world.moving import MovingObstacles
 #: obstacle moves 1.5 cm in it, well inside the predictive check's 0.1 m margin, and a
 #: 1 kHz control loop predicts 200 times a second, not 1000.
 REPREDICT_S = 0.005
+#: m: the largest circle of a scan object tracked as a possible mover: a person with a bag,
+#: a robot, a cart; a wider object is taken for a piece of the building (static).
+MAX_TRACKED_RADIUS = 0.6
+#: m: the standard deviation of a tracked scan object's centre, for its tracker.  The round
+#: rule bounds it: a fit passes only with a residual within FIT_TOLERANCE, and the fitted
+#: centre of a 0.25 m pillar at 1-3.5 m then varies by at most 0.021 m (range noise 0.01:
+#: 0.008, 0.02: 0.016, 0.03: 0.021, 200 scans each; noisier fits are not round).  At 10 Hz
+#: the tracker then reports motion from about 0.7-0.9 m/s on (rule 6); slower stays static.
+SCAN_POSITION_NOISE = 0.02
+#: m: the round rule's fit, at scan_to_obstacles' defaults (its min_radius, fit_tolerance).
+MIN_RADIUS, FIT_TOLERANCE = 0.05, 0.03
 
 
 class MarkerTracks:
@@ -146,3 +172,99 @@ class MarkerTracks:
         """Return (track ids, newest centres (M, 2), velocities (M, 2)) of the moving tracks."""
         rows, tracker = self._rows, self.tracker
         return tracker.ids[rows], tracker.positions[rows], tracker.velocities[rows]
+
+
+def compact_objects(scan: ScanObstacles, sensor: Sequence[float]) -> tuple:
+    """
+    Return (centres (K, 2), radii (K,)) of the scan's compact objects (the round rule).
+
+    An object (scan_obstacles.py, its object rule) is compact when its points fit a circle
+    of radius at most MAX_TRACKED_RADIUS: the whole-object rule's round fit
+    (perception/fitting.object_circles at the scan conversion's tolerances: at least three
+    points, an arc of 60 degrees or more, a residual within FIT_TOLERANCE, the centre behind
+    the points as seen from ``sensor``).  The detection is that fitted circle: its centre
+    does not depend on the view (a pillar's centre is where it is from any side, also half
+    hidden or cut by the field of view).  A box (its circle guessed as deep as wide moves
+    as the robot sees other faces), a wall, a piece of one cut by the workspace, a single
+    return sliding along a wall are not round, so they are never tracked: their centres
+    move as the robot does, not as an obstacle.
+    """
+    labels, points = scan.labels, scan.points
+    if not labels.size:
+        return np.zeros((0, 2)), np.zeros(0)
+    if np.any(np.diff(labels) < 0):  # scan_obstacles gives them in object order
+        order = np.argsort(labels, kind='stable')
+        labels, points = labels[order], points[order]
+    counts = np.bincount(labels)
+    counts = counts[counts > 0]
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    owner = np.repeat(np.arange(counts.size), counts)
+    centers, radii, round_ = object_circles(points[:, 0], points[:, 1], starts, counts, owner,
+                                            np.asarray(sensor, dtype=float), MIN_RADIUS,
+                                            MAX_TRACKED_RADIUS, FIT_TOLERANCE)
+    return centers[round_], radii[round_]
+
+
+class ScanTracks:
+    """The scan's compact objects tracked from scan to scan (the module's scan rules)."""
+
+    def __init__(self, config: Optional[TrackerConfig] = None) -> None:
+        """Start with no track."""
+        self.config = config or TrackerConfig(measurement_sigma=SCAN_POSITION_NOISE)
+        self.forget()
+
+    def forget(self) -> None:
+        """Forget every track (a new goal does not forget them: only a new tracker does)."""
+        self.tracker = Tracker(self.config)
+        self._ids = np.zeros(0, dtype=np.int64)
+        self._moving = (np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros(0))
+        self._predicted = (-math.inf, None)
+
+    @property
+    def any_moving(self) -> bool:
+        """Return whether a track of the newest scans is moving."""
+        return bool(self._ids.size)
+
+    def update(self, scan: ScanObstacles, sensor: Sequence[float], time: float) -> None:
+        """Take one scan's obstacles, seen from ``sensor`` at ``time`` (s): the round rule."""
+        centers, radii = compact_objects(scan, sensor)
+        self.tracker.update(time, centers, radii)
+        tracks = self.tracker.tracks()
+        moving = np.any(tracks.velocities != 0.0, axis=1)
+        self._ids = tracks.ids[moving]
+        self._moving = (tracks.positions[moving], tracks.velocities[moving],
+                        tracks.radii[moving], tracks.stamps[moving])
+        self._predicted = (-math.inf, None)
+
+    def moving(self, now: float) -> Optional[MovingObstacles]:
+        """
+        Return the moving scan tracks at ``now`` (the prediction rule), None if none.
+
+        A track whose last hit is more than the tracker's max_gap_s old is static again (the
+        expiry rule: the scans stopped, or it was not seen).
+        """
+        if not self._ids.size:
+            return None
+        last, predicted = self._predicted
+        if predicted is not None and 0.0 <= now - last < REPREDICT_S:
+            return predicted
+        centers, velocities, radii, stamps = self._moving
+        since = now - stamps
+        fresh = since <= self.config.max_gap_s
+        if not fresh.any():
+            predicted = None
+        else:
+            predicted = MovingObstacles(
+                centers[fresh] + np.maximum(since[fresh], 0.0)[:, None] * velocities[fresh],
+                velocities[fresh], radii[fresh])
+        self._predicted = (now, predicted)
+        return predicted
+
+    def moving_keys(self, now: float) -> list:
+        """Return the keys ('scan', track id) of the moving tracks, in the order of ``moving``."""
+        fresh = now - self._moving[3] <= self.config.max_gap_s
+        return [('scan', int(i)) for i in self._ids[fresh]]
+
+    def drawn(self) -> tuple:
+        """Return (track ids, newest centres (M, 2), velocities (M, 2)) of the moving tracks."""
+        return self._ids, self._moving[0], self._moving[1]

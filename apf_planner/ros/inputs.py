@@ -167,15 +167,15 @@ class Inputs:
         self.get_logger().info(f'map: {width} x {height} cells of {grid.resolution:g} m '
                                f'from ({grid.origin[0]:g}, {grid.origin[1]:g})')
 
-    def _use_scan(self, outcome, received: float) -> None:
-        """Give the Navigator a converted scan, or say why it was not (it goes stale)."""
+    def _use_scan(self, outcome, received: float, time: float) -> None:
+        """Give the Navigator a scan converted at ``time`` (s), or say why not (it goes stale)."""
         if isinstance(outcome, str):
             return self.get_logger().warning(outcome, throttle_duration_sec=THROTTLE)
         if isinstance(outcome, Exception):
             return self.get_logger().error(f'scan: conversion failed ({outcome!r}): scan '
                                            'unused', throttle_duration_sec=THROTTLE)
         obstacles, beams = outcome
-        self._node._navigator.set_scan(obstacles, received, beams)
+        self._node._navigator.set_scan(obstacles, received, beams, time)
 
     def _take_obstacles(self, serialized: bytes, now: float) -> None:
         """
@@ -240,8 +240,8 @@ class Inputs:
             return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
         convert = functools.partial(decoded_scan, serialized, job)
         if self.background is None:
-            return self._use_scan(convert(), now)
-        self.background.submit(SCAN_JOB, lambda: (convert(), now))
+            return self._use_scan(convert(), now, job.time)
+        self.background.submit(SCAN_JOB, lambda: (convert(), now, job.time))
 
     def on_odometry(self, message: Odometry) -> None:
         """Take the robot's pose from odom (robot.source odometry)."""

@@ -249,7 +249,6 @@ class Visualization:
             navigator.world.clearance(np.asarray(pose.position)) > 0.0 else None
         state = navigator.state.value
         mode = state if planner is None else f'{state} ({planner.mode.value}, k = {planner.k:g})'
-        tracks = navigator.tracks
-        drawn = tracks.drawn() if tracks is not None and tracks.any_moving else None
+        drawn = navigator.drawn_tracks()
         self.markers.publish_moving(pose.position, navigator.goal, forces, mode, header,
                                     pose.yaw, drawn, max_tracks)
