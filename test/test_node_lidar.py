@@ -12,12 +12,14 @@ must reach its goals without the robot's body (robot_radius 0.2) touching a real
 from array import array
 import math
 import re
+import time
 
 from builtin_interfaces.msg import Time
 import numpy as np
 import pytest
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
+from visualization_msgs.msg import Marker
 
 from apf_planner.sim.scan_simulation import box_edges, room_edges, simulate_scan
 from ros_harness import NodeProcess, norm, Probe, write_params
@@ -219,6 +221,32 @@ def test_a_scan_of_a_million_beams_is_refused_undecoded_and_the_node_keeps_ticki
         probe.spin_until(lambda: len(probe.cmd_vel) >= ticks + 20, what='20 more cmd_vel')
         assert all(norm(t) == 0.0 for t in probe.cmd_vel[ticks:])
         assert node.process.poll() is None and 'Traceback' not in node.output()
+    finally:
+        node.stop()
+        probe.destroy()
+
+
+def test_a_pillar_the_lidar_sees_moving_is_tracked_and_drawn(tmp_path):
+    """tracking.scan: a round object crossing the view gets a track, drawn in ``tracks``."""
+    world = {'circles': [(-4.4, -1.5, 0.25)], 'boxes': []}
+    node, probe = lidar_node(tmp_path, world, (-3.5, -3.5))
+    try:
+        probe.wait_state('idle')
+        started = time.monotonic()
+
+        def move() -> None:  # along y = -1.5 at 1.2 m/s, 2 m from the robot at the closest
+            x = -4.4 + 1.2 * min(time.monotonic() - started, 7.0)
+            world['circles'][0] = (x, -1.5, 0.25)
+
+        probe.node.create_timer(0.02, move)
+        probe.spin_until(lambda: any(m.ns == 'tracks' and m.action == Marker.ADD
+                                     for array in probe.markers for m in array.markers),
+                         timeout=20.0, what='a tracks arrow')
+        arrow = next(m for array in probe.markers for m in array.markers
+                     if m.ns == 'tracks' and m.action == Marker.ADD)
+        assert arrow.type == Marker.ARROW
+        tail, head = arrow.points[0], arrow.points[1]
+        assert head.x - tail.x > 0.6 and abs(head.y - tail.y) < 0.4  # 1 m per m/s, along +x
     finally:
         node.stop()
         probe.destroy()
