@@ -1,12 +1,26 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""The node's background worker (ros/background.py), rule by rule (no ROS graph)."""
+"""
+The node's background worker (ros/background.py), rule by rule (no ROS graph).
 
+The process rule's jobs are module-level functions (a spawned worker imports them by name);
+they meet the test through files (the worker's pid, a release), never through timing.
+"""
+
+import os
+from pathlib import Path
+import signal
 import threading
+import time
 
+import numpy as np
 import pytest
 
-from apf_planner.ros.background import Background
+from apf_planner.navigation.world_model import build_planning_world, grid_planning_world
+from apf_planner.ros.background import Background, Isolated, WorkerLost
+from apf_planner.ros.inputs import world_job
+from apf_planner.sim.map_worlds import rooms_and_doorways
+from test_navigator_map import centre, give_map, map_navigator
 
 #: Long enough for a thread to reach a blocking point on any machine (an upper bound only).
 WAIT = 30.0
@@ -89,3 +103,133 @@ def test_an_unknown_kind_is_refused():
     with pytest.raises(ValueError, match='unknown kind'):
         background.submit('map', lambda: None)
     background.stop()
+
+
+def pid_of_worker():
+    return os.getpid()
+
+
+def hold(folder: str, value):
+    """Write this process's pid to folder/started, wait for folder/release, return value."""
+    folder = Path(folder)
+    (folder / 'started.tmp').write_text(str(os.getpid()))
+    (folder / 'started.tmp').rename(folder / 'started')
+    for _ in range(int(WAIT / 0.01)):
+        if (folder / 'release').exists():
+            (folder / 'done').write_text('done')
+            return value
+        time.sleep(0.01)
+    return 'never released'
+
+
+def die_once(folder: str):
+    """Kill this worker the first time (a worker lost under a job), else return the pid."""
+    mark = Path(folder) / 'died'
+    if not mark.exists():
+        mark.write_text(str(os.getpid()))
+        os.kill(os.getpid(), signal.SIGKILL)
+    return os.getpid()
+
+
+def ended(pid: int) -> bool:
+    """Return whether process ``pid`` is gone or a zombie (ended, not yet reaped)."""
+    try:
+        return Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0] in 'ZX'
+    except FileNotFoundError:
+        return True
+
+
+def wait_for(path: Path) -> str:
+    for _ in range(int(WAIT / 0.01)):
+        if path.exists():
+            return path.read_text()
+        time.sleep(0.01)
+    raise AssertionError(f'{path} never came')
+
+
+def test_an_isolated_job_runs_in_another_process_and_a_thread_job_may_hand_it_its_rest():
+    background = Background(('map', 'world'))
+    background.submit('map', Isolated(pid_of_worker))
+    worker = wait_result(background, 'map')
+    assert isinstance(worker, int) and worker != os.getpid()
+    background.submit('world', lambda: Isolated(pid_of_worker, then=lambda pid: ('then', pid)))
+    assert wait_result(background, 'world') == ('then', worker)  # the same worker, kept
+    background.stop()
+
+
+def test_thread_jobs_go_on_while_an_isolated_job_runs(tmp_path):
+    background = Background(('scan', 'map'))
+    background.submit('map', Isolated(hold, str(tmp_path), 'held'))
+    wait_for(tmp_path / 'started')
+    background.submit('scan', lambda: 'converted')
+    assert wait_result(background, 'scan') == 'converted'
+    assert background.busy('map') and background.take('map') is None
+    (tmp_path / 'release').write_text('')
+    assert wait_result(background, 'map') == 'held'
+    background.stop()
+
+
+def test_a_worker_killed_under_a_job_is_reported_and_replaced_and_the_next_job_succeeds(
+        tmp_path):
+    background = Background(('map',))
+    background.submit('map', Isolated(hold, str(tmp_path), 'never', retries=0))
+    killed = int(wait_for(tmp_path / 'started'))
+    os.kill(killed, signal.SIGKILL)
+    assert isinstance(wait_result(background, 'map'), WorkerLost)
+    background.submit('map', Isolated(pid_of_worker))
+    worker = wait_result(background, 'map')
+    assert isinstance(worker, int) and worker not in (killed, os.getpid())
+    background.stop()
+
+
+def test_a_job_whose_worker_died_runs_once_more_after_the_failure_is_reported(tmp_path):
+    background = Background(('map',))
+    background.submit('map', Isolated(die_once, str(tmp_path)))
+    assert isinstance(wait_result(background, 'map'), WorkerLost)
+    worker = wait_result(background, 'map')  # the retry, on a new worker
+    assert isinstance(worker, int) and worker != int((tmp_path / 'died').read_text())
+    background.stop()
+
+
+def test_stop_ends_the_worker_without_waiting_for_its_job(tmp_path):
+    background = Background(('map',))
+    background.submit('map', Isolated(hold, str(tmp_path), 'late'))
+    worker = int(wait_for(tmp_path / 'started'))
+    background.stop()  # returns although the job waits for its release
+    assert not (tmp_path / 'done').exists()
+    (tmp_path / 'release').write_text('')
+    background._thread.join(WAIT)
+    assert not background.alive and background.take('map') is None
+    for _ in range(int(WAIT / 0.01)):  # the worker was terminated: it never finishes the job
+        if ended(worker):
+            break
+        time.sleep(0.01)
+    else:
+        raise AssertionError('the worker still runs')
+    assert not (tmp_path / 'done').exists()
+
+
+def test_a_grid_world_built_in_the_worker_process_equals_the_one_built_here():
+    building = rooms_and_doorways(7)
+    nav, config = map_navigator(building, background=True)
+    give_map(nav, config, building.grid)
+    goal = centre(building.goal_region)
+    nav.set_goal(goal)
+    nav.set_markers([centre(building.start_region)], [0.1], 0.0)  # left out: on the robot
+    request = nav.build_request()
+    job = world_job(request)
+    assert isinstance(job, Isolated) and job.function is grid_planning_world  # not here
+    background = Background(('world',))
+    background.submit('world', lambda: job)
+    there, here = wait_result(background, 'world'), build_planning_world(request)
+    background.stop()
+    assert (there.number, there.epoch, there.memory) == (here.number, here.epoch, request.memory)
+    for name in ('mask', 'clearance_field', 'free'):
+        assert np.array_equal(getattr(there.world, name), getattr(here.world, name))
+    fields = [next(v for k, v in w.cache.items() if k[0] == 'navigation')
+              for w in (there.world, here.world)]
+    assert np.array_equal(fields[0].cost_to_go, fields[1].cost_to_go)
+    points = building.grid.center_of(np.argwhere(here.world.free)[::50])
+    assert np.array_equal(there.world.free_space.clearances(points),
+                          here.world.free_space.clearances(points))
+    assert nav.install_build(there)

@@ -16,7 +16,8 @@ import pytest
 from apf_planner.config.enums import State
 from apf_planner.config.table import default_values
 from apf_planner.navigation.navigator import Navigator
-from apf_planner.navigation.world_model import build_planning_world
+from apf_planner.fields.grid_kernel import has_navigation_field
+from apf_planner.navigation.world_model import build_planning_world, planning_grid
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.config.table import ParameterError
 from apf_planner.sim.grid_clearance import true_clearance
@@ -121,3 +122,57 @@ def test_the_sphere_world_function_cannot_plan_on_a_map():
     building = rooms_and_doorways(5)
     with pytest.raises(ParameterError, match='sphere_world cannot plan on a map'):
         map_navigator(building, **{'navigation.function': 'sphere_world'})
+
+
+def build_now(nav):
+    request = nav.build_request()
+    assert request is not None
+    return request, build_planning_world(request)
+
+
+def test_a_change_that_leaves_the_planning_grid_as_it_was_keeps_the_world_and_its_field():
+    building = rooms_and_doorways(5)
+    nav, config = map_navigator(building, background=True)
+    give_map(nav, config, building.grid)
+    goal = centre(building.goal_region)
+    nav.set_goal(goal)
+    assert nav.install_build(build_now(nav)[1])
+    first = nav.world
+    assert has_navigation_field(first, goal)
+    # a circle on the map, away from the robot and the goal: a new planning grid, a new field
+    free = [tuple(p) for p in building.grid.center_of(np.argwhere(first.free)[::997])
+            if min(np.hypot(p[0] - goal[0], p[1] - goal[1]),
+                   np.hypot(p[0] - nav.pose.x, p[1] - nav.pose.y)) > 1.5]
+    spot = free[len(free) // 2]
+    nav.set_markers([spot], [0.2], 0.0)
+    request, built = build_now(nav)
+    assert built.world is not first and nav.install_build(built)
+    second = nav.world
+    assert has_navigation_field(second, goal)
+    # the same circle re-sent a micrometre off: the same cells, so the same world and field
+    nav.set_markers([(spot[0] + 1e-6, spot[1])], [0.2], 0.05)
+    request, built = build_now(nav)
+    assert np.array_equal(planning_grid(request).data, second.grid.data)
+    assert built.world is second and nav.install_build(built)
+    assert nav.world is second and nav.world_version > 0
+    # moved by a few cells: another planning grid, another world with the goal's field
+    nav.set_markers([(spot[0] + 5 * building.grid.resolution, spot[1])], [0.2], 0.1)
+    request, built = build_now(nav)
+    assert built.world is not second and has_navigation_field(built.world, goal)
+    assert not np.array_equal(built.world.grid.data, second.grid.data)
+
+
+def test_a_new_goal_on_the_same_grid_gets_its_own_field():
+    building = rooms_and_doorways(5)
+    nav, config = map_navigator(building, background=True)
+    give_map(nav, config, building.grid)
+    nav.set_goal(centre(building.goal_region))
+    assert nav.install_build(build_now(nav)[1])
+    first = nav.world
+    start = centre(building.start_region)
+    other = [start[0] + 0.3, start[1]]
+    nav.set_goal(other)
+    assert nav.tick(0.0).state is State.PLANNING  # holds until the new goal's field is in
+    request, built = build_now(nav)
+    assert built.world is not first and has_navigation_field(built.world, other)
+    assert nav.install_build(built) and nav.tick(0.05).state is not State.PLANNING

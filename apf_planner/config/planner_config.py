@@ -162,10 +162,16 @@ class PlannerConfig:
         """
         if grid is None:
             grid = rasterize(self.world(), self.grid_resolution)
-        return GridWorld(grid, self.robot_radius,
-                         int(math.ceil(100.0 * self.grid_occupied_thresh - 1e-9)),
-                         self.grid_unknown_is_free, bounded, self.grid_wall_cost_distance,
-                         self.grid_wall_cost_gain)
+        return GridWorld(grid, **self.grid_parameters(bounded))
+
+    def grid_parameters(self, bounded: bool = True) -> dict:
+        """Return the GridWorld parameters (all but the grid) grid_world gives its worlds."""
+        return {'robot_radius': float(self.robot_radius),
+                'occupied_thresh_percent': int(math.ceil(100.0 * self.grid_occupied_thresh
+                                                         - 1e-9)),
+                'unknown_is_free': self.grid_unknown_is_free, 'bounded': bounded,
+                'wall_cost_distance': self.grid_wall_cost_distance,
+                'wall_cost_gain': self.grid_wall_cost_gain}
 
     def planning_world(self, grid: Optional[OccupancyGrid] = None):
         """Return the world the planner plans in: a GridWorld if it uses a grid, else World."""

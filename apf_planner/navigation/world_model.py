@@ -32,6 +32,15 @@ and scan circles occupied (those that would cover the robot, the goal or the pla
 left out, as the sphere world keeps them free), and the build computes the goal's grid
 navigation function with it (fields/grid_kernel.navigation_field), so that no tick ever
 computes a field.  Without a map nothing of this applies.
+
+The same-grid rule.  A build whose planning grid (the map with the kept circles occupied,
+``planning_grid``: cheap) is the grid of the GridWorld in use, with the same parameters,
+takes that world and its fields (``reused_grid_world``) instead of computing them again
+(``grid_planning_world``: the distance transform and the field's Dijkstra, seconds on a large
+map): a re-sent scan or marker set whose circles occupy the same cells costs no field.  Any
+other change of the grid builds a new world and field; until one is installed the robot
+plans on the last world (its real free space, the safety check's, is always the newest), and
+a new goal or map holds in planning (navigator.py's planning rule).
 """
 
 from __future__ import annotations
@@ -45,10 +54,10 @@ import numpy as np
 
 from ..config.planner_config import PlannerConfig
 from ..perception.scan_memory import ScanMemory
-from ..fields.grid_kernel import navigation_field
+from ..fields.grid_kernel import has_navigation_field, navigation_field
 from ..world.builder import build_sphere_world, SphereWorld
 from ..world.free_space import CombinedFreeSpace, FreeSpace
-from ..world.grid_world import with_disks
+from ..world.grid_world import GridWorld, with_disks
 from ..world.occupancy import OccupancyGrid
 from ..world.world import Pocket, World
 
@@ -179,11 +188,14 @@ class WorldModel:
             keep.append(head)  # the differential plan's head plans from there (rollout.py)
         self.requested += 1
         centers, radii = self.circles()
+        grid = self.map if self.uses_grid() else None
         return BuildInputs(self.config, centers, radii, tuple(keep), route,
                            copy.copy(self.memory), self._forget,
                            remember and goal is not None, self.scan_span(), self.epoch,
-                           self.requested, self.map if self.uses_grid() else None,
-                           None if goal is None else tuple(map(float, goal)))
+                           self.requested, grid,
+                           None if goal is None else tuple(map(float, goal)),
+                           self.world if grid is not None and isinstance(self.world, GridWorld)
+                           else None)
 
     def install(self, built: 'BuiltWorld') -> bool:
         """
@@ -264,6 +276,7 @@ class BuildInputs:
     number: int
     grid: Optional[OccupancyGrid] = None  # the map, when the planning world is a grid
     goal: Optional[Tuple[float, float]] = None
+    previous: Optional[GridWorld] = None  # the grid world in use (the same-grid rule)
 
 
 @dataclass(frozen=True)
@@ -307,9 +320,9 @@ def build_planning_world(inputs: BuildInputs) -> BuiltWorld:
                       inputs.number)
 
 
-def _grid_world(inputs: BuildInputs) -> BuiltWorld:
+def planning_grid(inputs: BuildInputs) -> OccupancyGrid:
     """
-    Build the map's GridWorld with the circles occupied, and the goal's field (the map rule).
+    Return the map's planning grid: the map with the circles occupied (the map rule; cheap).
 
     A circle that would cover a kept-free point (the robot, the goal, the plan's head: the
     body at it would come within KEEP_FREE_CELLS cells of the circle) is left out, as the
@@ -323,8 +336,54 @@ def _grid_world(inputs: BuildInputs) -> BuiltWorld:
             reach = radii + config.robot_radius + KEEP_FREE_CELLS * config.grid_resolution
             keep &= np.hypot(*(centers - np.asarray(point, float)).T) > reach
         centers, radii = centers[keep], radii[keep]
-    world = config.grid_world(with_disks(inputs.grid, centers, radii))
-    if inputs.goal is not None and world.is_free(inputs.goal):
-        navigation_field(world, inputs.goal)  # computed here, beside the loop: in the cache
+    return with_disks(inputs.grid, centers, radii)
+
+
+def grid_planning_world(config: PlannerConfig, grid: OccupancyGrid, goal) -> GridWorld:
+    """
+    Return the GridWorld of a planning grid with the goal's field in its cache (the heavy part).
+
+    A pure function of picklable arguments (arrays and a dataclass), so that it can run in
+    another process: the world and its field come back in the result.  No field for a goal
+    the body at it would touch (the stop rules say so first).
+    """
+    world = config.grid_world(grid)
+    if goal is not None and world.is_free(goal):
+        navigation_field(world, goal)  # computed here, beside the loop: in the cache
+    return world
+
+
+def reused_grid_world(inputs: BuildInputs, grid: OccupancyGrid) -> Optional[GridWorld]:
+    """
+    Return the grid world in use if ``grid`` is its grid and it holds the field (same-grid rule).
+
+    Its parameters must be those the config gives, and it must hold the goal's field (or
+    need none: no goal, or a goal it calls not free), else None.
+    """
+    world = inputs.previous
+    if world is None or world.grid.resolution != grid.resolution \
+            or not np.array_equal(world.grid.origin, grid.origin) \
+            or not np.array_equal(world.grid.data, grid.data):
+        return None
+    if any(getattr(world, name) != value
+           for name, value in inputs.config.grid_parameters().items()):
+        return None
+    goal = inputs.goal
+    if goal is not None and not has_navigation_field(world, goal) and world.is_free(goal):
+        return None
+    return world
+
+
+def grid_built(inputs: BuildInputs, world: GridWorld) -> BuiltWorld:
+    """Return the BuiltWorld of a snapshot's grid world (the memory passes through)."""
     return BuiltWorld(world, None, None, inputs.memory, inputs.forget, inputs.epoch,
                       inputs.number)
+
+
+def _grid_world(inputs: BuildInputs) -> BuiltWorld:
+    """Build the map's GridWorld with the circles occupied, and the goal's field (the map rule)."""
+    grid = planning_grid(inputs)
+    world = reused_grid_world(inputs, grid)
+    if world is None:
+        world = grid_planning_world(inputs.config, grid, inputs.goal)
+    return grid_built(inputs, world)

@@ -16,47 +16,105 @@ waits for ``take``.  A job that raises gives the exception as its result (the ca
 so; a scan that fails goes stale like a lidar that stops).  ``stop`` never waits: a job
 under way finishes in its daemon thread and its result is dropped.
 
-The thread shares the interpreter with the control loop: main.py sets the interpreter's
-switch interval (SWITCH_INTERVAL) so that the timer's thread gets it within a millisecond.
+The process rule.  The thread shares the interpreter with the control loop, and scipy's C
+code (a map's distance transform, its field's Dijkstra: seconds on a large map) holds the
+interpreter lock while it runs: the tick would wait behind it.  So a heavy job is an
+``Isolated`` (a function and its arguments, picklable: arrays and small dataclasses), run in
+one worker process of its own interpreter (ProcessPoolExecutor, max_workers 1, started with
+``spawn``: a fresh interpreter, never a fork of a process with DDS threads); a thread job
+may also end by returning an Isolated, its heavy rest (it then runs as that kind's job).
+The thread only dispatches it and goes on with the other kinds; one isolated job is in
+flight at a time (the others wait in their slots, the newest of each kind), so at most one
+job's inputs and one result are in transit, and its result (``then`` of it, if given, in
+this process) is the kind's result.  A worker that dies under a job (killed, out of memory:
+BrokenProcessPool) is replaced by a new one at the next isolated job; the job's result is a
+WorkerLost error (the caller reports it) and the job runs once more (``retries``), unless a
+newer one of its kind waits.  ``stop`` cancels the waiting jobs and ends the worker process
+(terminate), without waiting for it.
+
+main.py sets the interpreter's switch interval (SWITCH_INTERVAL) so that the timer's thread
+gets the interpreter from this thread within a millisecond.
 """
 
 from __future__ import annotations
 
+from concurrent.futures import CancelledError, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+import functools
+import importlib
+import multiprocessing
+import signal
 import threading
-from typing import Callable, Dict, Sequence
+from typing import Callable, Dict, Optional, Sequence, Tuple
 
 #: The interpreter hands the GIL to a waiting thread after this long (s): the control tick
 #: waits at most this for a job's Python code (the default, 5 ms, is a whole period at 200 Hz).
 SWITCH_INTERVAL = 0.0005
+#: How the worker process starts: a fresh interpreter (fork would copy the DDS threads' locks).
+START_METHOD = 'spawn'
+#: An isolated job whose worker died runs this many times more (a worker killed once by the
+#: system); a job that kills every worker it runs on fails for good after that.
+RETRIES = 1
+
+
+class WorkerLost(RuntimeError):
+    """The worker process died under a job (killed, out of memory): the job failed."""
+
+
+class Isolated:
+    """A job for the worker process: ``function(*args)`` there, ``then(result)`` here."""
+
+    def __init__(self, function: Callable, *args, then: Optional[Callable] = None,
+                 retries: int = RETRIES) -> None:
+        """Keep the job; ``function`` and ``args`` must be picklable (module-level)."""
+        self.function, self.args, self.then, self.retries = function, args, then, retries
+
+
+def _prepare_worker(modules: Tuple[str, ...]) -> None:
+    """Start a worker: the node owns Ctrl-C (it ends the worker), the job modules loaded."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for name in modules:
+        importlib.import_module(name)
 
 
 class Background:
-    """One worker thread running the newest job of each kind (the module's rules)."""
+    """One worker thread (and one worker process) running the newest job of each kind."""
 
-    def __init__(self, kinds: Sequence[str], name: str = 'apf_planner_background') -> None:
-        """Start the thread; ``kinds``: the kinds of job, the first served first."""
+    def __init__(self, kinds: Sequence[str], name: str = 'apf_planner_background',
+                 preload: Optional[Sequence[str]] = None) -> None:
+        """
+        Start the thread; ``kinds``: the kinds of job, the first served first.
+
+        ``preload``: start the worker process now, with these modules imported (so that the
+        first isolated job does not wait for them); None: start it at the first such job.
+        """
         self._kinds = tuple(kinds)
-        self._wake = threading.Condition()
-        self._jobs: Dict[str, Callable] = {}
+        self._wake = threading.Condition(threading.RLock())
+        self._jobs: Dict[str, tuple] = {}  # kind -> (job, attempts so far)
         self._results: Dict[str, object] = {}
-        self._running = None
+        self._running = None     # the kind of the thread job under way
+        self._flight = None      # the kind of the isolated job under way
+        self._modules = tuple(preload or ())
+        self._pool: Optional[ProcessPoolExecutor] = None
         self._stopped = False
+        if preload is not None:
+            self._worker()
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
 
-    def submit(self, kind: str, job: Callable[[], object]) -> None:
-        """Run ``job()`` in the background (it replaces a ``kind`` job not yet started)."""
+    def submit(self, kind: str, job) -> None:
+        """Run ``job()`` (or an Isolated) beside the loop; it replaces a waiting ``kind`` job."""
         if kind not in self._kinds:
             raise ValueError(f'unknown kind of job {kind!r} (known: {self._kinds})')
         with self._wake:
             if not self._stopped:
-                self._jobs[kind] = job
+                self._jobs[kind] = (job, 0)
                 self._wake.notify()
 
     def busy(self, kind: str) -> bool:
         """Return whether a ``kind`` job waits or runs (its result not yet taken counts not)."""
         with self._wake:
-            return kind in self._jobs or self._running == kind
+            return kind in self._jobs or kind in (self._running, self._flight)
 
     def take(self, kind: str, default=None):
         """Return the newest finished ``kind`` result (once), or ``default``; never waits."""
@@ -64,33 +122,105 @@ class Background:
             return self._results.pop(kind, default)
 
     def stop(self) -> None:
-        """Drop the waiting jobs and end the thread after its job; never waits."""
+        """Drop the waiting jobs, end the worker process and the thread; never waits."""
         with self._wake:
             self._stopped = True
             self._jobs.clear()
             self._results.clear()
+            pool, self._pool = self._pool, None
             self._wake.notify()
+        if pool is not None:
+            processes = list((getattr(pool, '_processes', None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:  # a job under way is not waited for
+                process.terminate()
 
     @property
     def alive(self) -> bool:
         """Return whether the worker thread runs."""
         return self._thread.is_alive()
 
+    def _worker(self) -> ProcessPoolExecutor:
+        """Return the worker process's pool, a new one if there is none (or it broke)."""
+        with self._wake:
+            if self._pool is None:
+                self._pool = ProcessPoolExecutor(
+                    max_workers=1, mp_context=multiprocessing.get_context(START_METHOD),
+                    initializer=_prepare_worker, initargs=(self._modules,))
+            return self._pool
+
+    def _next(self) -> Optional[str]:
+        """Return the first kind whose job can start (an Isolated waits for the worker)."""
+        for kind in self._kinds:
+            if kind in self._jobs and (self._flight is None
+                                       or not isinstance(self._jobs[kind][0], Isolated)):
+                return kind
+        return None
+
     def _run(self) -> None:
         while True:
             with self._wake:
-                while not self._jobs and not self._stopped:
+                while not self._stopped and self._next() is None:
                     self._wake.wait()
                 if self._stopped:
                     return
-                kind = next(k for k in self._kinds if k in self._jobs)
-                job = self._jobs.pop(kind)
-                self._running = kind
+                kind = self._next()
+                job, attempts = self._jobs.pop(kind)
+                if isinstance(job, Isolated):
+                    self._flight = kind
+                else:
+                    self._running = kind
+            if isinstance(job, Isolated):
+                self._dispatch(kind, job, attempts)
+                continue
             try:
                 result = job()
             except Exception as error:  # noqa: B902 - handed to the tick, which reports it
                 result = error
             with self._wake:
                 self._running = None
-                if not self._stopped:
+                if self._stopped:
+                    pass
+                elif isinstance(result, Isolated):
+                    self._jobs.setdefault(kind, (result, 0))  # a newer job replaces its rest
+                else:
                     self._results[kind] = result
+
+    def _dispatch(self, kind: str, job: Isolated, attempts: int) -> None:
+        """Hand an isolated job to the worker process; its result comes to _landed."""
+        pool = None
+        try:
+            pool = self._worker()
+            future = pool.submit(job.function, *job.args)
+        except Exception as error:  # noqa: B902 - a pool shut down or broken meanwhile
+            return self._finish(kind, job, attempts, pool, error)
+        future.add_done_callback(functools.partial(self._landed, kind, job, attempts, pool))
+
+    def _landed(self, kind: str, job: Isolated, attempts: int, pool, future) -> None:
+        """Take an isolated job's result (in the pool's thread): the kind's result."""
+        try:
+            result = future.result()
+            if job.then is not None:
+                result = job.then(result)
+        except CancelledError:
+            result = None
+        except Exception as error:  # noqa: B902 - handed to the tick, which reports it
+            result = error
+        self._finish(kind, job, attempts, pool, result)
+
+    def _finish(self, kind: str, job: Isolated, attempts: int, pool, result) -> None:
+        """Store an isolated job's result; a lost worker's pool is dropped, the job retried."""
+        broken = None
+        with self._wake:
+            self._flight = None
+            if isinstance(result, BrokenProcessPool):
+                if pool is not None and self._pool is pool:
+                    self._pool, broken = None, pool  # the next isolated job starts a new one
+                result = WorkerLost(f'the worker process died under the job ({result})')
+                if attempts < job.retries and not self._stopped:
+                    self._jobs.setdefault(kind, (job, attempts + 1))
+            if not self._stopped and result is not None:
+                self._results[kind] = result
+            self._wake.notify()
+        if broken is not None:
+            broken.shutdown(wait=False)

@@ -16,6 +16,14 @@ frame read from the CDR header, the pose at the stamp); decoding and converting 
 building the planning world with it, run in the background worker (background.py), and a
 later tick takes the results.  Until then the robot plans on the last world; its real free
 space (the safety check's) is the newest scan's as soon as the scan is converted.
+
+The process rule (background.py): a map's decoding (its GridFreeSpace: a distance
+transform) and a grid planning world's build (its GridWorld and the goal's field:
+world_model.grid_planning_world) run in the worker process, so that scipy never holds the
+control loop's interpreter; what is cheap stays in the thread: a scan's conversion, a sphere
+world's build, and a grid build's planning grid (the map with the circles), which the
+same-grid rule (world_model.py) compares with the world in use before any field is computed.
+A failed job (or a worker process that died) is reported; the last map and world stay.
 """
 
 from __future__ import annotations
@@ -30,14 +38,17 @@ from visualization_msgs.msg import MarkerArray
 
 from . import cdr_reader as cdr
 from . import conversions
-from .background import Background
+from .background import Background, Isolated
 from .conversions import MessageError
 from .marker_obstacles import obstacles_from_serialized
 from ..navigation.scan_placement import convert_scan, ScanJob
-from ..navigation.world_model import build_planning_world
+from ..navigation.world_model import (build_planning_world, BuildInputs, grid_built,
+                                      grid_planning_world, planning_grid, reused_grid_world)
 
 #: The background worker's kinds of job, the first served first (background.py).
 SCAN_JOB, MAP_JOB, WORLD_JOB = 'scan', 'map', 'world'
+#: The modules of the worker process's jobs, imported when it starts (with a map source).
+WORKER_MODULES = (__name__, 'apf_planner.navigation.world_model')
 
 #: Warnings about input that repeats at the input's rate are throttled to one per this (s).
 THROTTLE = 2.0
@@ -61,7 +72,9 @@ class Inputs:
     def start_background(self) -> None:
         """Start the background worker (the node's configure); the Navigator uses it."""
         self.stop_background()
-        self.background = Background((SCAN_JOB, MAP_JOB, WORLD_JOB))
+        maps = 'map' in set(self._node._values['obstacle_sources'])
+        self.background = Background((SCAN_JOB, MAP_JOB, WORLD_JOB),
+                                     preload=WORKER_MODULES if maps else None)
         self._node._navigator.background = True
 
     def stop_background(self) -> None:
@@ -122,10 +135,10 @@ class Inputs:
         background, navigator = self.background, self._node._navigator
         result = background.take(SCAN_JOB)
         if result is not None:
-            self._use_scan(*result)
+            self._use_scan(*((result, None) if isinstance(result, Exception) else result))
         result = background.take(MAP_JOB)
         if result is not None:
-            self._use_map(*result)
+            self._use_map(*((result, None) if isinstance(result, Exception) else result))
         built = background.take(WORLD_JOB)
         if isinstance(built, Exception):
             self.get_logger().error(f'planning world: building failed ({built!r}): the last '
@@ -135,7 +148,7 @@ class Inputs:
         if not background.busy(WORLD_JOB):
             request = navigator.build_request()
             if request is not None:
-                background.submit(WORLD_JOB, functools.partial(build_planning_world, request))
+                background.submit(WORLD_JOB, functools.partial(world_job, request))
 
     def _take_map(self, serialized: bytes, now: float) -> None:
         """
@@ -147,11 +160,11 @@ class Inputs:
         why = conversions.map_size_problem(len(serialized), values['map.max_cells'])
         if why is not None:
             return self._use_map(why, now)
-        job = functools.partial(decoded_map, serialized, self._node._config,
-                                values['map.max_cells'])
+        config, max_cells = self._node._config, values['map.max_cells']
         if self.background is None:
-            return self._use_map(job(), now)
-        self.background.submit(MAP_JOB, lambda: (job(), now))
+            return self._use_map(decoded_map(serialized, config, max_cells), now)
+        self.background.submit(MAP_JOB, Isolated(decoded_map, serialized, config, max_cells,
+                                                 then=lambda outcome: (outcome, now)))
 
     def _use_map(self, outcome, received: float) -> None:
         """Give the Navigator a decoded map, or say why not (the last good map stays)."""
@@ -291,3 +304,21 @@ def decoded_map(serialized: bytes, config, max_cells: int):
     except MessageError as error:
         return str(error)
     return grid, config.grid_world(grid).free_space
+
+
+def world_job(request: BuildInputs):
+    """
+    Build a snapshot's planning world (the background thread's job; the process rule).
+
+    A sphere world is built here; a grid world's planning grid is made here and, unless the
+    world in use has it (the same-grid rule), its world and field are built in the worker
+    process (an Isolated), the BuiltWorld made of them back here.
+    """
+    if request.grid is None:
+        return build_planning_world(request)
+    grid = planning_grid(request)
+    world = reused_grid_world(request, grid)
+    if world is not None:
+        return grid_built(request, world)
+    return Isolated(grid_planning_world, request.config, grid, request.goal,
+                    then=functools.partial(grid_built, request))
