@@ -4,16 +4,17 @@
 The node on a published map: the tick gaps while the map's field is computed, and the run.
 
     python -m benchmarks.node_map [--map ../shared/maps/warehouse.yaml] [--rates 20 200]
-                                  [--pairs 2] [--seed 3] [--timeout 120]
+                                  [--pairs 2] [--seed 3] [--timeout 120] [--markdown F]
 
 Runs the installed planner_node with ``obstacle_sources: [map]`` (simulated robot, radius
 0.22 m, 0.5 m/s), publishes the map once on ``map`` (latched, as map_server does) and sends
 seeded goals a disc of the robot's radius can reach (sim/grid_paths.reachable_pairs), one
 after the other, each from where the last run ended.  Counts the ticks from ``odom`` and
 prints, per control rate and goal: how long the robot held in ``planning`` (the map's and
-the goal's fields computed by the background worker), the largest gap between ticks in
-control periods over the whole run, the time to ``reached`` and the body's least true
-clearance (sim/grid_clearance).  DDS stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=
+the goal's fields computed by the background worker) and the largest gap between ticks
+then, in control periods, the largest gap over the whole run and when it came (s after the
+goal's first tick), the time to ``reached`` and the body's least true clearance
+(sim/grid_clearance).  DDS stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=
 LOCALHOST), in ROS_DOMAIN_ID if set, else a domain of its own.  Nothing here asserts.
 """
 
@@ -114,11 +115,17 @@ def run(map_path: Path, rate: float, pairs: np.ndarray, timeout: float) -> list:
             moving = [t for t, s in states if t >= sent and s in ('moving', 'escaping')]
             stamps = np.array([s for s, _ in ticks[first_tick:]])
             gaps = np.diff(stamps) * rate if stamps.size > 1 else np.zeros(1)
+            # the ticks while held in planning (the field computed): received before moving
+            received = np.array([r for _, r in ticks[first_tick:]])[1:]
+            planning = gaps[received <= moving[0]] if moving else gaps
             results.append({
                 'rate_hz': rate, 'goal': [round(float(v), 2) for v in goal],
                 'planning_s': (moving[0] - sent) if moving else float('nan'),
                 'state': states[-1][1], 'time_s': ended - sent,
                 'largest_gap_periods': float(gaps.max()),
+                'largest_gap_at_s': float(stamps[int(np.argmax(gaps))] - stamps[0])
+                if stamps.size > 1 else 0.0,
+                'planning_gap_periods': float(planning.max()) if planning.size else 0.0,
                 'clearance_m': float(true_clearance(grid, RADIUS, np.array(poses)).min())
                 if poses else float('nan')})
     finally:
@@ -136,6 +143,7 @@ def main(argv=None) -> None:
     parser.add_argument('--pairs', type=int, default=2)
     parser.add_argument('--seed', type=int, default=3)
     parser.add_argument('--timeout', type=float, default=120.0)
+    parser.add_argument('--markdown', type=Path, default=None, help='also write the table here')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
@@ -153,13 +161,19 @@ def main(argv=None) -> None:
         results = [r for rate in args.rates for r in run(args.map, rate, chain, args.timeout)]
     finally:
         rclpy.try_shutdown()
-    print(f'{args.map.name}: {grid.shape[1]} x {grid.shape[0]} cells of {grid.resolution:g} m')
-    print('| control rate (Hz) | goal | held in planning (s) | end | time (s) | largest tick '
-          'gap (periods) | least clearance (m) |')
-    print('|---|---|---|---|---|---|---|')
+    lines = [f'{args.map.name}: {grid.shape[1]} x {grid.shape[0]} cells of '
+             f'{grid.resolution:g} m',
+             '| control rate (Hz) | goal | held in planning (s) | largest tick gap while '
+             'planning (periods) | end | time (s) | largest tick gap (periods) | at (s) | '
+             'least clearance (m) |', '|---|---|---|---|---|---|---|---|---|']
     for r in results:
-        print(f"| {r['rate_hz']:g} | {r['goal']} | {r['planning_s']:.2f} | {r['state']} | "
-              f"{r['time_s']:.1f} | {r['largest_gap_periods']:.2f} | {r['clearance_m']:.3f} |")
+        lines.append(f"| {r['rate_hz']:g} | {r['goal']} | {r['planning_s']:.2f} | "
+                     f"{r['planning_gap_periods']:.2f} | {r['state']} | {r['time_s']:.1f} | "
+                     f"{r['largest_gap_periods']:.2f} | {r['largest_gap_at_s']:.1f} | "
+                     f"{r['clearance_m']:.3f} |")
+    print('\n'.join(lines))
+    if args.markdown:
+        args.markdown.write_text('\n'.join(lines) + '\n')
 
 
 if __name__ == '__main__':

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from apf_planner.navigation.world_model import build_planning_world, grid_planning_world
-from apf_planner.ros.background import Background, Isolated, WorkerLost
+from apf_planner.ros.background import Background, Isolated, WORKER_NICENESS, WorkerLost
 from apf_planner.ros.inputs import world_job
 from apf_planner.sim.map_worlds import rooms_and_doorways
 from test_navigator_map import centre, give_map, map_navigator
@@ -109,6 +109,10 @@ def pid_of_worker():
     return os.getpid()
 
 
+def niceness():
+    return os.nice(0)
+
+
 def hold(folder: str, value):
     """Write this process's pid to folder/started, wait for folder/release, return value."""
     folder = Path(folder)
@@ -154,6 +158,8 @@ def test_an_isolated_job_runs_in_another_process_and_a_thread_job_may_hand_it_it
     assert isinstance(worker, int) and worker != os.getpid()
     background.submit('world', lambda: Isolated(pid_of_worker, then=lambda pid: ('then', pid)))
     assert wait_result(background, 'world') == ('then', worker)  # the same worker, kept
+    background.submit('map', Isolated(niceness))  # the loop's process is scheduled first
+    assert wait_result(background, 'map') == min(os.nice(0) + WORKER_NICENESS, 19)
     background.stop()
 
 

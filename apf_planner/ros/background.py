@@ -21,7 +21,8 @@ code (a map's distance transform, its field's Dijkstra: seconds on a large map) 
 interpreter lock while it runs: the tick would wait behind it.  So a heavy job is an
 ``Isolated`` (a function and its arguments, picklable: arrays and small dataclasses), run in
 one worker process of its own interpreter (ProcessPoolExecutor, max_workers 1, started with
-``spawn``: a fresh interpreter, never a fork of a process with DDS threads); a thread job
+``spawn``: a fresh interpreter, never a fork of a process with DDS threads; niced, so that a
+busy machine runs the control loop first); a thread job
 may also end by returning an Isolated, its heavy rest (it then runs as that kind's job).
 The thread only dispatches it and goes on with the other kinds; one isolated job is in
 flight at a time (the others wait in their slots, the newest of each kind), so at most one
@@ -43,6 +44,7 @@ from concurrent.futures.process import BrokenProcessPool
 import functools
 import importlib
 import multiprocessing
+import os
 import signal
 import threading
 from typing import Callable, Dict, Optional, Sequence, Tuple
@@ -52,6 +54,9 @@ from typing import Callable, Dict, Optional, Sequence, Tuple
 SWITCH_INTERVAL = 0.0005
 #: How the worker process starts: a fresh interpreter (fork would copy the DDS threads' locks).
 START_METHOD = 'spawn'
+#: The worker process's niceness (added to the node's): on a machine whose cores are all
+#: busy the scheduler runs the control loop's process before the heavy builds.
+WORKER_NICENESS = 5
 #: An isolated job whose worker died runs this many times more (a worker killed once by the
 #: system); a job that kills every worker it runs on fails for good after that.
 RETRIES = 1
@@ -71,7 +76,8 @@ class Isolated:
 
 
 def _prepare_worker(modules: Tuple[str, ...]) -> None:
-    """Start a worker: the node owns Ctrl-C (it ends the worker), the job modules loaded."""
+    """Start a worker: niced, Ctrl-C the node's (which ends the worker), the job modules in."""
+    os.nice(WORKER_NICENESS)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for name in modules:
         importlib.import_module(name)

@@ -10,7 +10,8 @@ and each tick publishes what the Navigator commands.  A managed (lifecycle) node
 for the topics, QoS and parameters.
 
 The intake of obstacles, scans and odometry (the newest-message rule) is inputs.py's, with
-its background worker (background.py: scans and planning worlds built beside the loop).
+its background worker (background.py: scans and planning worlds built beside the loop, a
+map's decoding and grid builds in a worker process).
 """
 
 from __future__ import annotations
@@ -325,6 +326,12 @@ class PlannerNode(LifecycleNode):
             f'path length {rollout.length:.3f} m, {planner.switches} switches, '
             f'k = {planner.k:g}, {elapsed:.3f} s ({rollout.ticks / max(elapsed, 1e-9):.1f} '
             'ticks/s)')
+
+    def destroy_node(self) -> None:
+        """Stop the background worker (its process ended, never waited for), then the node."""
+        if getattr(self, '_inputs', None) is not None:  # None: the constructor failed
+            self._inputs.stop_background()
+        super().destroy_node()
 
     def stop_robot(self, deliver_within: float = 0.0) -> None:
         """

@@ -1,0 +1,146 @@
+# Copyright 2026 The apf_planner authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+What the worker process costs on a map: its payloads, and a loop's gaps beside the build.
+
+    python -m benchmarks.worker_payloads [--map ../shared/maps/warehouse.yaml] [--seed 3]
+                                         [--rates 20 200]
+
+The process rule (apf_planner/ros/background.py) sends a map's serialized message and a grid
+build's planning grid to the worker process and takes back the decoded map (its grid and
+GridFreeSpace) and the GridWorld with the goal's field.  Prints, for each: its pickled size
+and the time to pickle and unpickle it here (the parent unpickles in the pool's thread).
+Then a loop of this process ticking at each rate (sleeping to its next deadline, as a
+timer does) while the world is built by the Background worker, once in its thread (the
+code before the process rule) and once in the worker process: the largest gap between
+ticks in periods and the build's wall time.  No ROS graph (rclpy only serializes the map).
+Nothing here asserts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import array
+from pathlib import Path
+import pickle
+import threading
+import time
+
+import numpy as np
+
+from apf_planner.config.table import default_values
+from apf_planner.navigation.world_model import build_planning_world, grid_planning_world
+from apf_planner.ros.background import Background, Isolated
+from apf_planner.ros.node_parameters import check_node_parameters
+from apf_planner.sim.grid_paths import reachable_pairs
+from apf_planner.world.map_file import load_map
+
+RADIUS = 0.22
+SHARED_MAPS = Path(__file__).resolve().parent.parent.parent / 'shared' / 'maps'
+#: How long to wait for a build at most (s): far beyond a large map's seconds.
+WAIT = 300.0
+
+
+def _config():
+    values = default_values()
+    values.update({'obstacle_sources': ['map'], 'robot_radius': RADIUS, 'goal': [],
+                   'obstacles.x': [], 'obstacles.y': [], 'obstacles.radius': []})
+    return check_node_parameters(values)[0]
+
+
+def _serialized(grid) -> bytes:
+    from nav_msgs.msg import OccupancyGrid
+    from rclpy.serialization import serialize_message
+    message = OccupancyGrid()
+    message.header.frame_id = 'map'
+    message.info.resolution = float(grid.resolution)
+    message.info.height, message.info.width = (int(n) for n in grid.shape)
+    message.info.origin.position.x, message.info.origin.position.y = grid.origin
+    message.info.origin.orientation.w = 1.0
+    message.data = array.array('b', grid.data.tobytes())
+    return serialize_message(message)
+
+
+def payload(name: str, value) -> dict:
+    """Return the pickled size (MB) of ``value`` and the ms to pickle and unpickle it."""
+    start = time.perf_counter()
+    data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    middle = time.perf_counter()
+    pickle.loads(data)
+    end = time.perf_counter()
+    return {'payload': name, 'mb': len(data) / 1e6, 'dump_ms': 1e3 * (middle - start),
+            'load_ms': 1e3 * (end - middle)}
+
+
+def loop_gaps(rate: float, job, kind: str = 'world') -> tuple:
+    """Tick at ``rate`` while Background runs ``job``; return (largest gap, build s)."""
+    period, stamps = 1.0 / rate, []
+    done = threading.Event()
+    background = Background((kind,))
+    started = time.monotonic()
+    background.submit(kind, job)
+
+    def watch():
+        while background.take(kind) is None:
+            time.sleep(0.001)
+        done.set()
+    threading.Thread(target=watch, daemon=True).start()
+    deadline = time.monotonic()
+    while not done.is_set():
+        stamps.append(time.monotonic())
+        deadline += period
+        time.sleep(max(0.0, deadline - time.monotonic()))
+        if time.monotonic() - started > WAIT:
+            break
+    built = time.monotonic() - started
+    background.stop()
+    gaps = np.diff(stamps) / period if len(stamps) > 1 else np.zeros(1)
+    return float(gaps.max()), built
+
+
+def main(argv=None) -> None:
+    """Measure and print two markdown tables."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--map', type=Path, default=SHARED_MAPS / 'warehouse.yaml')
+    parser.add_argument('--seed', type=int, default=3)
+    parser.add_argument('--rates', type=float, nargs='+', default=[20.0, 200.0])
+    args = parser.parse_args(argv)
+    from apf_planner.ros.inputs import decoded_map
+    grid, config = load_map(args.map), _config()
+    goal = tuple(map(float, reachable_pairs(grid, RADIUS, 1, args.seed, min_distance=3.0)[0, 1]))
+    serialized = _serialized(grid)
+    decoded = decoded_map(serialized, config, grid.data.size)
+    start = time.perf_counter()
+    world = grid_planning_world(config, grid, goal)
+    build_s = time.perf_counter() - start
+    rows = [payload('map job: serialized map, config (to the worker)', (serialized, config)),
+            payload('map job: grid and GridFreeSpace (back)', decoded),
+            payload('world job: config, planning grid, goal (to the worker)',
+                    (config, grid, goal)),
+            payload('world job: GridWorld with the field (back)', world)]
+    print(f'{args.map.name}: {grid.shape[1]} x {grid.shape[0]} cells; the world and field '
+          f'built here in {build_s:.2f} s')
+    print('| payload | pickled (MB) | pickle (ms) | unpickle (ms) |')
+    print('|---|---|---|---|')
+    for r in rows:
+        print(f"| {r['payload']} | {r['mb']:.1f} | {r['dump_ms']:.1f} | {r['load_ms']:.1f} |")
+    request = _request(config, grid, goal)
+    print('| loop rate (Hz) | build in | largest tick gap (periods) | build wall time (s) |')
+    print('|---|---|---|---|')
+    for rate in args.rates:
+        for where, job in (('thread', lambda: build_planning_world(request)),
+                           ('worker process', Isolated(grid_planning_world, config, grid,
+                                                       goal))):
+            gap, built = loop_gaps(rate, job)
+            print(f'| {rate:g} | {where} | {gap:.2f} | {built:.2f} |')
+
+
+def _request(config, grid, goal):
+    from apf_planner.navigation.world_model import BuildInputs
+    from apf_planner.perception.scan_memory import ScanMemory
+    return BuildInputs(config, np.zeros((0, 2)), np.zeros(0), (goal,), None, ScanMemory(),
+                       None, False, (0, 0), 0, 1, grid, goal)
+
+
+if __name__ == '__main__':
+    main()
