@@ -185,11 +185,9 @@ class Background:
                 result = error
             with self._wake:
                 self._running = None
-                if self._stopped:
-                    pass
-                elif isinstance(result, Isolated):
+                if not self._stopped and isinstance(result, Isolated):
                     self._jobs.setdefault(kind, (result, 0))  # a newer job replaces its rest
-                else:
+                elif not self._stopped:
                     self._results[kind] = result
 
     def _dispatch(self, kind: str, job: Isolated, attempts: int) -> None:
