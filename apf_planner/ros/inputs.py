@@ -135,7 +135,7 @@ class Inputs:
         background, navigator = self.background, self._node._navigator
         result = background.take(SCAN_JOB)
         if result is not None:
-            self._use_scan(*((result, None) if isinstance(result, Exception) else result))
+            self._use_scan(*((result, None, None) if isinstance(result, Exception) else result))
         result = background.take(MAP_JOB)
         if result is not None:
             self._use_map(*((result, None) if isinstance(result, Exception) else result))
