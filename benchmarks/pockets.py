@@ -5,6 +5,7 @@ U traps and pockets seen by a simulated lidar: the Navigator closed loop, withou
 
     python -m benchmarks.pockets [--jobs 2] [--only NAME ...] [--kinematics ...] [--out FILE]
     python -m benchmarks.pockets --random N [--seed S] [--jobs 2] [--out FILE]
+    python -m benchmarks.pockets --function grid ...   # navigation.function (default: auto)
 
 Every case is a Navigator with the node's settings of test/test_node_lidar.py (scan source
 only, robot_radius 0.2, control_rate 50, max_speed 1.5, obstacle_timeout 0.5, workspace
@@ -70,23 +71,25 @@ DEFAULTS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__
 
 
 def run(case: Case, start, goal, kinematics: str = 'holonomic',
-        seconds: float = SECONDS) -> dict:
+        seconds: float = SECONDS, function: str = 'auto') -> dict:
     """Drive one case from ``start`` (u_traps.drive) with a Navigator of the node's settings."""
     values = node_values(load_params_file(DEFAULTS), start, kinematics, case.radius)
+    values['navigation.function'] = function  # grid: the lidar belief (scan_belief.py)
     return drive(Navigator(*check_node_parameters(values)), case, goal, seconds)
 
 
 def _job(args) -> tuple:
-    name, k, kinematics = args
+    name, k, kinematics, function = args
     case = next(c for c in CASES if c.name == name)
     start, goal = starts(case)[k]
-    return name, k, kinematics, run(case, start, goal, kinematics)
+    return name, k, kinematics, run(case, start, goal, kinematics, function=function)
 
 
 def _random_job(args) -> tuple:
-    count, seed, i, kinematics = args
+    count, seed, i, kinematics, function = args
     case = random_cases(count, seed)[i]
-    return case, kinematics, run(case, np.array(case.start), np.array(case.goal), kinematics)
+    return case, kinematics, run(case, np.array(case.start), np.array(case.goal), kinematics,
+                                 function=function)
 
 
 def _run_all(job, jobs: list, workers: int) -> list:
@@ -164,12 +167,14 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     parser.add_argument('--random', type=int, default=0, metavar='N',
                         help='run N random held-out U worlds instead of the fixed table')
     parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--function', default='auto', choices=['auto', 'sphere_world', 'grid'],
+                        help='navigation.function (grid: the lidar belief)')
     args = parser.parse_args(argv)
     if args.random:
         return random_main(args)
     names = [c.name for c in CASES if args.only is None or c.name in args.only]
-    jobs = [(n, k, 'holonomic') for n in names for k in range(STARTS)]
-    jobs += [(n, k, 'differential') for n in names if n in args.differential
+    jobs = [(n, k, 'holonomic', args.function) for n in names for k in range(STARTS)]
+    jobs += [(n, k, 'differential', args.function) for n in names if n in args.differential
              for k in range(STARTS)]
     text = table(_run_all(_job, jobs, args.jobs), ['holonomic', 'differential'])
     print(text)
@@ -181,7 +186,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
 
 def random_main(args) -> None:
     """Run the held-out random worlds, holonomic and differential; print (and write)."""
-    jobs = [(args.random, args.seed, i, k) for i in range(args.random)
+    jobs = [(args.random, args.seed, i, k, args.function) for i in range(args.random)
             for k in ('holonomic', 'differential')]
     text = random_table(_run_all(_random_job, jobs, args.jobs))
     print(text)

@@ -28,6 +28,7 @@ apf_planner:
       unknown_is_free: true        # plan optimistically through unknown cells
       wall_cost_distance: 0.3      # m: the grid field's paths keep this far off walls ...
       wall_cost_gain: 2.0          # ... paying up to this much extra per metre at contact
+      window_size: 12.0            # m: the lidar belief's window (scan, no map, grid; <= 10^6 cells)
     local_minimum:
       window_steps: 10
       min_displacement: 0.125      # m over the window: less is a trap

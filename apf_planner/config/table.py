@@ -219,6 +219,12 @@ SPECS: tuple = (
                   'obstacle_sources map: a map of more cells is refused from its message '
                   'length, undecoded (the field costs about 1 s per 10^6 cells here)', 4,
                   1e8, read_only=True, node_only=True),
+    ParameterSpec('grid.window_size', DOUBLE, 12.0,
+                  'obstacle_sources scan without a map, on the grid (navigation.function grid): '
+                  'side (m) of the square window of the lidar belief, centred on the robot and '
+                  'moved with it; at most 10^6 cells at grid.resolution; a goal beyond it is '
+                  'planned to by the straight line beyond the window\'s side (unknown is free)',
+                  0.0, 1e4, True, read_only=True, node_only=True),
     ParameterSpec('tracking.enabled', BOOL, True,
                   'Track the markers by (ns, id) across messages (their header stamps; unset: '
                   'the receipt time): an obstacle the tracker reports moving is avoided with '

@@ -58,6 +58,18 @@ def has_navigation_field(world, goal) -> bool:
     return isinstance(world, GridWorld) and _field_key(goal) in world.cache
 
 
+def cached_navigation_field(world, goal) -> Optional[GridNavigationFunction]:
+    """Return the navigation function of ``goal`` that ``world`` holds (built), or None."""
+    if goal is None or not isinstance(world, GridWorld):
+        return None
+    return world.cache.get(_field_key(goal))
+
+
+def keep_navigation_field(world: GridWorld, field: GridNavigationFunction) -> None:
+    """Give ``world`` a field built on another world of the same cells (its caller's rule)."""
+    world.cache[_field_key(field.goal)] = field
+
+
 def navigation_field(world: GridWorld, goal) -> GridNavigationFunction:
     """Return the grid navigation function of ``goal`` on ``world``, built once (rule 3)."""
     key = _field_key(goal)

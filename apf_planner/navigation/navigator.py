@@ -40,7 +40,7 @@ from . import stop_rules
 from ..config.numbers import point as point_text
 from .pose_history import StampError
 from .robot_pose import RobotPose
-from .scan_placement import convert_scan, ScanJob, sensor_pose
+from .scan_placement import convert_scan, scan_beams, ScanJob, sensor_pose
 from .tracks import MarkerTracks, ScanTracks
 from .world_model import OBSTACLE_PARAMETERS, WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State
@@ -84,7 +84,11 @@ class Navigator:
         #: Where the robot is and was (robot_pose.py).
         self.robot = RobotPose(RobotSource(values['robot.source']), start_pose(config))
         self.model = WorldModel(config, param_world)
-        self.model.map_source = ObstacleSource.MAP in set(values['obstacle_sources'])
+        sources = set(values['obstacle_sources'])
+        self.model.map_source = ObstacleSource.MAP in sources
+        #: The belief rule (world_model.py, scan_belief.py): a lidar-only robot's grid.
+        self.model.belief_source = ObstacleSource.SCAN in sources and not self.model.map_source
+        self.model.window_size = values['grid.window_size']
         #: The markers tracked across messages (tracks.py), None with tracking off.
         self.tracks = MarkerTracks(TrackerConfig(
             measurement_sigma=values['tracking.position_noise'])) \
@@ -183,8 +187,8 @@ class Navigator:
         built for where the robot was must not stop it where it is).
         """
         model = self.model
-        if self.background and not at_once and (model.scan is not None
-                                                or model.map is not None):
+        if self.background and not at_once and (model.scan is not None or model.map is not None
+                                                or model.uses_belief()):
             model.update_free_space()
             self._wanted = remember if self._wanted is None else (self._wanted and remember)
             self._take_worlds()
@@ -328,19 +332,22 @@ class Navigator:
         self._refused = reason
 
     def set_scan(self, scan, now: float, beams: Optional[tuple] = None,
-                 time: Optional[float] = None) -> None:
+                 time: Optional[float] = None, lidar=None) -> None:
         """
         Replace the scan obstacles by the newest scan (scan_obstacles.ScanObstacles).
 
         ``beams`` (sensor position, beam angles, ranges with inf for no return) lets the
         scan forget the remembered groups it sees through (ScanMemory.forget_unseen).
         ``time`` (s; default ``now``) is the scan's, by the stamp rule: its compact objects
-        are tracked at it (tracks.ScanTracks).
+        are tracked at it (tracks.ScanTracks).  ``lidar`` (scan_belief.ScanBeams, or None)
+        is written into the lidar belief by the next build (the belief rule).
         """
         self._scan_time = now
         if self.scan_tracks is not None and beams is not None:
             self.scan_tracks.update(scan, beams[0], now if time is None else time)
         self.model.set_scan(scan, beams)
+        if lidar is not None:
+            self.model.add_scan(lidar)
         self._rebuild()
 
     def take_scan(self, ranges, angle_min: float, angle_increment: float, range_min: float,
@@ -357,7 +364,8 @@ class Navigator:
             return job
         obstacles, beams = convert_scan(job, ranges, angle_min, angle_increment, range_min,
                                         range_max)
-        self.set_scan(obstacles, now, beams, job.time)
+        self.set_scan(obstacles, now, beams, job.time,
+                      scan_beams(job, ranges, angle_min, angle_increment, range_min, range_max))
         return None
 
     def scan_job(self, stamp: float, now: float):
@@ -486,6 +494,8 @@ class Navigator:
         if moving is not rollout.moving:  # a new prediction (tracks.py), or none now
             rollout.set_moving(moving)
         tick = rollout.step(pose)
+        if tick.event and 'stalled' in tick.event:
+            self.model.stalled = True  # the belief rule: the next build recomputes the field
         ended = tick.state.final
         if not ended:
             self.robot.drive(tick.twist, self.config.period)
@@ -544,7 +554,8 @@ class Navigator:
                 and not has_navigation_field(self.world, self.goal):
             # the planning rule: the map's field of a new goal or map is computed beside the
             # loop (the background rule); the robot holds until it is installed
-            return State.PLANNING, ('computing the navigation function of the map for the '
+            of = 'the lidar belief' if self.model.uses_belief() else 'the map'
+            return State.PLANNING, (f'computing the navigation function of {of} for the '
                                     f'goal {point_text(self.goal)}, beside the control loop')
         for name, point, state in points:
             # The planner starts from this point (the holonomic robot, the goal): it must be

@@ -21,6 +21,7 @@ from typing import Sequence, Tuple
 
 import numpy as np
 
+from .scan_belief import ScanBeams
 from ..perception.scan_obstacles import scan_to_obstacles, ScanObstacles
 from ..robot.plant import Pose2D
 
@@ -64,3 +65,12 @@ def convert_scan(job: ScanJob, ranges, angle_min: float, angle_increment: float,
         job.workspace_center, job.workspace_radius, job.robot_radius,
         job.cluster_tolerance, robot_position=job.robot_position)
     return obstacles, beams
+
+
+def scan_beams(job: ScanJob, ranges, angle_min: float, angle_increment: float,
+               range_min: float, range_max: float) -> ScanBeams:
+    """Return the scan's beams as the lidar belief takes them (scan_belief.py rule 2)."""
+    values = np.asarray(ranges, dtype=float).copy()
+    angles = angle_min + angle_increment * np.arange(values.size)
+    return ScanBeams(tuple(map(float, job.sensor)), angles, values, float(range_min),
+                     float(range_max))

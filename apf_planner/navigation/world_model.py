@@ -32,6 +32,16 @@ and scan circles occupied (those that would cover the robot, the goal or the pla
 left out, as the sphere world keeps them free), and the build computes the goal's grid
 navigation function with it (fields/grid_kernel.navigation_field), so that no tick ever
 computes a field.  Without a map nothing of this applies.
+
+The belief rule.  With the scan source and no map, and navigation.function grid (or auto,
+uses_belief), the planning world is the GridWorld of a rolling window of what the scans saw
+(scan_belief.py: the window, the scans written in, the markers on top, the field recomputed
+only when the goal changed, the window moved, the path is blocked or the plan stalled); the
+scan's circles are not in it (the belief holds what the lidar saw), the real free space is
+as without it (the newest scan's shapes and the markers, at once).  The window is the
+model's state, advanced by each build and taken back at install (even from a world that the
+freshness rule drops: the belief is no goal's); the scans given since the last request go
+with it, at most MAX_PENDING_SCANS of them (the newest decides).
 """
 
 from __future__ import annotations
@@ -51,6 +61,9 @@ from ..world.free_space import CombinedFreeSpace, FreeSpace
 from ..world.grid_world import with_disks
 from ..world.occupancy import OccupancyGrid
 from ..world.world import Pocket, World
+from . import scan_belief
+from ..config.enums import NavigationFunction
+from ..fields.grid_kernel import cached_navigation_field
 
 #: The planner keeps this much farther (m) from what the lidar saw than from a marker: a scan
 #: circle is an estimate, and the planner's descent hugs its surface.
@@ -60,6 +73,11 @@ SCAN_MARGIN = 0.05
 KEEP_FREE_CELLS = 2.0
 #: The parameters whose change replaces the markers by the obstacles.* circles (newest wins).
 OBSTACLE_PARAMETERS = {'obstacles.x', 'obstacles.y', 'obstacles.radius'}
+#: At most this many scans wait for the next build of the belief (the belief rule): builds
+#: that fall behind drop the oldest, whose cells the newer scans decide anyway.
+MAX_PENDING_SCANS = 10
+#: navigation.function auto plans a lidar-only robot on the belief (the belief rule).
+AUTO_LIDAR_GRID = False
 
 
 class WorldModel:
@@ -84,6 +102,16 @@ class WorldModel:
         self.map_source = False
         #: The builds asked for and the newest installed (the freshness rule), the goal epoch.
         self.requested = self.installed = self.epoch = 0
+        #: The belief rule: whether it may apply (scan source, no map source), the window's
+        #: side (m), the window (None before the first build), the scans not yet in it,
+        #: whether the plan stalled since the last request, the fields computed.
+        self.belief_source = False
+        self.window_size = scan_belief.WINDOW_SIZE
+        self.belief: Optional[OccupancyGrid] = None
+        self._belief_number = 0
+        self._scans: list = []
+        self.stalled = False
+        self.field_builds = 0
         #: The newest scan (or None) and its beams, not yet applied to the memory, or None.
         self._forget: Optional[tuple] = None
         self.version = 0
@@ -141,8 +169,20 @@ class WorldModel:
         self.map, self.map_space = grid, grid_space
 
     def uses_grid(self) -> bool:
-        """Return whether the planning world is the map's GridWorld (the map rule)."""
-        return self.map is not None and self.config.uses_grid(has_map=True)
+        """Return whether the planning world is a GridWorld (the map rule, the belief rule)."""
+        return self.map is not None and self.config.uses_grid(has_map=True) \
+            or self.uses_belief()
+
+    def uses_belief(self) -> bool:
+        """Return whether the planning world is the lidar belief's GridWorld (the belief rule)."""
+        choice = NavigationFunction(self.config.navigation_function)
+        return self.belief_source and (choice is NavigationFunction.GRID or (
+            choice is NavigationFunction.AUTO and AUTO_LIDAR_GRID))
+
+    def add_scan(self, beams) -> None:
+        """Keep a scan's beams (scan_belief.ScanBeams) for the belief's next build."""
+        if self.uses_belief():
+            self._scans = (self._scans + [beams])[-MAX_PENDING_SCANS:]
 
     def workspace(self) -> tuple:
         """
@@ -178,12 +218,23 @@ class WorldModel:
         if head is not None:
             keep.append(head)  # the differential plan's head plans from there (rollout.py)
         self.requested += 1
-        centers, radii = self.circles()
+        belief = None
+        if self.uses_belief():  # the belief rule: the markers on the window, no scan circle
+            centers, radii = self.marker_circles()
+            belief = scan_belief.BeliefInputs(
+                self.belief, self.window_size, tuple(self._scans),
+                cached_navigation_field(self.world, goal), self.stalled,
+                None if position is None else tuple(map(float, position)))
+            self._scans, self.stalled = [], False
+        else:
+            centers, radii = self.circles()
+        map_grid = self.map if self.map is not None and self.config.uses_grid(has_map=True) \
+            else None
         return BuildInputs(self.config, centers, radii, tuple(keep), route,
                            copy.copy(self.memory), self._forget,
                            remember and goal is not None, self.scan_span(), self.epoch,
-                           self.requested, self.map if self.uses_grid() else None,
-                           None if goal is None else tuple(map(float, goal)))
+                           self.requested, map_grid,
+                           None if goal is None else tuple(map(float, goal)), belief)
 
     def install(self, built: 'BuiltWorld') -> bool:
         """
@@ -194,6 +245,9 @@ class WorldModel:
         while it was built is taken: it is newer than the one in use, and the change has
         asked for another build (the real free space is always the newest, update_free_space).
         """
+        if built.belief is not None and built.number > self._belief_number:
+            self.belief, self._belief_number = built.belief, built.number  # no goal's
+        self.field_builds += built.field_built
         if built.epoch != self.epoch or built.number <= self.installed:
             return False
         self.sphere_world, self.world, self.pocket = built.sphere_world, built.world, \
@@ -264,6 +318,7 @@ class BuildInputs:
     number: int
     grid: Optional[OccupancyGrid] = None  # the map, when the planning world is a grid
     goal: Optional[Tuple[float, float]] = None
+    belief: Optional[scan_belief.BeliefInputs] = None  # the belief rule's, when it applies
 
 
 @dataclass(frozen=True)
@@ -277,6 +332,8 @@ class BuiltWorld:
     forgot: Optional[tuple]
     epoch: int
     number: int
+    belief: Optional[OccupancyGrid] = None  # the belief rule's window after the build
+    field_built: bool = False  # a navigation function was computed in the build
 
 
 def build_planning_world(inputs: BuildInputs) -> BuiltWorld:
@@ -288,6 +345,8 @@ def build_planning_world(inputs: BuildInputs) -> BuiltWorld:
     with the kept-free points cleared, and the new world's scan groups are remembered.
     """
     config, memory = inputs.config, inputs.memory
+    if inputs.belief is not None:
+        return _belief_world(inputs)
     if inputs.grid is not None:
         return _grid_world(inputs)
     if inputs.forget is not None and len(memory):
@@ -328,3 +387,12 @@ def _grid_world(inputs: BuildInputs) -> BuiltWorld:
         navigation_field(world, inputs.goal)  # computed here, beside the loop: in the cache
     return BuiltWorld(world, None, None, inputs.memory, inputs.forget, inputs.epoch,
                       inputs.number)
+
+
+def _belief_world(inputs: BuildInputs) -> BuiltWorld:
+    """Build the lidar belief's GridWorld and its field (the belief rule: scan_belief.py)."""
+    window, world, computed = scan_belief.planning_world(
+        inputs.belief, inputs.config, inputs.goal, inputs.centers, inputs.radii,
+        inputs.keep_free)
+    return BuiltWorld(world, None, None, inputs.memory, inputs.forget, inputs.epoch,
+                      inputs.number, window, computed)

@@ -33,7 +33,7 @@ from . import conversions
 from .background import Background
 from .conversions import MessageError
 from .marker_obstacles import obstacles_from_serialized
-from ..navigation.scan_placement import convert_scan, ScanJob
+from ..navigation.scan_placement import convert_scan, scan_beams, ScanJob
 from ..navigation.world_model import build_planning_world
 
 #: The background worker's kinds of job, the first served first (background.py).
@@ -174,8 +174,8 @@ class Inputs:
         if isinstance(outcome, Exception):
             return self.get_logger().error(f'scan: conversion failed ({outcome!r}): scan '
                                            'unused', throttle_duration_sec=THROTTLE)
-        obstacles, beams = outcome
-        self._node._navigator.set_scan(obstacles, received, beams, time)
+        obstacles, beams, lidar = outcome
+        self._node._navigator.set_scan(obstacles, received, beams, time, lidar)
 
     def _take_obstacles(self, serialized: bytes, now: float) -> None:
         """
@@ -259,10 +259,11 @@ class Inputs:
 
 def decoded_scan(serialized: bytes, job: ScanJob):
     """
-    Decode a placed scan and convert it (any thread): (obstacles, beams), or why not.
+    Decode a placed scan and convert it (any thread): (obstacles, beams, lidar), or why not.
 
     The beams and their geometry are checked on the decoded message (conversions.py);
-    the conversion is navigation/scan_placement.convert_scan.
+    the conversion is navigation/scan_placement.convert_scan; ``lidar`` its beams for the
+    lidar belief (scan_placement.scan_beams).
     """
     try:
         message = deserialize_message(serialized, LaserScan)
@@ -271,8 +272,10 @@ def decoded_scan(serialized: bytes, job: ScanJob):
     why = conversions.beams_problem(message) or conversions.geometry_problem(message)
     if why is not None:
         return why
-    return convert_scan(job, message.ranges, message.angle_min, message.angle_increment,
-                        message.range_min, message.range_max)
+    geometry = (message.angle_min, message.angle_increment, message.range_min,
+                message.range_max)
+    return convert_scan(job, message.ranges, *geometry) + (
+        scan_beams(job, message.ranges, *geometry),)
 
 
 def decoded_map(serialized: bytes, config, max_cells: int):

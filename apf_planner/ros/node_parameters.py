@@ -12,6 +12,7 @@ from rclpy.parameter import Parameter
 
 from ..config.enums import NavigationFunction, ObstacleSource, RobotSource
 from ..config.planner_config import check_parameters
+from ..navigation.scan_belief import window_cells, WINDOW_MAX_CELLS
 from ..config.table import (BOOL, DOUBLE, DOUBLE_ARRAY, INTEGER, ParameterError, ParameterSpec,
                             SPECS, STRING, STRING_ARRAY)
 
@@ -97,6 +98,11 @@ def check_node_parameters(values: dict, start: bool = True) -> tuple:
     """
     config, node_values = check_parameters(values)
     node_values = {**config.to_parameters(), **node_values}
+    cells = window_cells(node_values['grid.window_size'], config.grid_resolution)
+    if cells > WINDOW_MAX_CELLS:
+        raise ParameterError(f"grid.window_size: {node_values['grid.window_size']:g} m at "
+                             f'grid.resolution {config.grid_resolution:g} m is {cells} cells, '
+                             f'more than {WINDOW_MAX_CELLS} (the lidar belief\'s budget)')
     world = config.world()
     if ObstacleSource.MAP in set(node_values['obstacle_sources']):
         # The map rule: the workspace is the map, which comes later (the covered rule then

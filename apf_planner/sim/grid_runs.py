@@ -16,9 +16,9 @@ in a GridWorld (world/grid_world.py).  Rules:
   newest scan) and the rollout goes on in it (``Rollout.reconfigure``: no restart).  The
   navigation function is rebuilt by ``replan``:
   ``'scan'``: on every change; ``'blocked'``: only when its path from the robot (the
-  steepest descent over the cells, ``field_path``) crosses a cell that is no longer free,
-  else it is kept (``GridWorld.updated(keep_fields=True)``); and always when the plan is
-  stalled (an escape held still for a window).
+  steepest descent over the cells: fields/field_path.py, the blocked rule) crosses a cell
+  that is no longer free, else it is kept (``GridWorld.updated(keep_fields=True)``); and
+  always when the plan is stalled (an escape held still for a window).
 * **map known + obstacles not on the map**: ``extra_disks`` with ``lidar=False``: the belief
   is the map plus what the scans see (both written in, the newest scan wins), the rest as
   lidar only.
@@ -38,6 +38,7 @@ import numpy as np
 from .grid_clearance import true_clearance
 from .grid_lidar import LDS01_BEAMS, LDS01_RANGE_MAX, LDS01_RANGE_MIN, simulate_grid_scan
 from ..config.planner_config import PlannerConfig
+from ..fields.field_path import field_blocked
 from ..fields.grid_kernel import navigation_field
 from ..robot.plant import Pose2D, SimulatedPlant
 from ..robot.rollout import Rollout
@@ -51,9 +52,6 @@ SCAN_PERIOD = 0.1
 #: and SLACK_TICKS more (a bound of the benchmark, not of the planner).
 TIME_FACTOR = 4.0
 SLACK_TICKS = 2000
-#: The steepest-descent path of a field is followed at most this many cells.
-MAX_PATH_CELLS = 100000
-_NEIGHBOURS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
 
 
 @dataclass
@@ -76,34 +74,9 @@ class GridRun:
         return self.status == 'reached'
 
 
-def field_path(cost_to_go: np.ndarray, cell) -> np.ndarray:
-    """Return the (K, 2) cells of the steepest descent of ``cost_to_go`` from ``cell``."""
-    height, width = cost_to_go.shape
-    padded = np.pad(cost_to_go, 1, constant_values=np.inf)
-    row, col = int(cell[0]), int(cell[1])
-    path = [(row, col)]
-    for _ in range(MAX_PATH_CELLS):
-        here = padded[row + 1, col + 1]
-        best, step = here, None
-        for dr, dc in _NEIGHBOURS:
-            value = padded[row + 1 + dr, col + 1 + dc]
-            if value < best:
-                best, step = value, (dr, dc)
-        if step is None:
-            break
-        row, col = row + step[0], col + step[1]
-        path.append((row, col))
-    return np.array(path)
-
-
 def path_blocked(world: GridWorld, new: GridWorld, goal, position) -> bool:
     """Return whether the old field's path from ``position`` crosses a cell not free in ``new``."""
-    field_ = navigation_field(world, goal)
-    cell = world.grid.cell_of(position)[0]
-    if not world.grid.inside(cell[None])[0]:
-        return True
-    cells = field_path(field_.cost_to_go, cell)[1:]  # the robot's own cell may be off
-    return bool(cells.size) and not bool(new.free[cells[:, 0], cells[:, 1]].all())
+    return field_blocked(navigation_field(world, goal), new, position)
 
 
 def unknown_like(grid: OccupancyGrid) -> OccupancyGrid:
