@@ -92,12 +92,10 @@ def window_centre(window):
     return np.asarray(window.origin) + 0.5 * window.resolution * np.array([width, height])
 
 
-@pytest.mark.parametrize('seed, background', [(3, True)])
-def test_the_robot_crosses_a_corridor_seen_only_by_its_scans_to_a_goal_beyond_the_window(
-        seed, background):
-    world = long_corridor(seed, length=12.0)
+def test_the_robot_crosses_a_corridor_seen_only_by_its_scans_to_a_goal_beyond_the_window():
+    world = long_corridor(3, length=12.0)
     start, goal = centre(world.start_region), centre(world.goal_region)
-    nav = belief_navigator(world.grid, start, background, **{'grid.window_size': 6.0})
+    nav = belief_navigator(world.grid, start, True, **{'grid.window_size': 6.0})
     scan(nav, world.grid, 0.0)
     nav.set_goal(goal)
     first = nav.tick(0.0)
@@ -108,7 +106,7 @@ def test_the_robot_crosses_a_corridor_seen_only_by_its_scans_to_a_goal_beyond_th
     assert np.hypot(*(np.array(goal) - window_centre(window))) > 6.0  # beyond the window
 
     centres = []
-    out, poses, origins = drive(nav, world.grid, 90.0, background,
+    out, poses, origins = drive(nav, world.grid, 90.0, True,
                                 every=lambda n: centres.append(window_centre(n.model.belief)))
     assert out.state is State.REACHED, out.reason
     assert true_clearance(world.grid, RADIUS, poses).min() >= 0.0
@@ -119,6 +117,7 @@ def test_the_robot_crosses_a_corridor_seen_only_by_its_scans_to_a_goal_beyond_th
     assert isinstance(nav.world, GridWorld) and nav.world.grid.shape == (120, 120)
 
 
+@pytest.mark.slow  # 150 s simulated, about 30 s here
 def test_the_robot_crosses_rooms_and_doorways_without_touching():
     world = rooms_and_doorways(5)
     nav = belief_navigator(world.grid, centre(world.start_region))
@@ -224,3 +223,15 @@ def test_auto_keeps_the_sphere_world_for_a_lidar_only_robot():
     scan(nav, room, 0.0)
     nav.set_goal((6.0, 4.0))
     assert not nav.model.uses_belief() and not isinstance(nav.world, GridWorld)
+
+
+def test_a_build_dropped_by_the_freshness_rule_still_gives_its_belief():
+    room = open_room()
+    nav = belief_navigator(room, (2.0, 4.0), background=True)
+    nav.set_goal((6.0, 4.0))
+    scan(nav, room, 0.0)
+    request = nav.build_request()
+    nav.set_goal((6.0, 2.0))      # a new goal epoch while the build runs
+    assert not nav.install_build(build_planning_world(request))  # the world is dropped
+    window = nav.model.belief
+    assert window is not None and (window.data == OCCUPIED).any()  # what the scan saw is kept
