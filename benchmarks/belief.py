@@ -6,6 +6,7 @@ A lidar-only Navigator in generated buildings: the lidar belief's grid against t
     python -m benchmarks.belief [--worlds rooms_and_doorways long_corridor rack_between]
                                 [--seeds 1 2] [--functions grid sphere_world] [--jobs 2]
                                 [--window 12] [--out FILE]
+    python -m benchmarks.belief --cost     # one build's parts, per window size
 
 Every run is a Navigator (the node's core, navigation/navigator.py) with the scan source only
 (no map), robot_radius 0.22, 0.5 m/s, 20 Hz, holonomic, the default parameters otherwise,
@@ -19,6 +20,11 @@ run from the centre of its start region to the centre of its goal region, for at
 TIME_FACTOR times the straight line at max_speed plus SLACK seconds.  Reported: reached, the
 least true clearance of the body (exact squares, sim/grid_clearance.py), the simulated time,
 the fields computed, the wall time.  Nothing here asserts.
+
+``--cost``: the parts of one belief build (navigation/scan_belief.py) at windows of 6, 12 and
+24 m in rooms_and_doorways(1) from its start: writing one LDS-01 scan in, the planning
+GridWorld, the blocked rule's path check, the field; and the ratio of a build that keeps its
+field to one that computes it (one process, so the ratio holds under load).
 """
 
 from __future__ import annotations
@@ -31,7 +37,11 @@ import time
 
 import numpy as np
 
+from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.config.table import default_values
+from apf_planner.fields.field_path import field_blocked
+from apf_planner.fields.grid_kernel import navigation_field
+from apf_planner.navigation import scan_belief
 from apf_planner.navigation.navigator import Navigator
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.sim import map_worlds
@@ -107,6 +117,47 @@ def table(results: list) -> str:
     return '\n'.join(lines)
 
 
+def cost(repeats: int = 5) -> None:
+    """Print the parts of one belief build per window size (the module's ``--cost``)."""
+    world = map_worlds.rooms_and_doorways(1)
+    values = default_values()
+    values.update({'robot_radius': RADIUS, 'workspace.radius': 50.0, 'obstacles.x': [],
+                   'obstacles.y': [], 'obstacles.radius': []})
+    config = PlannerConfig.from_parameters(values)
+    start, goal = centre(world.start_region), centre(world.goal_region)
+    beams = scan_belief.ScanBeams(
+        (start[0], start[1], 0.0), 2.0 * math.pi * np.arange(LDS01_BEAMS) / LDS01_BEAMS,
+        simulate_grid_scan(world.grid, (start[0], start[1], 0.0)),
+        LDS01_RANGE_MIN, LDS01_RANGE_MAX)
+
+    def timed(job) -> float:
+        clock = time.perf_counter()
+        for _ in range(repeats):
+            result = job()
+        timed.result = result
+        return (time.perf_counter() - clock) / repeats
+
+    for size in (6.0, 12.0, 24.0):
+        window = scan_belief.advance(None, size, config.grid_resolution, start, [beams])
+        write = timed(lambda: scan_belief.advance(window, size, config.grid_resolution, start,
+                                                  [beams]))
+        grid = timed(lambda: config.grid_world(scan_belief.planning_grid(
+            window, RADIUS, (0.0, 0.0), 50.0, np.zeros((0, 2)), np.zeros(0), [start, goal]),
+            bounded=False))
+        planning = timed.result
+
+        def field():
+            planning.cache.clear()
+            return navigation_field(planning, goal)
+        build = timed(field)
+        made = timed.result
+        check = timed(lambda: field_blocked(made, planning, start))
+        print(f'window {size:g} m ({window.shape[0]}^2 cells): scan written in '
+              f'{1e3 * write:.1f} ms, planning GridWorld {1e3 * grid:.1f} ms, path check '
+              f'{1e3 * check:.1f} ms, field {1e3 * build:.1f} ms; a build that keeps its field '
+              f'/ one that computes it = {(write + grid + check) / (write + grid + build):.2f}')
+
+
 def main(argv=None) -> None:
     """Run the worlds (in parallel), print and write the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
@@ -117,7 +168,10 @@ def main(argv=None) -> None:
     parser.add_argument('--window', type=float, default=12.0)
     parser.add_argument('--jobs', type=int, default=2)
     parser.add_argument('--out', default='')
+    parser.add_argument('--cost', action='store_true', help='time the parts of one build')
     args = parser.parse_args(argv)
+    if args.cost:
+        return cost()
     tasks = [(w, s, f, args.window) for w in args.worlds for s in args.seeds
              for f in args.functions]
     started = time.perf_counter()

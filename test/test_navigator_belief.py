@@ -11,6 +11,8 @@ until the first field is built beside the loop, and the field is recomputed only
 goal changes, the window moves, the path is blocked or the plan stalls.
 """
 
+import pickle
+
 import numpy as np
 import pytest
 
@@ -235,3 +237,16 @@ def test_a_build_dropped_by_the_freshness_rule_still_gives_its_belief():
     assert not nav.install_build(build_planning_world(request))  # the world is dropped
     window = nav.model.belief
     assert window is not None and (window.data == OCCUPIED).any()  # what the scan saw is kept
+
+
+def test_the_belief_build_runs_on_a_pickled_snapshot_as_in_another_process():
+    room = open_room()
+    nav = belief_navigator(room, (2.0, 4.0), background=True)
+    scan(nav, room, 0.0)
+    nav.set_goal((6.0, 4.0))
+    scan(nav, room, 0.1)
+    request = pickle.loads(pickle.dumps(nav.build_request()))
+    built = pickle.loads(pickle.dumps(build_planning_world(request)))
+    assert nav.install_build(built)
+    assert cached_navigation_field(nav.world, nav.goal) is not None
+    assert (nav.model.belief.data == OCCUPIED).any()
