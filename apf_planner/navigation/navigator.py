@@ -7,7 +7,7 @@ No rclpy here: the node converts each message into one of these calls and passes
 its clock (s), so every rule is tested without ROS.  The jobs are split:
 
 * world_model.py: the obstacle inputs made into the planning world and the real free space
-  (the newest-data rule, the scan memory);
+  (the newest-data rule, the scan memory; the map rule; the belief rule: scan_belief.py);
 * robot_pose.py: where the robot is (simulated or odometry) and was (pose_history.py: the
   stamp rule, to place a scan where it was taken; the odometry stamp rule);
 * stop_rules.py: when the robot must not move (the goal, odometry, stale, covered and
@@ -181,8 +181,9 @@ class Navigator:
         asked for (build_request) and built beside the control loop, which plans on the
         last one until install_build takes the new one.  Without a scan (markers and
         parameters only) every build is made now, so the node's path is the CLI's.  With a
-        map every build runs beside the loop (a map's field takes up to seconds): until a
-        world with the new goal's field is installed the robot holds (the planning rule).
+        map or the lidar belief (world_model.py) every build runs beside the loop (a grid's
+        field takes up to seconds): until a world with the new goal's field is installed
+        the robot holds (the planning rule).
         ``at_once``: build now whatever the rule (the enclosed rule's rebuild, rare: a world
         built for where the robot was must not stop it where it is).
         """
