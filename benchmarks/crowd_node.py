@@ -4,6 +4,7 @@
 CrowdNav's circle crossing through the node's topics: the humans as stamped markers at 20 Hz.
 
     python -m benchmarks.crowd_node [--cases 5] [--first 0] [--tracking on off] [--core]
+                                    [--scenario circle] [--jobs 1]
                                     [--out benchmarks/results/crowd_node.md]
 
 Each case is CrowdNav's test case i (apf_planner/sim/crowd.py: seed 1000 + i, 5 ORCA humans,
@@ -22,7 +23,10 @@ Wall-clock driven: a loaded machine delays the node's ticks and the figures with
 
 ``--core``: the same cases through the node's core in-process (navigation/navigator.py, no
 ROS): one markers message per tick at the tick's time, stamped, the simulated robot, the same
-scoring on the robot's poses (simulated time: fast, deterministic).
+scoring on the robot's poses (simulated time: fast, deterministic).  The resend rule: a goal
+that the node refuses (square crossing may start a human on the robot's goal; a human not yet
+tracked is a static obstacle there) is sent again every tick until taken, as an operator
+would; the robot holds meanwhile and the time runs from t = 0.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import argparse
 import contextlib
 import functools
 import math
+import multiprocessing
 from pathlib import Path
 import tempfile
 import time
@@ -46,6 +51,12 @@ RESULTS = Path(__file__).resolve().parent / 'results'
 MARKER_RATE = 20.0
 #: Odometry segments are checked at this many points each (a 20 Hz pose: 5 cm at 1 m/s).
 SUBSAMPLES = 8
+#: The node's tracking.position_noise (m): the benchmark publishes the humans' exact centres,
+#: so the tracker is told a millimetre (a motion-capture system's noise), not the default
+#: 0.01 m of a noisy detector, under which the humans' slow walking while they give way to
+#: each other (below about 0.6 m/s at 20 Hz) is not reported and they stay static
+#: obstacles that walk into the robot (cases 599 and 573 of circle crossing).
+MARKER_POSITION_NOISE = 0.001
 #: CrowdNav's episode: timeout once t >= TIME_LIMIT - TIMEOUT_MARGIN.
 TIME_LIMIT = crowd.TIME_LIMIT - crowd.TIMEOUT_MARGIN
 
@@ -84,6 +95,7 @@ def write_params(directory: Path, scenario, tracking: bool) -> Path:
         f'    start: [{float(start[0])!r}, {float(start[1])!r}]', '    goal: []',
         '    obstacles:', '      x: []', '      y: []', '      radius: []',
         '    tracking:', f"      enabled: {'true' if tracking else 'false'}",
+        f'      position_noise: {MARKER_POSITION_NOISE!r}',
         '    visualization_rate: 5.0'])
     path = directory / 'crowd.yaml'
     path.write_text(text + '\n')
@@ -183,6 +195,7 @@ def run_core(case: int, tracking: bool, scenario_kind: str = 'circle') -> dict:
     from apf_planner.navigation.navigator import Navigator
     from apf_planner.ros.node_parameters import check_node_parameters
     from apf_planner.config.params_file import load_params_file
+    from apf_planner.world.world import InvalidWorldError
 
     scenario, times, positions = human_motion(case, scenario_kind)
     radii = np.asarray(scenario.human_radii, dtype=float)
@@ -191,13 +204,15 @@ def run_core(case: int, tracking: bool, scenario_kind: str = 'circle') -> dict:
     config, node_values, param_world = check_node_parameters(values)
     navigator = Navigator(config, node_values, param_world)
     keys = [('humans', h) for h in range(len(radii))]
-    navigator.set_markers(humans_at(times, positions, 0.0)[0], radii, 0.0, keys, 0.0)
-    navigator.set_goal(tuple(map(float, scenario.robot_goal)))
+    goal = tuple(map(float, scenario.robot_goal))
     period = config.period
     stamps, poses, states, reached_at = [0.0], [navigator.pose.position], [], None
     for i in range(int(TIME_LIMIT / period) + 2):
         t = i * period
         navigator.set_markers(humans_at(times, positions, t)[0], radii, t, keys, t)
+        if navigator.goal is None:  # the resend rule (module docstring)
+            with contextlib.suppress(InvalidWorldError):
+                navigator.set_goal(goal)
         out = navigator.tick(t)
         stamps.append(t + period)
         poses.append(navigator.pose.position)
@@ -265,25 +280,33 @@ def main(argv=None) -> int:
     parser.add_argument('--tracking', nargs='+', choices=('on', 'off'), default=['on', 'off'])
     parser.add_argument('--core', action='store_true',
                         help='through an in-process Navigator (no ROS, simulated time)')
+    parser.add_argument('--jobs', type=int, default=1,
+                        help='worker processes for --core (the topics run one case at a time)')
     parser.add_argument('--out', default=None,
                         help="markdown file (default benchmarks/results/crowd_node[_core].md; "
                         "'-' for none)")
     args = parser.parse_args(argv)
     out = args.out or str(RESULTS / f"crowd_node{'_core' if args.core else ''}.md")
     rows = []
-    with contextlib.nullcontext() if args.core else ros_session():
-        for case in range(args.first, args.first + args.cases):
-            for mode in args.tracking:  # interleaved: both modes see the same machine load
+    work = [(case, mode == 'on', args.scenario)
+            for case in range(args.first, args.first + args.cases)
+            for mode in args.tracking]  # interleaved: both modes see the same machine load
+    if args.core and args.jobs > 1:
+        with multiprocessing.Pool(args.jobs) as pool:
+            rows = pool.starmap(run_core, work, chunksize=4)
+    else:
+        with contextlib.nullcontext() if args.core else ros_session():
+            for job in work:
                 began = time.monotonic()
-                rows.append((run_core if args.core else run_case)(case, mode == 'on',
-                                                                  args.scenario))
+                rows.append((run_core if args.core else run_case)(*job))
                 r = rows[-1]
-                print(f"case {case} tracking {mode}: {r['status']} time {r['time']} "
-                      f"gap {r['min_gap']:+.3f} states {r['states']} "
-                      f'({time.monotonic() - began:.0f} s)', flush=True)
+                print(f"case {r['case']} tracking {'on' if r['tracking'] else 'off'}: "
+                      f"{r['status']} time {r['time']} gap {r['min_gap']:+.3f} "
+                      f"states {r['states']} ({time.monotonic() - began:.0f} s)", flush=True)
     where = "the node's core in-process" if args.core else "the node's topics"
     text = (f'## CrowdNav {args.scenario} crossing through {where} (`python -m '
-            f"benchmarks.crowd_node --cases {args.cases} --first {args.first}"
+            f"benchmarks.crowd_node --cases {args.cases} --first {args.first} "
+            f"--scenario {args.scenario} --tracking {' '.join(args.tracking)}"
             f"{' --core' if args.core else ''}`)\n\n" + table(rows) + '\n')
     print(text)
     if out != '-':

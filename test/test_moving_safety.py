@@ -99,7 +99,12 @@ def test_a_robot_that_is_about_to_be_run_into_gets_out_of_the_way():
     assert np.isinf(ms.contact_times(still, velocity, PERIOD, moving, ROBOT_RADIUS)[0])
 
 
-def test_the_evasion_takes_the_safe_velocity_closest_to_the_command():
+def _comfortable(position, velocities, moving):
+    return np.isinf(ms.contact_times(position, velocities, PERIOD, moving, ROBOT_RADIUS,
+                                     ms.COMFORT_HORIZON, ms.COMFORT_MARGIN))
+
+
+def test_the_evasion_takes_the_comfortable_velocity_closest_to_the_command():
     moving = MovingObstacles([(0.9, 0.0)], [(0.0, 0.0)], [0.3])  # a resting obstacle ahead
     command = np.array([1.0, 0.0])
     assert np.isfinite(ms.contact_times((0.0, 0.0), command, PERIOD, moving,
@@ -107,9 +112,36 @@ def test_the_evasion_takes_the_safe_velocity_closest_to_the_command():
     velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
                               lambda v: True)
     options = ms.candidates(command, 1.0)
+    best = np.min(np.hypot(*(options[_comfortable((0.0, 0.0), options, moving)]
+                             - command).T))
+    assert safe and np.hypot(*(velocity - command)) == pytest.approx(best)
+
+
+def test_the_evasion_takes_the_safe_velocity_closest_to_the_command_without_comfort():
+    """Where no candidate is comfortable (comfort = safety here), the closest safe one."""
+    moving = MovingObstacles([(0.9, 0.0)], [(0.0, 0.0)], [0.3])
+    command = np.array([1.0, 0.0])
+    velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                              lambda v: True, comfort_horizon=ms.SAFETY_HORIZON,
+                              comfort_margin=ms.PREDICTION_MARGIN)
+    options = ms.candidates(command, 1.0)
     times = ms.contact_times((0.0, 0.0), options, PERIOD, moving, ROBOT_RADIUS)
     best = np.min(np.hypot(*(options[np.isinf(times)] - command).T))
     assert safe and np.hypot(*(velocity - command)) == pytest.approx(best)
+
+
+def test_a_safe_command_that_is_not_comfortable_is_replaced_by_a_comfortable_one():
+    """The comfort rule: a pass at the safety margin gives way to a wider one."""
+    # a human walking head-on on a line 0.75 m beside the robot's: a gap of 0.15 m when
+    # they pass, safe (0.1 m margin), not comfortable (0.3 m)
+    moving = MovingObstacles([(3.0, 0.75)], [(-1.0, 0.0)], [0.3])
+    command = np.array([1.0, 0.0])
+    assert np.isinf(ms.contact_times((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS)[0])
+    assert not _comfortable((0.0, 0.0), command, moving)[0]
+    velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                              lambda v: True)
+    assert safe and np.any(velocity != command)
+    assert _comfortable((0.0, 0.0), velocity, moving)[0]
 
 
 def test_the_evasion_respects_the_static_check():

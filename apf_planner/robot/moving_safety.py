@@ -20,13 +20,24 @@ of their centres is at most R = r + r_o + margin; the offset p(t) = q - c + t (v
   first contact of the stopped robot (u = -v_o) over [0, T - dt].  The step is safe when
   it has no contact within T: then the robot can still stop, or keep clear, before any
   predicted contact, not only end the step in free space.
-- the evasion rule (holonomic): a command that is not safe is replaced by the safe velocity
-  closest to it among SPEED_FRACTIONS x HEADINGS candidates of at most max_speed (headings
-  evenly spaced from the command's, or +x for a standing robot) and standing still; when
-  none is safe, by the one whose contact is latest (closest to the command on a tie): a
-  robot that an obstacle is about to run into gets out of its way if it can, a robot
-  that stands still in a crowd is still hit.  Candidates are tried in that order until the
-  caller's static check (the real free space) passes one; standing still always does.
+- the evasion rule (holonomic): a command that is not comfortable (the comfort rule) is
+  replaced by the comfortable velocity closest to it among SPEED_FRACTIONS x HEADINGS
+  candidates of at most max_speed (headings evenly spaced from the command's, or +x for a
+  standing robot) and standing still; when none is comfortable, by the safe one closest to
+  it (the command itself when it is safe); when none is safe, by the one whose contact is
+  latest (closest to the command on a tie): a robot that an obstacle is about to run into
+  gets out of its way if it can, a robot that stands still in a crowd is still hit.
+  Candidates are tried in that order until the caller's static check (the real free space)
+  passes one; standing still always does.
+- the comfort rule: a step is comfortable when the contingency rule finds it safe also over
+  the longer COMFORT_HORIZON with the wider COMFORT_MARGIN.  Safety (SAFETY_HORIZON,
+  PREDICTION_MARGIN) is the line that must not be crossed; a robot that keeps only to it
+  drives along the edge of the safe set, in the middle of a crossing crowd, where one
+  human's swerve (its ORCA velocity change, which the constant-velocity prediction does
+  not see) or a second human closing the gap leaves no safe velocity at all (the crowd
+  benchmark's collisions without the dynamic repulsion: squeezed between converging
+  humans).  Preferring the comfortable velocities, where there are any, keeps the robot
+  off that edge at the cost of a deviation, not of a detour planned seconds ahead.
 
 Only obstacles that can reach the robot within T at the fastest candidate are evaluated, so
 the cost per tick is bounded by the obstacles near the robot (vectorised: candidates x
@@ -49,6 +60,14 @@ SAFETY_HORIZON = 2.0
 #: among themselves: up to about 0.4 m/s in 0.25 s on the benchmark, 0.1 m of position),
 #: which the constant-velocity prediction does not see.
 PREDICTION_MARGIN = 0.1
+#: The comfort rule's horizon (s): one more second than the safety horizon, the time in
+#: which two humans walking at 1 m/s towards each other close a 2 m gap that the robot
+#: would be caught in.
+COMFORT_HORIZON = 3.0
+#: The comfort rule's margin (m), added to the sum of radii as PREDICTION_MARGIN: room for
+#: a human's swerve of about 1 m/s over one 0.25 s step (ORCA's largest change among
+#: humans that meet), three times the prediction margin.
+COMFORT_MARGIN = 0.3
 #: The evasion rule's speeds, as fractions of max_speed.
 SPEED_FRACTIONS = (1.0, 0.75, 0.5, 0.25)
 #: The evasion rule's headings per speed: 15 degrees apart.
@@ -125,22 +144,31 @@ def candidates(command, max_speed: float) -> np.ndarray:
 def evade(position, command, period: float, obstacles: MovingObstacles, robot_radius: float,
           max_speed: float, free: Callable[[np.ndarray], bool],
           horizon: float = SAFETY_HORIZON,
-          margin: float = PREDICTION_MARGIN) -> Tuple[np.ndarray, bool]:
+          margin: float = PREDICTION_MARGIN,
+          comfort_horizon: float = COMFORT_HORIZON,
+          comfort_margin: float = COMFORT_MARGIN) -> Tuple[np.ndarray, bool]:
     """
-    Return (the velocity to drive, whether it is safe): the command if safe, else evade.
+    Return (the velocity to drive, whether it is safe): the command if comfortable, else evade.
 
-    The evasion rule's choice; ``free(velocity)`` is the caller's static check of the step.
+    The evasion and comfort rules' choice; ``free(velocity)`` is the caller's static check of
+    the step.
     """
     command = np.asarray(command, dtype=float).reshape(2)
-    near = reachable(position, obstacles, robot_radius, max_speed, horizon, margin)
-    if np.isinf(contact_times(position, command, period, near, robot_radius, horizon,
-                              margin)[0]):
+    comfort_horizon, comfort_margin = max(comfort_horizon, horizon), max(comfort_margin, margin)
+    near = reachable(position, obstacles, robot_radius, max_speed, comfort_horizon,
+                     comfort_margin)
+    if np.isinf(contact_times(position, command, period, near, robot_radius, comfort_horizon,
+                              comfort_margin)[0]):
         return command, True
     options = candidates(command, max_speed)
     times = contact_times(position, options, period, near, robot_radius, horizon, margin)
+    comfortable = np.isinf(contact_times(position, options, period, near, robot_radius,
+                                         comfort_horizon, comfort_margin))
+    tier = np.where(comfortable, 0, np.where(np.isinf(times), 1, 2))
     deviation = np.hypot(*(options - command).T)
     latest = np.where(np.isinf(times), 2.0 * horizon + 1.0, times)  # safe ones first
-    order = np.lexsort((deviation, -latest))  # then the latest contact, then the closest
+    # comfortable first, then safe, then the latest contact; the closest to the command
+    order = np.lexsort((deviation, -latest, tier))
     for index in order:
         if not np.any(options[index]) or free(options[index]):
             return options[index], bool(np.isinf(times[index]))

@@ -36,9 +36,11 @@ Each ``step(pose)``:
 6. with moving obstacles (``set_moving``; world/moving.py), the predictive safety check
    (robot/moving_safety.py) after the static one, on every command, standing still too: the
    step must leave the robot able to stop or keep clear of the obstacles' predicted motion
-   over SAFETY_HORIZON.  A holonomic command that is not safe is replaced by the evasion
-   rule's velocity (the closest safe one whose step is also free in the real free space, or
-   the one whose contact comes latest); a differential one is halved (as 5) and finally
+   over SAFETY_HORIZON.  A holonomic command that is not comfortable (safe also over
+   COMFORT_HORIZON with COMFORT_MARGIN: the comfort rule) is replaced by the evasion rule's
+   velocity (the closest comfortable one whose step is also free in the real free space,
+   else the closest safe one, the command itself when it is safe, else the one whose
+   contact comes latest); a differential one is halved (as 5) and finally
    stopped, turning in place allowed.  A replaced command re-anchors the plan (the anchor
    rule).  The planner is given the same obstacles (its moving-obstacle rule).  Without
    moving obstacles none of this runs.
