@@ -65,8 +65,8 @@ def _episode(job: Tuple[str, str, int, crowd.SimConfig]) -> crowd.EpisodeResult:
     return crowd.run_episode(crowd.crowdnav_case(scenario, case), POLICIES[policy](), config)
 
 
-def run(policy: str, spec: Run, jobs: int) -> Tuple[crowd.Metrics, float]:
-    """Return the metrics of one row and its wall time in s."""
+def run(policy: str, spec: Run, jobs: int) -> Tuple[crowd.Metrics, float, list]:
+    """Return the metrics of one row, its wall time in s and its failures (case, status)."""
     work = [(policy, spec.scenario, i, spec.config)
             for i in range(spec.first, spec.first + spec.cases)]
     start = time.perf_counter()
@@ -75,7 +75,10 @@ def run(policy: str, spec: Run, jobs: int) -> Tuple[crowd.Metrics, float]:
             results = pool.map(_episode, work, chunksize=8)
     else:
         results = [_episode(w) for w in work]
-    return crowd.summarize(results, spec.config.time_limit), time.perf_counter() - start
+    failures = [(case, r.status) for (_, _, case, _), r in zip(work, results)
+                if r.status != crowd.SUCCESS]
+    return (crowd.summarize(results, spec.config.time_limit), time.perf_counter() - start,
+            failures)
 
 
 def runs(scenarios: Sequence[str], first: int, cases: int, config: crowd.SimConfig,
@@ -110,14 +113,16 @@ def _published(policy: str, spec: Run, m: crowd.Metrics) -> str:
 def table(policy: str, rows: Sequence[Tuple[Run, crowd.Metrics, float]]) -> str:
     """Return the markdown table of the rows."""
     lines = ['| scenario | rules | cases | success | collision | timeout | mean success time (s)'
-             ' | published success / collision / time | wall time (s) |',
-             '|---|---|---|---|---|---|---|---|---|']
-    for spec, m, wall in rows:
+             ' | published success / collision / time | wall time (s) | failures (case: kind) |',
+             '|---|---|---|---|---|---|---|---|---|---|']
+    for spec, m, wall, failures in rows:
         lines.append(f'| {spec.scenario} | {spec.label} | {spec.first}-'
                      f'{spec.first + spec.cases - 1} | {m.success_rate:.3f} | '
                      f'{m.collision_rate:.3f} | {m.timeout_rate:.3f} | '
                      f'{m.mean_success_time:.2f} | {_published(policy, spec, m)} | '
-                     f'{wall:.0f} |')
+                     f'{wall:.0f} | '
+                     + (', '.join(f'{case}: {status}' for case, status in failures) or 'none')
+                     + ' |')
     return '\n'.join(lines)
 
 
@@ -144,8 +149,8 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict[str, crowd.Metrics]:
     config = crowd.SimConfig(collision_check=args.collision_check)
     rows = []
     for spec in runs(args.scenario, args.first, args.cases, config, args.variants):
-        m, wall = run(args.policy, spec, args.jobs)
-        rows.append((spec, m, wall))
+        m, wall, failures = run(args.policy, spec, args.jobs)
+        rows.append((spec, m, wall, failures))
         print(f'{args.policy} {spec.scenario} [{spec.label}]: success {m.success_rate:.3f}, '
               f'collision {m.collision_rate:.3f}, timeout {m.timeout_rate:.3f}, '
               f'mean success time {m.mean_success_time:.2f} s ({wall:.0f} s)', flush=True)
@@ -158,7 +163,7 @@ def main(argv: Optional[Sequence[str]] = None) -> Dict[str, crowd.Metrics]:
         with open(out, 'w', encoding='utf-8') as f:
             f.write(f'# CrowdNav benchmark, policy {args.policy} (`{command}`)\n\n'
                     f'{text}\n\n{LEGEND}\n')
-    return {f'{spec.scenario}: {spec.label}': m for spec, m, _ in rows}
+    return {f'{spec.scenario}: {spec.label}': m for spec, m, _, _ in rows}
 
 
 if __name__ == '__main__':
