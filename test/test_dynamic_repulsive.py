@@ -145,3 +145,17 @@ def test_a_detour_for_a_passing_obstacle_is_no_trap():
                                            crossing.radii))
         q = q + planner.step(q).step
     assert planner.switches == 0 and planner.status.value == 'reached'
+
+
+def test_the_bend_never_turns_the_plan_back():
+    """The bounded bend rule: an obstacle on a collision course bends, it does not reverse."""
+    from apf_planner.planner.moving import bend
+    direction, apf = (0.0, 1.0), (0.0, -1.0)  # the unit descent and the APF's own gradient
+    for dynamic in [(0.0, 1e12), (3e11, 1e12), (-1e12, 1e9), (5.0, 0.2)]:
+        bent = bend(direction, dynamic, apf)
+        assert np.hypot(*bent) == pytest.approx(1.0)
+        assert bent[1] >= -1e-12  # the forward part of the descent is never reversed
+    assert bend(direction, (0.0, 0.5), apf) == pytest.approx((0.0, 1.0))  # within the cap
+    assert bend(direction, (0.5, 0.0), apf) == pytest.approx(
+        (-0.5 / np.hypot(0.5, 1.0), 1.0 / np.hypot(0.5, 1.0)))
+

@@ -46,7 +46,9 @@ a speed, so that every rule below is the same at any speed and control rate):
   step direction n (the mode's unit descent) is bent by the dynamic repulsion U_dyn
   (fields/dynamic_repulsive.py) to n - grad U_dyn / |grad U|, normalised, with grad U the
   APF's own gradient there: in APF mode this is exactly the descent of U + U_dyn, and the
-  navigation function's escape is bent by the same weight.  The robot's velocity in U_dyn is
+  navigation function's escape is bent by the same weight; the weight |grad U_dyn| / |grad U|
+  is cut to 1 (planner/moving.py, the bounded bend rule: the bend chooses the side, it never
+  turns the plan back).  The robot's velocity in U_dyn is
   the plan's: max_speed along the previous step's direction (zero at the start).  Where
   U_dyn acts (its gradient is not zero), and for a trap window of steps after, the trap and
   stall rules are suspended: a hold or a detour for an obstacle that passes is not a trap

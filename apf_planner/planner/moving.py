@@ -6,10 +6,21 @@ The planner's view of the obstacles that move: the moving-obstacle rule's field 
 The moving-obstacle rule (stated in full in planner/hybrid.py): in either mode the step
 direction n (the mode's unit descent) is bent by the dynamic repulsion U_dyn
 (fields/dynamic_repulsive.py, its gradient derived there and tested against central
-differences) to n - grad U_dyn / |grad U|, normalised, with grad U the APF's own gradient at
-the point: in APF mode exactly the descent of U + U_dyn.  Each obstacle counts with the lead
-rule's copies of itself ahead along its path, so that passing in front of it costs more than
-passing behind.
+differences) to n - w, w = grad U_dyn / |grad U|, normalised, with grad U the APF's own
+gradient at the point: in APF mode exactly the descent of U + U_dyn.  Each obstacle counts
+with the lead rule's copies of itself ahead along its path, so that passing in front of it
+costs more than passing behind.
+
+The bounded bend rule: |w| is cut to BEND_CAP (w's direction kept).  The closest-approach
+distance of an obstacle on a collision course is clamped to MIN_RHO, so |w| is then of the
+order of 1/MIN_RHO^2 and the bent direction is w's own, at right angles to the relative motion
+or backwards: the plan ran sideways for as long as the obstacle's predicted path crossed the
+plan's, metres for a human 3 s away (the crowd benchmark's slow successes: circle case 1
+ran 4 m sideways and took 16 s).  With |w| <= 1 the bend still chooses the side (and turns the
+plan up to a right angle, behind a crossing obstacle), but never turns it back: n.(n - w) >=
+1 - |w| >= 0.  Waiting or backing away from an obstacle that does come is the predictive
+safety check's (robot/moving_safety.py: its evasion and comfort rules), which sees the
+actual contact times, not the plan's.
 """
 
 from __future__ import annotations
@@ -20,6 +31,10 @@ from typing import Optional
 from ..config.planner_config import FieldGains
 from ..fields import dynamic_repulsive
 from ..world.moving import MovingObstacles
+
+#: The bounded bend rule: the largest |grad U_dyn| / |grad U|, the weight of the unit descent
+#: itself: the bend may cancel the descent's forward part, never reverse it.
+BEND_CAP = 1.0
 
 
 class MovingRepulsion:
@@ -43,10 +58,14 @@ class MovingRepulsion:
 
 
 def bend(direction: tuple, dynamic: tuple, apf_gradient: tuple) -> tuple:
-    """Return ``direction`` bent by grad U_dyn, weighed against grad U (the rule above)."""
+    """Return ``direction`` bent by grad U_dyn, weighed against grad U (the rules above)."""
     scale = math.hypot(apf_gradient[0], apf_gradient[1])
     if not scale > 0.0:
         return direction
-    bx, by = direction[0] - dynamic[0] / scale, direction[1] - dynamic[1] / scale
+    wx, wy = dynamic[0] / scale, dynamic[1] / scale
+    weight = math.hypot(wx, wy)
+    if weight > BEND_CAP:  # the bounded bend rule
+        wx, wy = wx * (BEND_CAP / weight), wy * (BEND_CAP / weight)
+    bx, by = direction[0] - wx, direction[1] - wy
     norm = math.hypot(bx, by)
     return (bx / norm, by / norm) if norm > 0.0 else direction
