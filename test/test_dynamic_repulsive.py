@@ -158,4 +158,3 @@ def test_the_bend_never_turns_the_plan_back():
     assert bend(direction, (0.0, 0.5), apf) == pytest.approx((0.0, 1.0))  # within the cap
     assert bend(direction, (0.5, 0.0), apf) == pytest.approx(
         (-0.5 / np.hypot(0.5, 1.0), 1.0 / np.hypot(0.5, 1.0)))
-
