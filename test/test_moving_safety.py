@@ -105,7 +105,7 @@ def _comfortable(position, velocities, moving):
 
 
 def test_the_evasion_takes_the_comfortable_velocity_closest_to_the_command():
-    moving = MovingObstacles([(0.9, 0.0)], [(0.0, 0.0)], [0.3])  # a resting obstacle ahead
+    moving = MovingObstacles([(0.9, 0.0)], [(0.0, 0.2)], [0.3])  # a slow obstacle ahead
     command = np.array([1.0, 0.0])
     assert np.isfinite(ms.contact_times((0.0, 0.0), command, PERIOD, moving,
                                         ROBOT_RADIUS)[0])
@@ -180,3 +180,15 @@ def test_without_moving_obstacles_the_rollout_is_unchanged(moving):
         assert a == b
         pose_a = pose_b = Pose2D(pose_a.x + a.twist.linear_x * 0.25,
                                  pose_a.y + a.twist.linear_y * 0.25)
+
+
+def test_a_resting_obstacle_is_passed_at_the_safety_margin():
+    """The comfort rule's wider margin is for the obstacles that move, not for one at rest."""
+    # at rest (an ORCA residual) 0.3 m from the robot, beside its way: a 0.25 m pass
+    resting = MovingObstacles([(0.3, 0.85)], [(0.0, 1e-7)], [0.3])
+    command = np.array([1.0, 0.0])
+    assert np.isinf(ms.contact_times((0.0, 0.0), command, PERIOD, resting, ROBOT_RADIUS)[0])
+    assert not _comfortable((0.0, 0.0), command, resting)[0]  # with the wider margin
+    velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, resting, ROBOT_RADIUS, 1.0,
+                              lambda v: True)
+    assert safe and np.array_equal(velocity, command)

@@ -30,14 +30,17 @@ of their centres is at most R = r + r_o + margin; the offset p(t) = q - c + t (v
   Candidates are tried in that order until the caller's static check (the real free space)
   passes one; standing still always does.
 - the comfort rule: a step is comfortable when the contingency rule finds it safe also over
-  the longer COMFORT_HORIZON with the wider COMFORT_MARGIN.  Safety (SAFETY_HORIZON,
-  PREDICTION_MARGIN) is the line that must not be crossed; a robot that keeps only to it
-  drives along the edge of the safe set, in the middle of a crossing crowd, where one
-  human's swerve (its ORCA velocity change, which the constant-velocity prediction does
-  not see) or a second human closing the gap leaves no safe velocity at all (the crowd
-  benchmark's collisions without the dynamic repulsion: squeezed between converging
-  humans).  Preferring the comfortable velocities, where there are any, keeps the robot
-  off that edge at the cost of a deviation, not of a detour planned seconds ahead.
+  the longer COMFORT_HORIZON with the wider COMFORT_MARGIN about the obstacles that move
+  (PREDICTION_MARGIN about those at rest, below REST_SPEED: held COMFORT_MARGIN off a human
+  standing beside its way, the robot stood still until the timeout, cases circle 220,
+  square 171).  Safety (SAFETY_HORIZON, PREDICTION_MARGIN) is the line that must not be
+  crossed; a robot that keeps only to it drives along the edge of the safe set, in the
+  middle of a crossing crowd, where one human's swerve (its ORCA velocity change, which the
+  constant-velocity prediction does not see) or a second human closing the gap leaves no
+  safe velocity at all (the crowd benchmark's collisions without the dynamic repulsion:
+  squeezed between converging humans).  Preferring the comfortable velocities, where there
+  are any, keeps the robot off that edge at the cost of a deviation, not of a detour
+  planned seconds ahead.
 
 Only obstacles that can reach the robot within T at the fastest candidate are evaluated, so
 the cost per tick is bounded by the obstacles near the robot (vectorised: candidates x
@@ -68,6 +71,9 @@ COMFORT_HORIZON = 3.0
 #: a human's swerve of about 1 m/s over one 0.25 s step (ORCA's largest change among
 #: humans that meet), three times the prediction margin.
 COMFORT_MARGIN = 0.3
+#: The comfort rule: an obstacle slower than this (m/s) is at rest (1.25 cm in a 0.25 s step;
+#: the benchmark's humans at their goals keep ORCA residuals of 1e-6 m/s and less).
+REST_SPEED = 0.05
 #: The evasion rule's speeds, as fractions of max_speed.
 SPEED_FRACTIONS = (1.0, 0.75, 0.5, 0.25)
 #: The evasion rule's headings per speed: 15 degrees apart.
@@ -100,7 +106,8 @@ def contact_times(position, velocities, period: float, obstacles: MovingObstacle
     """
     Return the contingency rule's contact time of each velocity (C, 2) -> (C,); inf: safe.
 
-    ``position`` is the robot's centre now, the obstacles' state is the same instant.
+    ``position`` is the robot's centre now, the obstacles' state is the same instant;
+    ``margin`` a number or one per obstacle (M,).
     """
     v = np.asarray(velocities, dtype=float).reshape(-1, 2)
     if not len(obstacles):
@@ -154,9 +161,13 @@ def evade(position, command, period: float, obstacles: MovingObstacles, robot_ra
     the step.
     """
     command = np.asarray(command, dtype=float).reshape(2)
-    comfort_horizon, comfort_margin = max(comfort_horizon, horizon), max(comfort_margin, margin)
+    comfort_horizon = max(comfort_horizon, horizon)
     near = reachable(position, obstacles, robot_radius, max_speed, comfort_horizon,
-                     comfort_margin)
+                     max(comfort_margin, margin))
+    # the comfort rule's margin is for the obstacles that move; one at rest gets the safety
+    # margin (a robot kept COMFORT_MARGIN off a resting human could not pass it)
+    moves = np.hypot(near.velocities[:, 0], near.velocities[:, 1]) > REST_SPEED
+    comfort_margin = np.where(moves, max(comfort_margin, margin), margin)
     if np.isinf(contact_times(position, command, period, near, robot_radius, comfort_horizon,
                               comfort_margin)[0]):
         return command, True
