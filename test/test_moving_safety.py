@@ -99,17 +99,49 @@ def test_a_robot_that_is_about_to_be_run_into_gets_out_of_the_way():
     assert np.isinf(ms.contact_times(still, velocity, PERIOD, moving, ROBOT_RADIUS)[0])
 
 
-def test_the_evasion_takes_the_safe_velocity_closest_to_the_command():
-    moving = MovingObstacles([(0.9, 0.0)], [(0.0, 0.0)], [0.3])  # a resting obstacle ahead
+def _comfortable(position, velocities, moving):
+    return np.isinf(ms.contact_times(position, velocities, PERIOD, moving, ROBOT_RADIUS,
+                                     ms.COMFORT_HORIZON, ms.COMFORT_MARGIN))
+
+
+def test_the_evasion_takes_the_comfortable_velocity_closest_to_the_command():
+    moving = MovingObstacles([(0.9, 0.0)], [(0.0, 0.2)], [0.3])  # a slow obstacle ahead
     command = np.array([1.0, 0.0])
     assert np.isfinite(ms.contact_times((0.0, 0.0), command, PERIOD, moving,
                                         ROBOT_RADIUS)[0])
     velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
                               lambda v: True)
     options = ms.candidates(command, 1.0)
+    best = np.min(np.hypot(*(options[_comfortable((0.0, 0.0), options, moving)]
+                             - command).T))
+    assert safe and np.hypot(*(velocity - command)) == pytest.approx(best)
+
+
+def test_the_evasion_takes_the_safe_velocity_closest_to_the_command_without_comfort():
+    """Where no candidate is comfortable (comfort = safety here), the closest safe one."""
+    moving = MovingObstacles([(0.9, 0.0)], [(0.0, 0.0)], [0.3])
+    command = np.array([1.0, 0.0])
+    velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                              lambda v: True, comfort_horizon=ms.SAFETY_HORIZON,
+                              comfort_margin=ms.PREDICTION_MARGIN)
+    options = ms.candidates(command, 1.0)
     times = ms.contact_times((0.0, 0.0), options, PERIOD, moving, ROBOT_RADIUS)
     best = np.min(np.hypot(*(options[np.isinf(times)] - command).T))
     assert safe and np.hypot(*(velocity - command)) == pytest.approx(best)
+
+
+def test_a_safe_command_that_is_not_comfortable_is_replaced_by_a_comfortable_one():
+    """The comfort rule: a pass at the safety margin gives way to a wider one."""
+    # a human walking head-on on a line 0.75 m beside the robot's: a gap of 0.15 m when
+    # they pass, safe (0.1 m margin), not comfortable (0.3 m)
+    moving = MovingObstacles([(3.0, 0.75)], [(-1.0, 0.0)], [0.3])
+    command = np.array([1.0, 0.0])
+    assert np.isinf(ms.contact_times((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS)[0])
+    assert not _comfortable((0.0, 0.0), command, moving)[0]
+    velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                              lambda v: True)
+    assert safe and np.any(velocity != command)
+    assert _comfortable((0.0, 0.0), velocity, moving)[0]
 
 
 def test_the_evasion_respects_the_static_check():
@@ -148,3 +180,15 @@ def test_without_moving_obstacles_the_rollout_is_unchanged(moving):
         assert a == b
         pose_a = pose_b = Pose2D(pose_a.x + a.twist.linear_x * 0.25,
                                  pose_a.y + a.twist.linear_y * 0.25)
+
+
+def test_a_resting_obstacle_is_passed_at_the_safety_margin():
+    """The comfort rule's wider margin is for the obstacles that move, not for one at rest."""
+    # at rest (an ORCA residual) 0.3 m from the robot, beside its way: a 0.25 m pass
+    resting = MovingObstacles([(0.3, 0.85)], [(0.0, 1e-7)], [0.3])
+    command = np.array([1.0, 0.0])
+    assert np.isinf(ms.contact_times((0.0, 0.0), command, PERIOD, resting, ROBOT_RADIUS)[0])
+    assert not _comfortable((0.0, 0.0), command, resting)[0]  # with the wider margin
+    velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, resting, ROBOT_RADIUS, 1.0,
+                              lambda v: True)
+    assert safe and np.array_equal(velocity, command)
