@@ -16,17 +16,22 @@ the robot, becomes a slab-rule piece; a piece that gives way is split in two
 stays inside a circle whatever happens.  The statement with its reasons is in
 scan_obstacles.py's docstring.
 
-Cost per round: O(K log K) for K circles (the broad phase of world/disks.py) and O(N).
+Cost: the first round O(K log K) for K circles (the broad phase of world/disks.py) and
+O(N); a later round (the incremental rule of ``Round``, above INCREMENTAL_MIN circles) the
+cost of the pieces it cut and the circles they changed (round_pairs.py), plus O(K + N) copies.
 """
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
-from ..world.disks import jump_to_roots, overlapping_pairs
+from ..world.disks import jump_to_roots
 from ..world.geometry import norm
-from .fitting import slab_circles, split_points
+from .fitting import adjacent, piece_axes, runs, slab_circles, split_points
 from .pieces import Pieces
+from .round_pairs import gap_rule, INSIDE, NEAR_MARGIN, near_pairs, updated_near_pairs
 
 #: Of two overlapping circles both give way when their (weighted) radii are this close.
 _GIVE_WAY_RATIO = 0.7
@@ -41,8 +46,9 @@ _MIN_SPLIT = 3
 _MIN_ROBOT_CUT = 2
 #: A free end's slab reaches this share of the join distance beyond its last point.
 SLACK_SHARE = 0.25
-#: The broad phase's margin (m) over the exact overlap rule: rounding never drops a pair.
-_PAIR_SLACK = 1e-9
+#: Up to this many circles every round is computed afresh (numpy's per-call cost
+#: outweighs what the incremental rule saves).
+INCREMENTAL_MIN = 256
 _TINY = 1e-12
 
 
@@ -52,51 +58,103 @@ def overlapping_circles(centers: np.ndarray, radii: np.ndarray) -> tuple:
 
     A pair is listed once, as (i, j) with the smaller circle first (ties: the higher index
     first), in the order of (min(i, j), max(i, j)).  The broad phase is world/disks.py's
-    (O(K log K) for K circles whatever their layout), widened by _PAIR_SLACK so that the
-    exact rule below decides every touching pair.
+    (O(K log K) for K circles whatever their layout), widened by NEAR_MARGIN so that the
+    exact rule (round_pairs.gap_rule) decides every touching pair.
     """
-    finite = np.isfinite(radii) & np.isfinite(centers).all(axis=1)
-    if finite.all():
-        a, b = overlapping_pairs(centers, radii, _PAIR_SLACK)
-    elif np.count_nonzero(finite) < 2:
-        a = b = np.empty(0, dtype=int)
-    else:
-        index = finite.nonzero()[0]
-        a, b = overlapping_pairs(centers[index], radii[index], _PAIR_SLACK)
-        a, b = index[a], index[b]
+    return smaller_first(centers, radii, *gap_rule(centers, radii,
+                                                   *near_pairs(centers, radii)))
+
+
+def smaller_first(centers: np.ndarray, radii: np.ndarray, a: np.ndarray, b: np.ndarray
+                  ) -> tuple:
+    """Return the overlapping pairs a < b as (smaller, larger, larger contains smaller)."""
     if a.size == 0:                  # nothing overlaps (the usual round of a clean scan)
         return a, b, np.empty(0, dtype=bool)
     dist = np.hypot(centers[a, 0] - centers[b, 0], centers[a, 1] - centers[b, 1])
     ra, rb = radii[a], radii[b]
-    hit = (dist - ra - rb <= 0.0).nonzero()[0]
-    a, b, dist, ra, rb = a[hit], b[hit], dist[hit], ra[hit], rb[hit]
     swap = (ra > rb) | ((ra == rb) & (a < b))
     a, b = np.where(swap, b, a), np.where(swap, a, b)
     return a, b, dist + np.minimum(ra, rb) <= np.maximum(ra, rb)
 
 
 class Round:
-    """The circles of the pieces as ``Pieces.is_start`` cuts them now, and their conflicts."""
+    """
+    The circles of the pieces as ``Pieces.is_start`` cuts them now, and their conflicts.
+
+    The first round computes every circle and every pair.  A later round (``last``: the
+    round before it, whose cuts made this one) recomputes only what the cuts changed (the
+    incremental rule): a piece's axes depend on its own points, its slab circle on its
+    points and its neighbours' axes (fitting.slab_circles), a pair on its two circles.  So
+    the axes of the pieces whose points changed, the circles of those pieces, of their
+    neighbours and of whole-object pieces turned slab pieces, and the pairs with one of
+    these circles are computed; everything else is carried over from ``last``.  The result
+    is the same as computing everything again; the cost of a round is that of the cut
+    pieces (and O(K + N) copies), not of the whole scan.
+    """
 
     def __init__(self, p: Pieces, sensor: np.ndarray, robot: np.ndarray, robot_radius: float,
-                 join: float) -> None:
+                 join: float, last: Optional['Round'] = None) -> None:
         """Compute the circles (slab rule, whole-object circles) and their conflicts."""
         m = len(p.x)
         self.starts = starts = p.is_start.nonzero()[0]
         self.ends = ends = np.concatenate((starts[1:], [m]))
         self.counts = ends - starts
         self.owner = np.cumsum(p.is_start) - 1       # p.is_start[0]: the first piece
-        piece_part = p.part[starts]
         self.whole = whole = p.whole_at[starts]
-        self.centers, self.radii, self.half = slab_circles(
-            p.x, p.y, p.tx, p.ty, starts, ends, self.owner, piece_part, p.labels[starts],
-            sensor, p.ring, SLACK_SHARE * join)
-        if np.count_nonzero(whole):
-            self.centers[whole] = p.whole_c[piece_part[whole]]
-            self.radii[whole] = p.whole_r[piece_part[whole]]
-        self.pairs = overlapping_circles(self.centers, self.radii)
+        piece_part, piece_obj = p.part[starts], p.labels[starts]
+        slack = SLACK_SHARE * join
+        if last is None:
+            self.axes = piece_axes(p.x, p.y, p.tx, p.ty, starts, ends, self.owner, sensor)
+            self.slab_centers, self.slab_radii = slab_circles(
+                p.x, p.y, starts, ends, self.owner, self.axes, None, piece_part, piece_obj,
+                p.ring, slack)
+            self.centers, self.radii = self.slab_centers.copy(), self.slab_radii.copy()
+            changed = whole
+        else:
+            slab = self._carry(p, last, sensor)
+            which = slab.nonzero()[0]
+            point, run_starts, run_owner = runs(starts, ends, which)
+            self.slab_centers[which], self.slab_radii[which] = slab_circles(
+                p.x[point], p.y[point], run_starts, run_starts + self.counts[which], run_owner,
+                self.axes, which, piece_part, piece_obj, p.ring, slack)
+            changed = slab | (last.whole[self._old] & ~whole)  # and whole circles turned slab
+            self.centers[changed] = self.slab_centers[changed]
+            self.radii[changed] = self.slab_radii[changed]
+        changed = changed & whole
+        if np.count_nonzero(changed):
+            self.centers[changed] = p.whole_c[piece_part[changed]]
+            self.radii[changed] = p.whole_r[piece_part[changed]]
+        self.half = self.axes[2]
+        if last is None:
+            self.margin = NEAR_MARGIN
+            self.near = near_pairs(self.centers, self.radii)
+        else:
+            self.margin = last.margin - 2.0 * INSIDE
+            self.near = updated_near_pairs(self.centers, self.radii, self._old, last.centers,
+                                           last.radii, last.near, self.margin)
+        self.pairs = smaller_first(self.centers, self.radii,
+                                   *gap_rule(self.centers, self.radii, *self.near))
         near = np.logical_or.reduceat(p.robot_near, starts)
         self.robot_bad = (norm(self.centers - robot) <= self.radii + robot_radius) & ~near
+
+    def _carry(self, p: Pieces, last: 'Round', sensor: np.ndarray) -> np.ndarray:
+        """Carry the axes and circles over from ``last``; return the slabs to recompute."""
+        starts, k = self.starts, len(self.starts)
+        self._old = old = np.searchsorted(last.starts, starts, side='right') - 1  # its piece
+        same = self.counts == last.counts[old]                         # not cut since
+        self.axes = last.axes[:, old]
+        self.centers, self.radii = last.centers[old], last.radii[old]
+        self.slab_centers, self.slab_radii = last.slab_centers[old], last.slab_radii[old]
+        cut = (~same).nonzero()[0]
+        slab = ~same
+        if cut.size:
+            point, run_starts, run_owner = runs(starts, self.ends, cut)
+            self.axes[:, cut] = piece_axes(p.x[point], p.y[point], p.tx[point], p.ty[point],
+                                           run_starts, run_starts + self.counts[cut],
+                                           run_owner, sensor)
+            slab[adjacent(cut, k, 1, p.ring)] = True
+            slab[adjacent(cut, k, -1, p.ring)] = True
+        return slab
 
     def give_way(self, p: Pieces) -> tuple:
         """Return (act, target): the pieces that give way, and where their conflict is."""
@@ -123,10 +181,12 @@ class Round:
         """Cut the pieces that give way, and those too near the robot (``p.is_start``)."""
         starts, counts, whole, bad = self.starts, self.counts, self.whole, self.robot_bad
         p.whole_at[starts[(act | bad) & whole]] = False
-        split = act & ~whole
-        if np.count_nonzero(split):
-            p.is_start[split_points(p.x, p.y, starts, self.ends, self.owner, target,
-                                    p.noise2, fit_tolerance)[split]] = True
+        split = (act & ~whole).nonzero()[0]
+        if split.size:                  # the split points of these pieces alone
+            point, run_starts, run_owner = runs(starts, self.ends, split)
+            at = split_points(p.x[point], p.y[point], run_starts, run_starts + counts[split],
+                              run_owner, target[split], p.noise2[point], fit_tolerance)
+            p.is_start[point[at]] = True
         split = bad & ~whole
         if np.count_nonzero(split):
             # cut into n equal parts, n = 2 r / (distance to the robot - robot_radius)
@@ -142,8 +202,11 @@ class Round:
 def resolve(p: Pieces, sensor: np.ndarray, robot: np.ndarray, robot_radius: float,
             join: float, fit_tolerance: float, max_iterations: int) -> Round:
     """Return the last round of the conflict rule: pieces re-cut until nothing conflicts."""
+    now = None
     for round_no in range(max_iterations + 1):
-        now = Round(p, sensor, robot, robot_radius, join)
+        fresh = (now is None or len(now.radii) <= INCREMENTAL_MIN
+                 or now.margin - 2.0 * INSIDE < 0.5 * NEAR_MARGIN)
+        now = Round(p, sensor, robot, robot_radius, join, None if fresh else now)
         conflicts = now.pairs[2].size - np.count_nonzero(now.pairs[2])
         robot_bad = np.count_nonzero(now.robot_bad)
         if (conflicts == 0 and not robot_bad) or round_no == max_iterations:

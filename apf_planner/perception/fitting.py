@@ -11,8 +11,9 @@ docstring; this module computes them for every group of points at once, groups b
   deep as wide behind the chord);
 * ``along_object``, ``parts_and_noise``: the piece rule's positions along an object, its
   jumps and every point's range noise;
-* ``slab_circles``: the slab rule (each piece of a long object owns the slab between the
-  middles of the gaps to its neighbours);
+* ``piece_axes``, ``slab_circles``: the slab rule (each piece of a long object owns the slab
+  between the middles of the gaps to its neighbours), for all pieces or for a few of them
+  (``runs``: their points), with the same numbers either way;
 * ``corners``, ``split_points``: where a piece is cut (its corner, or its point nearest a
   conflict).
 """
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..world.disks import expand_ranges
 from ..world.geometry import principal_axis
 
 #: Half-width (points) of the moving average that smooths an object's polyline.
@@ -170,17 +172,31 @@ def parts_and_noise(px: np.ndarray, py: np.ndarray, labels: np.ndarray,
     return new, noise2
 
 
-def _piece_axes(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
-                starts: np.ndarray, ends: np.ndarray, owner: np.ndarray,
-                sensor: np.ndarray) -> tuple:
+def runs(starts: np.ndarray, ends: np.ndarray, which: np.ndarray) -> tuple:
     """
-    Return the pieces' chord middles, half-chords, axes and normals away from the sensor.
+    Return the points of the groups ``which`` of ``[starts, ends)``, one run after another.
 
-    The axis is the direction of the piece's least-squares line; for a piece of few points
-    the mean smoothed tangent (the line through a few noisy points can point anywhere); it
-    runs from the piece's first point towards its last.  Returns (mx, my, half, ax, ay, nx,
-    ny, flip, (fx, fy, lx, ly)), ``flip`` the sign that turns (-ay, ax) into the normal, then
-    the pieces' first and last points.
+    (point indices, the runs' starts in that list, the run of every listed point): the
+    per-group rules computed on a few groups see exactly the points they would see among
+    all groups, in the same order, so they give the same numbers.
+    """
+    owner, point = expand_ranges(starts[which], ends[which])
+    counts = ends[which] - starts[which]
+    return point, np.cumsum(counts) - counts, owner
+
+
+def piece_axes(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
+               starts: np.ndarray, ends: np.ndarray, owner: np.ndarray,
+               sensor: np.ndarray) -> np.ndarray:
+    """
+    Return the pieces' axes table (AXES rows, one column per piece).
+
+    The chord middles, half-chords, axes and normals away from the sensor of the pieces
+    ``[starts, ends)`` (``owner``: the piece of every point).  The axis is the direction of
+    the piece's least-squares line; for a piece of few points the mean smoothed tangent (the
+    line through a few noisy points can point anywhere); it runs from the piece's first point
+    towards its last.  ``flip`` is the sign that turns (-ay, ax) into the normal; then the
+    pieces' first and last points.  A column depends on its piece's points alone.
     """
     counts = ends - starts
     last = ends - 1
@@ -201,46 +217,74 @@ def _piece_axes(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     ax *= flip
     ay *= flip
     flip = np.where(ax * (my - sensor[1]) - ay * (mx - sensor[0]) < 0.0, -1.0, 1.0)
-    return mx, my, half, ax, ay, -ay * flip, ax * flip, flip, (fx, fy, lx, ly)
+    return np.array((mx, my, half, ax, ay, -ay * flip, ax * flip, flip, fx, fy, lx, ly))
 
 
-def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
-                 starts: np.ndarray, ends: np.ndarray, owner: np.ndarray, part: np.ndarray,
-                 obj: np.ndarray, sensor: np.ndarray, closed: bool, slack: float) -> tuple:
+def adjacent(index: np.ndarray, k: int, step: int, closed: bool) -> np.ndarray:
+    """Return the next (step 1) or previous (-1) piece of ``index`` of k (a ring wraps)."""
+    other = index + step
+    end, wrap = (k - 1, 0) if step > 0 else (0, k - 1)
+    other[index == end] = wrap if closed else end
+    return other
+
+
+def _junctions(axes: np.ndarray, here, index: np.ndarray, nxt: np.ndarray, part: np.ndarray,
+               obj: np.ndarray, slack: float) -> tuple:
     """
-    Return the slab-rule circles of the pieces: centres (K, 2), radii and half-chords.
+    Return the junctions between the pieces ``index`` (``here``: they, or a slice) and ``nxt``.
 
-    ``px, py`` are the points, ``tx, ty`` their smoothed tangents (along order); pieces are
-    ``[starts, ends)``, ``owner`` the piece of every point, ``part`` and ``obj`` the part and
-    object of every piece.  (One function of ~65 lines: the slab and the circle in it are one
-    computation on the same per-piece arrays.)
+    (jx, jy, margin here, margin next, linked, end slack), by the slab rule of
+    ``slab_circles``: a junction depends on its two pieces' axes alone.
     """
-    k = len(starts)
-    counts = ends - starts
-    mx, my, half, ax, ay, nx, ny, flip, (fx, fy, lx, ly) = _piece_axes(
-        px, py, tx, ty, starts, ends, owner, sensor)
-
-    # junction between piece p and the next one: the middle of the gap.  The two circles
-    # stay on their sides of the line through it across the mean of the two axes when each
-    # keeps tan(a / 2) * (its half-width) from it, a the angle between the axes (plus a tenth
-    # of the gap for rounding).  Pieces at a corner (a > 30 degrees) are not linked.
-    index = np.arange(k)
-    nxt, prv = index + 1, index - 1
-    nxt[-1], prv[0] = (0, k - 1) if closed else (k - 1, 0)
-    fxn, fyn, axn, ayn = fx[nxt], fy[nxt], ax[nxt], ay[nxt]
+    half, ax, ay, lx, ly = (axes[row, here] for row in (2, 3, 4, 10, 11))
+    fxn, fyn, axn, ayn = (axes[row, nxt] for row in (8, 9, 3, 4))
     jx, jy = 0.5 * (lx + fxn), 0.5 * (ly + fyn)
     gap = np.hypot(fxn - lx, fyn - ly)
     cos_a = ax * axn + ay * ayn
     tan_half = np.abs(ax * ayn - ay * axn) / np.maximum(1.0 + cos_a, _TINY)
     rounding, half_gap = _ROUNDING_SHARE * gap, 0.5 * gap
     margin_here = tan_half * (half + half_gap) + rounding                 # this end
-    margin_next = tan_half * (half[nxt] + half_gap) + rounding            # next start
+    margin_next = tan_half * (axes[2, nxt] + half_gap) + rounding         # next start
     neighbour = nxt != index
-    linked = neighbour & (part[nxt] == part) & (cos_a > _LINK_COS)
+    linked = neighbour & (part[nxt] == part[here]) & (cos_a > _LINK_COS)
     # a free end gets ``slack`` beyond its last point; if another part of the object
     # follows, a quarter of the gap to it at most
-    end_slack = np.where(neighbour & (obj[nxt] == obj), np.minimum(slack, _END_SHARE * gap),
-                         slack)
+    end_slack = np.where(neighbour & (obj[nxt] == obj[here]),
+                         np.minimum(slack, _END_SHARE * gap), slack)
+    return jx, jy, margin_here, margin_next, linked, end_slack
+
+
+def slab_circles(px: np.ndarray, py: np.ndarray, starts: np.ndarray, ends: np.ndarray,
+                 owner: np.ndarray, axes: np.ndarray, which, part: np.ndarray, obj: np.ndarray,
+                 closed: bool, slack: float) -> tuple:
+    """
+    Return the slab-rule circles of the pieces ``which``: centres (K', 2) and radii.
+
+    ``axes`` is the table of all K pieces (``piece_axes``), ``part`` and ``obj`` the part and
+    object of every piece; ``which`` the pieces wanted (None: all, in order), ``px, py``
+    their points one piece after another (``runs``), ``[starts, ends)`` every piece's run
+    there and ``owner`` the piece (0 to K' - 1) of every point.  A circle depends on the
+    points of its piece and the axes of its piece and its two neighbours, so a few circles
+    can be recomputed alone.  (One function of ~50 lines: the slab and the circle in it are
+    one computation on the same per-piece arrays.)
+    """
+    k = axes.shape[1]
+    index = np.arange(k) if which is None else which
+    nxt, prv = adjacent(index, k, 1, closed), adjacent(index, k, -1, closed)
+    # junction between piece p and the next one: the middle of the gap.  The two circles
+    # stay on their sides of the line through it across the mean of the two axes when each
+    # keeps tan(a / 2) * (its half-width) from it, a the angle between the axes (plus a tenth
+    # of the gap for rounding).  Pieces at a corner (a > 30 degrees) are not linked.
+    here = _junctions(axes, slice(None) if which is None else index, index, nxt, part, obj,
+                      slack)
+    if which is None:                       # the junctions before the pieces: one table
+        before = tuple(v[prv] for v in here)
+    else:
+        before = _junctions(axes, prv, prv, adjacent(prv, k, 1, closed), part, obj, slack)
+    jx, jy, margin_here, _, linked, end_slack = here
+    pjx, pjy, _, pmargin, plinked, pslack = before
+    mx, my, half, ax, ay, nx, ny, flip = axes[:8] if which is None else axes[:8, which]
+    counts = ends - starts
 
     rx, ry = px - mx[owner], py - my[owner]
     axo, ayo = ax[owner], ay[owner]
@@ -249,9 +293,8 @@ def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     e *= flip[owner]
     x_min, x_max = np.minimum.reduceat(x, starts), np.maximum.reduceat(x, starts)
     has_prev = prv != index
-    s0 = np.where(linked[prv] & has_prev,
-                  (jx[prv] - mx) * ax + (jy[prv] - my) * ay + margin_next[prv],
-                  x_min - np.where(has_prev, end_slack[prv], slack))
+    s0 = np.where(plinked & has_prev, (pjx - mx) * ax + (pjy - my) * ay + pmargin,
+                  x_min - np.where(has_prev, pslack, slack))
     s1 = np.where(linked, (jx - mx) * ax + (jy - my) * ay - margin_here, x_max + end_slack)
     cx, width = 0.5 * (s0 + s1), 0.5 * (s1 - s0)
     # centre (cx, d) in the piece's frame: every point needs |e - d| <= sqrt(W^2 - (x - cx)^2)
@@ -262,13 +305,13 @@ def slab_circles(px: np.ndarray, py: np.ndarray, tx: np.ndarray, ty: np.ndarray,
     depth = np.where(fits, d_hi, 0.5 * (d_lo + d_hi))
     single = counts == 1
     cx[single] = depth[single] = 0.0
-    centers = np.empty((k, 2))
+    centers = np.empty((len(index), 2))
     ccx, ccy = centers[:, 0], centers[:, 1]
     np.add(mx + cx * ax, depth * nx, out=ccx)
     np.add(my + cx * ay, depth * ny, out=ccy)
     radii = np.sqrt(np.maximum.reduceat((px - ccx[owner]) ** 2 + (py - ccy[owner]) ** 2,
                                         starts))
-    return centers, radii, half
+    return centers, radii
 
 
 def corners(px: np.ndarray, py: np.ndarray, starts: np.ndarray, ends: np.ndarray,

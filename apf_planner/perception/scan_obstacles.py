@@ -106,8 +106,10 @@ leaves some overlaps at corners: they are reported, not hidden.
 
 Cost: O(n) memory and O(n log n) time in the n beams up to the bin rule, then a fixed
 number of vectorised numpy operations per round (no Python loop over beams, objects or
-pieces), O(B log B) in the B <= max_bins points (the broad phase of world/disks.py);
-typically 1-3 rounds, at most ``max_iterations``.
+pieces), O(B log B) in the B <= max_bins points (the broad phase of world/disks.py) for the
+first round; a later round recomputes only the circles its cuts changed and their pairs
+(conflicts.py, round_pairs.py), so that the 1-4 rounds of a noisy scan cost little more
+than its first; at most ``max_iterations``.
 ``benchmarks/scan_bench.py`` measures it.
 """
 from __future__ import annotations
