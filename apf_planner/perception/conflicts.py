@@ -108,7 +108,9 @@ class Round:
             self.slab_centers, self.slab_radii = slab_circles(
                 p.x, p.y, starts, ends, self.owner, self.axes, None, piece_part, piece_obj,
                 p.ring, slack)
-            self.centers, self.radii = self.slab_centers.copy(), self.slab_radii.copy()
+            self.centers, self.radii = self.slab_centers, self.slab_radii
+            if len(starts) > INCREMENTAL_MIN:      # the next round may carry the slabs over
+                self.centers, self.radii = self.centers.copy(), self.radii.copy()
             changed = whole
         else:
             slab = self._carry(p, last, sensor)
@@ -182,7 +184,11 @@ class Round:
         starts, counts, whole, bad = self.starts, self.counts, self.whole, self.robot_bad
         p.whole_at[starts[(act | bad) & whole]] = False
         split = (act & ~whole).nonzero()[0]
-        if split.size:                  # the split points of these pieces alone
+        if split.size and len(starts) <= INCREMENTAL_MIN:
+            # all pieces at once: for few pieces, fewer numpy calls than gathering some
+            p.is_start[split_points(p.x, p.y, starts, self.ends, self.owner, target, p.noise2,
+                                    fit_tolerance)[split]] = True
+        elif split.size:                # the split points of these pieces alone
             point, run_starts, run_owner = runs(starts, self.ends, split)
             at = split_points(p.x[point], p.y[point], run_starts, run_starts + counts[split],
                               run_owner, target[split], p.noise2[point], fit_tolerance)

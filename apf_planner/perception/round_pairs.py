@@ -55,6 +55,8 @@ def finite_circles(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
 
 def gap_rule(centers: np.ndarray, radii: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple:
     """Keep the candidate pairs a < b that overlap: |c_a - c_b| - r_a - r_b <= 0."""
+    if a.size == 0:                  # nothing overlaps (the usual round of a clean scan)
+        return a, b
     dist = np.hypot(centers[a, 0] - centers[b, 0], centers[a, 1] - centers[b, 1])
     hit = (dist - radii[a] - radii[b] <= 0.0).nonzero()[0]
     return a[hit], b[hit]

@@ -19,7 +19,7 @@ rules, in the order they are applied (lengths in metres):
 2. **The workspace rule.**  Points outside the workspace disk (farther than ``workspace_radius``
    from ``workspace_center``) are dropped one by one: a wall that crosses the workspace
    boundary keeps its inside part.
-   **The bin rule.**  A scan of more than ``max_bins`` (MAX_BINS, 2048) beams keeps only the
+   **The bin rule.**  A scan of more than ``max_bins`` (MAX_BINS, 1024) beams keeps only the
    nearest point of every bin of consecutive beams; the bin's other points get cover
    segments in ``segments`` so that the safety check still covers them (scan_points.py).
    Everything below then works on at most ``max_bins`` points: a bounded cost per scan.

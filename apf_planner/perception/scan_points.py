@@ -43,10 +43,12 @@ import numpy as np
 
 from ..world.geometry import norm, point_segment_distance
 
-#: The bin rule's largest number of bins per scan: 2048 bins over a full turn are 0.18
-#: degrees wide (3.7 cm at 12 m), finer than the robot and than the 360-2000 beams of common
-#: lidars (which therefore pass unchanged); the planning rules after it cost O(B log B).
-MAX_BINS = 2048
+#: The bin rule's largest number of bins per scan: 1024 bins over a full turn are 0.35
+#: degrees wide (7.4 cm at 12 m), far finer than the robot (0.4 m wide) and than the 360-1000
+#: beams of common 2-D lidars (which therefore pass unchanged); the planning rules after it
+#: cost O(B log B), and a binned noisy scan gives about half the circles of 2048 bins (the
+#: planning world is built from them too).  Denser scans keep every return covered.
+MAX_BINS = 1024
 
 #: The bin rule's largest number of range layers per bin (each with one cover segment): a
 #: bin is rarely crossed by more than a few surfaces (an edge in front of a wall, a mixed
