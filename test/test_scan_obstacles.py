@@ -198,7 +198,7 @@ def test_a_wall_s_circles_are_disjoint_yet_leave_no_gap_the_robot_fits_through()
 def test_every_scan_point_is_inside_a_circle():
     obstacles = see((0.3, -0.2, 0.4), circles=[(1.5, 1.0, 0.3), (-1.0, -1.5, 0.2)],
                     boxes=[(-2.0, 1.0, -1.4, 1.8), wall(3.0)], room=3.5, n_beams=2000,
-                    noise=0.01)
+                    noise=0.01, max_bins=2000)         # every point, none binned
     assert len(obstacles.points) > 1500
     assert_points_covered(obstacles)
 
