@@ -19,7 +19,7 @@ rules, in the order they are applied (lengths in metres):
 2. **The workspace rule.**  Points outside the workspace disk (farther than ``workspace_radius``
    from ``workspace_center``) are dropped one by one: a wall that crosses the workspace
    boundary keeps its inside part.
-   **The bin rule.**  A scan of more than ``max_bins`` (MAX_BINS, 2048) beams keeps only the
+   **The bin rule.**  A scan of more than ``max_bins`` (MAX_BINS, 1024) beams keeps only the
    nearest point of every bin of consecutive beams; the bin's other points get cover
    segments in ``segments`` so that the safety check still covers them (scan_points.py).
    Everything below then works on at most ``max_bins`` points: a bounded cost per scan.
@@ -106,8 +106,10 @@ leaves some overlaps at corners: they are reported, not hidden.
 
 Cost: O(n) memory and O(n log n) time in the n beams up to the bin rule, then a fixed
 number of vectorised numpy operations per round (no Python loop over beams, objects or
-pieces), O(B log B) in the B <= max_bins points (the broad phase of world/disks.py);
-typically 1-3 rounds, at most ``max_iterations``.
+pieces), O(B log B) in the B <= max_bins points (the broad phase of world/disks.py) for the
+first round; a later round recomputes only the circles its cuts changed and their pairs
+(conflicts.py, round_pairs.py), so that the 1-4 rounds of a noisy scan cost little more
+than its first; at most ``max_iterations``.
 ``benchmarks/scan_bench.py`` measures it.
 """
 from __future__ import annotations
