@@ -10,3 +10,8 @@ apf_planner:
       x: [1.4, 5.6, 2.2, 7.38]
       y: [5.0, 6.4, 1.6, 3.76]
       radius: [0.8, 1.0, 0.9, 0.8]
+    # The paper's point robot on an ideal plant: the one-period end-point check (a real base's
+    # horizon and margin, the defaults of planner.yaml, change the local-minimum path).
+    safety:
+      command_hold_periods: 1.0
+      margin: 0.0

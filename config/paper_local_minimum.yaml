@@ -10,3 +10,8 @@ apf_planner:
       x: [4.28, 5.30, 2.66, 7.38]
       y: [4.96, 6.35, 4.37, 3.76]
       radius: [0.8, 0.8, 0.8, 0.8]
+    # The paper's point robot on an ideal plant: the one-period end-point check (a real base's
+    # horizon and margin, the defaults of planner.yaml, change the local-minimum path).
+    safety:
+      command_hold_periods: 1.0
+      margin: 0.0

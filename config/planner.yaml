@@ -44,6 +44,9 @@ apf_planner:
     goal_tolerance: 0.05           # m
     max_steps: 20000
     robot_radius: 0.0              # m
+    safety:
+      command_hold_periods: 2.0    # the check covers a command this many periods + odom age
+      margin: 0.02                 # m kept along the command's swept motion
     frame_id: map
     workspace:
       center: [0.0, 0.0]

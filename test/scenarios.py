@@ -13,6 +13,10 @@ GOAL_FAR = CONFIG_DIR / 'paper_goal_far.yaml'
 GOAL_NEAR_OBSTACLE = CONFIG_DIR / 'paper_goal_near_obstacle.yaml'
 LOCAL_MINIMUM = CONFIG_DIR / 'paper_local_minimum.yaml'
 DEFAULTS = CONFIG_DIR / 'planner.yaml'
+#: The paper's one-period end-point safety check (as the paper_*.yaml files): for tests of the
+#: planner's own rules in random worlds, which a real base's longer check (robot/rollout.py
+#: rule 5, the defaults) would re-anchor where it slows the robot near an obstacle.
+PAPER_CHECK = {'safety__command_hold_periods': 1.0, 'safety__margin': 0.0}
 
 
 def config_from(path, **changes) -> PlannerConfig:

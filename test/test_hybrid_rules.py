@@ -20,7 +20,7 @@ from apf_planner.config.enums import State
 from apf_planner.planner.hybrid import HybridPlanner, Mode
 from apf_planner.offline.planning import plan
 from apf_planner.sim.random_worlds import random_scenario
-from scenarios import config_from, DEFAULTS, LOCAL_MINIMUM
+from scenarios import config_from, DEFAULTS, LOCAL_MINIMUM, PAPER_CHECK
 
 RELEASE = 'APF descends again'
 TRAP = 'APF trap'
@@ -50,7 +50,7 @@ def random_plan(num_obstacles, seed, **changes):
     """Plan the hybrid in a seeded random world (random_worlds.py)."""
     scenario = random_scenario(num_obstacles, seed=seed)
     config = config_from(DEFAULTS, goal=scenario.goal.tolist(),
-                         start=scenario.start.tolist(), **changes)
+                         start=scenario.start.tolist(), **{**PAPER_CHECK, **changes})
     return plan(config, world=scenario.world)
 
 

@@ -7,7 +7,8 @@ The planner plans in steps of step_length metres; the robot follows the plan at 
 So at any speed and control rate the plan has the same statuses, switches, trap points and
 end, and the robot's path lies on the same polyline, sampled at other times.  Before the head
 rule a TurtleBot's 0.22 m/s at 20 Hz made every goal a trap (10 steps of 0.011 m moved less
-than local_minimum.min_displacement).
+than local_minimum.min_displacement).  The safety check is the paper's one-period check (the
+paper worlds' files, PAPER_CHECK): a real base's longer one depends on speed and rate by design.
 """
 
 import math
@@ -17,7 +18,8 @@ import pytest
 
 from apf_planner.offline.planning import plan
 from apf_planner.sim.random_worlds import random_scenario
-from scenarios import config_from, DEFAULTS, GOAL_FAR, GOAL_NEAR_OBSTACLE, LOCAL_MINIMUM
+from scenarios import (config_from, DEFAULTS, GOAL_FAR, GOAL_NEAR_OBSTACLE, LOCAL_MINIMUM,
+                       PAPER_CHECK)
 
 #: (max_speed m/s, control_rate Hz): a slow indoor base, a TurtleBot, the paper's robot, a
 #: fast one; the drive step ranges from 0.25 mm to 0.2 m a period (four planner steps).
@@ -31,9 +33,11 @@ def worlds():
         yield f'{path.stem}-{method}', path, {'method': method}, None
     for seed in (3, 7):
         scenario = random_scenario(20, seed=seed)
+        # the paper's check: a real base's (the defaults) slows a fast robot near obstacles
+        # over its speed-dependent horizon and so re-anchors the plan at other places
         yield (f'random-20-{seed}', DEFAULTS,
-               {'start': scenario.start.tolist(), 'goal': scenario.goal.tolist()},
-               scenario.world)
+               {'start': scenario.start.tolist(), 'goal': scenario.goal.tolist(),
+                **PAPER_CHECK}, scenario.world)
 
 
 WORLDS = list(worlds())

@@ -75,6 +75,8 @@ class PlannerConfig:
     goal_tolerance: float
     max_steps: int
     robot_radius: float
+    safety_command_hold_periods: float
+    safety_margin: float
     frame_id: str
     workspace_center: list
     workspace_radius: float

@@ -169,6 +169,15 @@ SPECS: tuple = (
     ParameterSpec('robot_radius', DOUBLE, 0.0,
                   'Robot radius (m): obstacles grow and the workspace shrinks by it',
                   0.0, 100.0),
+    ParameterSpec('safety.command_hold_periods', DOUBLE, 2.0,
+                  'The safety check covers a command for this many control periods (a real '
+                  'base holds a command until the next arrives, which may be late or lost) '
+                  'plus the odometry\'s age', 1.0, 100.0),
+    ParameterSpec('safety.margin', DOUBLE, 0.02,
+                  'Clearance (m) the safety check keeps along the command\'s swept motion '
+                  '(points at most this far apart): it covers the motion of the previous '
+                  'command during the odometry\'s age; 0 with 1 hold period: the paper\'s '
+                  'end-point check', 0.0, 1.0),
     ParameterSpec('frame_id', STRING, 'map',
                   'Frame of the goal, obstacles, path and markers (no tf2: others are '
                   'rejected)', read_only=True),

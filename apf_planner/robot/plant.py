@@ -13,13 +13,16 @@ A pose is (x, y, yaw) in the planning frame (m, m, rad); a command is a body-fra
   y' = y - v/w (cos(yaw + w dt) - cos yaw), yaw' = yaw + w dt  (straight line for w = 0).
 
 ``SimulatedPlant`` integrates its own pose (the node's simulated robot and plan_path);
-``predict`` is the same motion model for the per-step safety check of any plant.
+``predict`` is the same motion model for the per-step safety check of any plant, ``sweep``
+the positions along it (vectorised), for the check of the whole swept motion.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+
+import numpy as np
 
 #: |w| below which an arc is integrated as a straight line (rad/s).
 STRAIGHT_W = 1e-9
@@ -74,6 +77,26 @@ def predict(pose: Pose2D, twist: BodyTwist, dt: float) -> Pose2D:
     radius = v / w
     return Pose2D(pose.x + radius * (math.sin(yaw) - sin_yaw),
                   pose.y - radius * (math.cos(yaw) - cos_yaw), wrap_angle(yaw))
+
+
+def sweep(pose: Pose2D, twist: BodyTwist, duration: float, count: int) -> np.ndarray:
+    """
+    Return the (count, 2) positions at times duration i / (count - 1), i = 0 .. count - 1.
+
+    The motion of ``predict`` (the same equations, the same straight-line case), vectorised:
+    the points are evenly spaced along the segment or the arc (the speed is constant).
+    """
+    times = np.linspace(0.0, duration, max(int(count), 2))
+    v, w = twist.linear_x, twist.angular_z
+    cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+    if twist.linear_y != 0.0 or abs(w) < STRAIGHT_W:
+        vy = twist.linear_y
+        return np.stack([pose.x + (v * cos_yaw - vy * sin_yaw) * times,
+                         pose.y + (v * sin_yaw + vy * cos_yaw) * times], axis=1)
+    yaw = pose.yaw + w * times
+    radius = v / w
+    return np.stack([pose.x + radius * (np.sin(yaw) - sin_yaw),
+                     pose.y - radius * (np.cos(yaw) - cos_yaw)], axis=1)
 
 
 class SimulatedPlant:

@@ -25,14 +25,26 @@ Each ``step(pose)``:
    or beyond it towards the next; a robot that passes no
    planned point for LAG_SECONDS, and for the time patience_steps steps take at max_speed,
    is stuck (times and distances, so that the tracking does not depend on the rate);
-5. the safety check: the motion that this command really drives (plant.predict: the
-   unicycle's arc, not the holonomic direction) against the real free space
-   (world/free_space.py): the end pose must be free (clearance > 0, robot radius included),
-   or the command's translation is halved (up to MAX_STEP_HALVINGS times, as the planner's
-   own step) and finally dropped; turning in place is always allowed.  A robot that is
-   already in contact may only move to a larger clearance.  A holonomic command that the
-   check shortened re-anchors the plan at the robot (the anchor rule): the planner goes on
-   from where the robot really is, and its trap detector sees it held.
+5. the safety check (static): a real base holds a command until the next one arrives, which
+   may be late or lost, and the pose it is planned from (odometry) is already ``age``
+   seconds old.  So the motion that this command really drives (plant.sweep: the
+   unicycle's arc, not the holonomic direction) is checked from the pose over the horizon
+   T = safety.command_hold_periods x period + age (the node passes the odometry's age, a
+   simulated robot's is 0) against the real free space (world/free_space.py): points along
+   it at most safety.margin apart (at most MAX_SWEEP_POINTS of them, then farther) must all
+   have a clearance (robot radius included) above the margin m = max(safety.margin,
+   spacing / 2).  The clearance is 1-Lipschitz, so the whole swept motion keeps more than
+   m - spacing / 2 >= 0: the body never touches over T; the margin m covers what the
+   horizon does not (the previous command, not this one, drives the robot during the
+   age).  A pose whose clearance exceeds m + |v| T skips the points (every point is
+   within |v| T of it).  A command that fails is halved in translation (up to
+   MAX_STEP_HALVINGS times, as the planner's own step) and finally dropped; turning in
+   place is always allowed.  A robot that is already within the margin (in contact, or
+   brought closer by a late command) may only move to a larger clearance, never closer on
+   the way.  safety.margin 0 checks the end point alone: with 1 hold period, the paper's
+   one-period end-point check.  A holonomic command that the check shortened re-anchors
+   the plan at the robot (the anchor rule): the planner goes on from where the robot
+   really is, and its trap detector sees it held.
 6. with moving obstacles (``set_moving``; world/moving.py), the predictive safety check
    (robot/moving_safety.py) after the static one, on every command, standing still too: the
    step must leave the robot able to stop or keep clear of the obstacles' predicted motion
@@ -43,8 +55,9 @@ Each ``step(pose)``:
    rule).  The planner is given the same obstacles (its moving-obstacle rule).  Without
    moving obstacles none of this runs.
 
-So a step never ends inside an obstacle or outside the workspace, whatever the planner's mode
-and the kinematics, and the node's path equals plan_path's by construction.
+So the body never touches an obstacle or leaves the workspace over the horizon of a command,
+whatever the planner's mode and the kinematics (a base that holds it that long, odometry that
+old: test/test_real_base.py), and the node's path equals plan_path's by construction.
 
 The world is a sphere World or a GridWorld (world/grid_world.py: a map or a lidar belief);
 the free space a FreeSpace or a GridFreeSpace (the same ``clearance(x, y)``), by default the
@@ -53,6 +66,7 @@ world's own (grid_world.real_free_space).
 
 from __future__ import annotations
 
+import collections
 from dataclasses import dataclass
 import math
 from typing import Optional
@@ -63,7 +77,7 @@ from ..config.numbers import number, point as point_text
 from .drive import make_drive
 from .head import PlanHead, point_along
 from . import moving_safety
-from .plant import BodyTwist, Pose2D, predict, STOP
+from .plant import BodyTwist, Pose2D, predict, STOP, sweep
 from ..config.enums import Kinematics, State
 from ..config.planner_config import PlannerConfig
 from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
@@ -89,6 +103,13 @@ HOLONOMIC_CATCH_PERIODS = 0.5
 LAG_SECONDS = 20.0
 #: Differential drive: planned points tried as the pursuit target, farthest first.
 PURSUIT_CANDIDATES = 8
+#: The static safety check's points along the swept motion are at most safety.margin apart
+#: (so that the margin also covers the clearance between two points), and at most this many
+#: (a bound on the work of one check: 128 points cover 2.5 m at the default 0.02 m).
+MAX_SWEEP_POINTS = 128
+#: Commands kept for the check's lead motions (rule 5): a base holds one at most
+#: safety.command_hold_periods periods, the odometry's age adds a few more.
+SENT_KEPT = 8
 
 
 @dataclass(frozen=True)
@@ -130,6 +151,8 @@ class Rollout:
         self.length = 0.0
         self._max_points = max_path_points
         self._twist = STOP
+        #: The commands sent lately (newest last): a real base may still drive one of them.
+        self._sent: collections.deque = collections.deque(maxlen=SENT_KEPT)
         self._lag = 0
         self.ticks = 0
         self.steps = 0  # commands sent (ticks that did not end the plan)
@@ -173,10 +196,16 @@ class Rollout:
         self.drive = make_drive(config)  # stateless: the previous command is kept here
         self._differential = config.robot_kinematics == Kinematics.DIFFERENTIAL
         self.free_space = free_space or real_free_space(world)
-        # The holonomic planner's own safe step already checks its world: without other real
-        # shapes (plan_path) the second check is skipped; the unicycle's arcs are always checked.
-        self._guarded = free_space is not None or self._differential
+        # The holonomic planner's own safe step already checks its world over one period: with
+        # the paper's one-period end-point check and no other real shapes (plan_path) the
+        # second check is skipped; the unicycle's arcs and longer horizons are always checked.
+        self._guarded = (free_space is not None or self._differential
+                         or config.safety_command_hold_periods > 1.0
+                         or config.safety_margin > 0.0)
         self._period = config.period
+        self._hold = config.safety_command_hold_periods * config.period
+        self._margin = config.safety_margin
+        self._age = 0.0
         unit = max(config.step_length, config.drive_step)
         if self._differential:
             self._catch = max(CATCH_STEPS * unit, CATCH_MIN)
@@ -198,6 +227,7 @@ class Rollout:
     def hold(self) -> None:
         """Start the next command from rest (the robot was stopped from outside)."""
         self._twist = STOP
+        self._sent.append(STOP)
 
     def restart(self) -> None:
         """Forget the progress history (the robot was teleported); the path starts anew."""
@@ -208,8 +238,14 @@ class Rollout:
         self._lag = 0
         self.head.anchor()
 
-    def step(self, pose: Pose2D) -> Tick:
-        """Return the command for one control period from ``pose`` (the module's rules)."""
+    def step(self, pose: Pose2D, age: float = 0.0) -> Tick:
+        """
+        Return the command for one control period from ``pose`` (the module's rules).
+
+        ``age`` (s): how old ``pose`` is (odometry: the time since its stamp); the safety
+        check covers it (rule 5).
+        """
+        self._age = max(0.0, float(age))
         self._record(pose)
         self.ticks += 1
         config = self.config
@@ -263,6 +299,7 @@ class Rollout:
     def _command(self, twist: BodyTwist, event: Optional[str]) -> Tick:
         """Send ``twist`` (already checked by the safety check)."""
         self._twist = twist
+        self._sent.append(twist)
         self.steps += 1
         return Tick(twist, self.state, event)
 
@@ -270,6 +307,7 @@ class Rollout:
         """End the plan: stop at once."""
         self.state = state
         self._twist = STOP
+        self._sent.append(STOP)
         return Tick(STOP, state, event)
 
     def _guard(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
@@ -311,21 +349,81 @@ class Rollout:
                          twist.angular_z)
 
     def _guard_static(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
-        """Shorten the command until the motion it drives ends in free space (check 5)."""
+        """Shorten the command until its motions over the horizon are clear (check 5)."""
         vx, vy, w = twist.linear_x, twist.linear_y, twist.angular_z
         if (vx == 0.0 and vy == 0.0) or not self._guarded:
             return twist
+        horizon = self._hold + self._age
+        leads = self._leads()
+        fastest = max([math.hypot(vx, vy)]
+                      + [math.hypot(u.linear_x, u.linear_y) for u in leads])
         here = self.free_space.clearance(pose.x, pose.y)
-        if here > SAFE_MARGIN * math.hypot(vx, vy) * self._period:
+        if here > self._margin + SAFE_MARGIN * fastest * horizon:
             return twist
         for _ in range(MAX_STEP_HALVINGS + 1):
-            end = predict(pose, twist, self._period)
-            there = self.free_space.clearance(end.x, end.y)
-            if there > 0.0 or (here <= 0.0 and there > here):
+            if self._swept_clear(pose, twist, leads, here):
                 return twist
             vx, vy = 0.5 * vx, 0.5 * vy
             twist = BodyTwist(vx, vy, w)
         return BodyTwist(0.0, 0.0, w)
+
+    def _leads(self) -> list:
+        """Return the recent commands that a base may still drive during the lag (rule 5)."""
+        count = int(math.ceil((self._hold + self._age) / self._period))
+        leads = []
+        for command in list(self._sent)[-count:]:
+            moving = command.linear_x != 0.0 or command.linear_y != 0.0
+            if moving and command not in leads:
+                leads.append(command)
+        return leads
+
+    def _swept_clear(self, pose: Pose2D, twist: BodyTwist, leads: list,
+                     here: float) -> bool:
+        """
+        Return whether ``twist``'s motions over the horizon from ``pose`` pass (rule 5).
+
+        The motions: the command from the pose over T; and for each lead command u (sent
+        lately, which the base may still drive until this command arrives) and each lag L
+        (the odometry's age a, or a plus a late arrival's (hold - 1) periods): u for L, then
+        this command for T - L.
+        """
+        speed = math.hypot(twist.linear_x, twist.linear_y)
+        horizon = self._hold + self._age
+        margin = self._margin * min(1.0, speed / self.config.max_speed)
+        paths = [(None, 0.0)]
+        if here > margin:  # within the margin already: only this command's motion counts
+            late = self._hold - self._period
+            paths += [(lead, lag) for lead in leads if lead != twist
+                      for lag in sorted({self._age, self._age + late}) if lag > 0.0]
+        points = []
+        for lead, lag in paths:
+            start = pose
+            if lead is not None:
+                length = math.hypot(lead.linear_x, lead.linear_y) * lag
+                points.append(self._sweep_points(pose, lead, lag, length, margin))
+                start = predict(pose, lead, lag)
+            points.append(self._sweep_points(start, twist, horizon - lag,
+                                             speed * (horizon - lag), margin))
+        spacing = max(spacing for _, spacing in points)
+        points = np.concatenate([chunk for chunk, _ in points])
+        batch = getattr(self.free_space, 'clearances', None)
+        clearances = batch(points) if batch is not None else np.array(
+            [self.free_space.clearance(x, y) for x, y in points])
+        if here > margin:
+            return bool(clearances.min() > max(margin, 0.5 * spacing) if margin > 0.0
+                        else clearances.min() > 0.0)
+        # within the margin already: only to a larger clearance, never closer on the way
+        return bool(clearances.min() >= here and clearances[-1] > here)
+
+    @staticmethod
+    def _sweep_points(pose: Pose2D, twist: BodyTwist, duration: float, length: float,
+                      margin: float) -> tuple:
+        """Return (the points along the motion, at most ``margin`` apart, their spacing)."""
+        if margin > 0.0:
+            gaps = min(MAX_SWEEP_POINTS, max(1, math.ceil(length / margin)))
+        else:
+            gaps = 1  # the end point alone
+        return sweep(pose, twist, duration, gaps + 1)[1:], length / gaps
 
     def _record(self, pose: Pose2D) -> None:
         """Append the pose to the path when it moved; thin the older half past the bound."""

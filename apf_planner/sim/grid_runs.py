@@ -22,8 +22,12 @@ in a GridWorld (world/grid_world.py).  Rules:
 * **map known + obstacles not on the map**: ``extra_disks`` with ``lidar=False``: the belief
   is the map plus what the scans see (both written in, the newest scan wins), the rest as
   lidar only.
+* **a real base** (``held``: its seed): the robot is sim/real_base.HeldCommandBase (commands
+  held, late or lost; odometry at 50 Hz and late): the rollout steps from the newest
+  odometry with its age, the scans are taken from that pose (the true pose at its stamp).
 * the truth: every pose's clearance against the true map and the extra disks
-  (sim/grid_clearance.true_clearance, exact squares) is measured after the run.
+  (sim/grid_clearance.true_clearance, exact squares) is measured after the run: the
+  rollout's poses, or with a real base its whole motion (every 2 ms).
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ from .grid_clearance import true_clearance
 from .grid_lidar import LDS01_BEAMS, LDS01_RANGE_MAX, LDS01_RANGE_MIN, simulate_grid_scan
 from ..config.planner_config import PlannerConfig
 from ..fields.grid_kernel import navigation_field
+from .real_base import HeldCommandBase, stop_and_coast
 from ..robot.plant import Pose2D, SimulatedPlant
 from ..robot.rollout import Rollout
 from ..world.grid_belief import integrate_scan, occupied_mask
@@ -124,12 +129,13 @@ def scan_into(belief: OccupancyGrid, truth: OccupancyGrid, pose: Pose2D,
 def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
                 lidar: bool = False, replan: str = 'blocked', extra_disks=None,
                 max_ticks: Optional[int] = None, start_yaw: float = 0.0,
-                belief: Optional[OccupancyGrid] = None) -> GridRun:
+                belief: Optional[OccupancyGrid] = None,
+                held: Optional[int] = None) -> GridRun:
     """
     Drive from ``start`` to ``goal`` on ``truth`` (the module's rules); return the run.
 
     ``belief``: the lidar's first belief (default: all UNKNOWN like ``truth``), e.g. at
-    another resolution.
+    another resolution.  ``held``: the seed of a real base (None: the ideal plant).
     """
     if replan not in ('blocked', 'scan'):
         raise ValueError(f"replan must be 'blocked' or 'scan', got {replan!r}")
@@ -146,13 +152,21 @@ def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
     builds = [time.perf_counter() - clock]
     rollout = Rollout(config, world, goal, pose)
     plant = SimulatedPlant(pose)
+    base = None if held is None else HeldCommandBase(pose, config.period, seed=held)
+    age = 0.0
     scan_ticks = max(1, int(round(SCAN_PERIOD * config.control_rate)))
     if max_ticks is None:
         line = math.hypot(goal[0] - start[0], goal[1] - start[1])
         max_ticks = int(TIME_FACTOR * 3.0 * line / config.drive_step) + SLACK_TICKS
     events, world_builds, field_builds = [], 1, 1
     status = 'timeout'
+    now = 0.0
     for tick_index in range(max_ticks):
+        if base is not None:
+            now = tick_index * config.period
+            base.advance(now)
+            odometry, stamp = base.odometry(now)
+            plant.pose, age = odometry, now - stamp  # the plant: what the planner knows
         if sensing and tick_index and tick_index % scan_ticks == 0:
             belief = scan_into(belief, truth, plant.pose, extra_disks)
             if not np.array_equal(world.mask, occupied_mask(
@@ -168,14 +182,20 @@ def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
                 builds.append(time.perf_counter() - clock)
                 world, world_builds = new, world_builds + 1
                 rollout.reconfigure(config, world)
-        tick = rollout.step(plant.pose)
+        tick = rollout.step(plant.pose, age)
         if tick.event:
             events.append(tick.event)
         if tick.state.final:
             status = tick.state.value
             break
-        plant.apply(tick.twist, config.period)
+        if base is None:
+            plant.apply(tick.twist, config.period)
+        else:
+            base.send(tick.twist, now)
     points = np.array(rollout.points)
+    if base is not None:
+        stop_and_coast(base, now)
+        points = base.positions()
     disks = [] if extra_disks is None else [extra_disks]
     clearance = true_clearance(truth, config.robot_radius, points)
     for centres, radii in disks:

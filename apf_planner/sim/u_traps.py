@@ -9,6 +9,10 @@ if ``connected``), ``starts`` (the nominal start and goal, then jittered ones, s
 ``drive`` runs the closed loop on a navigation.Navigator (given by the caller: this layer
 imports only the core): a lidar of BEAMS beams ray-cast at 10 Hz from the pose, ticks at
 RATE Hz until the plan ends, the robot body's clearance to the real shapes at every tick.
+With ``held`` the robot is a real base (sim/real_base.py: commands held, late or lost,
+odometry at 50 Hz and late; the Navigator in robot.source odometry): the scans are taken from
+the true pose at the newest odometry's stamp and stamped so, and the body's clearance is
+measured along its whole motion.
 ``node_values`` holds the node settings of test/test_node_lidar.py that the Navigator gets.
 """
 
@@ -17,10 +21,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 import functools
 import math
-from typing import List, Mapping, Sequence, Tuple
+from typing import List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..robot.plant import Pose2D
+from .real_base import HeldCommandBase, stop_and_coast
 from .scan_simulation import box_edges, room_edges, simulate_scan
 
 ROBOT_RADIUS = 0.2
@@ -232,43 +238,70 @@ def starts(case: Case) -> List[Tuple[np.ndarray, np.ndarray]]:
     return out
 
 
-def node_values(base: Mapping, start, kinematics: str, radius: float = ROBOT_RADIUS) -> dict:
-    """Return ``base`` (a params file's values) with test_node_lidar.py's lidar_node settings."""
+def node_values(base: Mapping, start, kinematics: str, radius: float = ROBOT_RADIUS,
+                held: bool = False) -> dict:
+    """
+    Return ``base`` (a params file's values) with test_node_lidar.py's lidar_node settings.
+
+    ``held``: the robot is a real base (``drive(..., held=...)``): robot.source odometry.
+    """
     values = dict(base)
     values.update({'obstacle_sources': ['scan'], 'robot_radius': float(radius),
                    'workspace.radius': WORKSPACE, 'obstacles.x': [], 'obstacles.y': [],
                    'obstacles.radius': [], 'start': [float(v) for v in start],
                    'control_rate': RATE, 'max_speed': 1.5, 'obstacle_timeout': 0.5,
-                   'robot.kinematics': kinematics})
+                   'robot.kinematics': kinematics,
+                   'robot.source': 'odometry' if held else 'simulated'})
     return values
 
 
-def drive(nav, case: Case, goal, seconds: float = SECONDS) -> dict:
+def drive(nav, case: Case, goal, seconds: float = SECONDS, held: Optional[int] = None,
+          start_yaw: float = 0.0) -> dict:
     """
     Drive a Navigator (at its start, with ``node_values``) to ``goal`` among the case's shapes.
 
-    Return its outcome: the final state, the time, the smallest body clearance, the reason
-    and where the robot ended.
+    ``held``: the seed of a real base (sim/real_base.py) at the Navigator's start, whose
+    odometry the Navigator gets (``node_values(..., held=True)``); None: the Navigator's own
+    simulated robot.  Return its outcome: the final state, the time, the smallest body
+    clearance, the reason and where the robot ended.
     """
     edges = np.concatenate([box_edges(case.boxes), room_edges(ROOM)])
+    base = None
+    if held is not None:
+        start = nav.config.start
+        base = HeldCommandBase(Pose2D(float(start[0]), float(start[1]), start_yaw),
+                               1.0 / RATE, seed=held)
 
-    def scan(now: float) -> None:
-        pose = nav.pose
-        ranges = simulate_scan((pose.x, pose.y, pose.yaw), case.circles, case.boxes, ROOM,
-                               BEAMS, RANGE_MIN, RANGE_MAX)
-        nav.take_scan(ranges, -math.pi, 2 * math.pi / BEAMS, RANGE_MIN, RANGE_MAX, now, now)
+    def sense(now: float, with_scan: bool) -> None:
+        stamp, pose = now, nav.pose
+        if base is not None:
+            base.advance(now)
+            pose, stamp = base.odometry(now)
+            nav.set_odometry(pose, now, stamp)
+        if with_scan:
+            ranges = simulate_scan((pose.x, pose.y, pose.yaw), case.circles, case.boxes, ROOM,
+                                   BEAMS, RANGE_MIN, RANGE_MAX)
+            nav.take_scan(ranges, -math.pi, 2 * math.pi / BEAMS, RANGE_MIN, RANGE_MAX, stamp,
+                          now)
 
-    scan(0.0)
+    sense(0.0, True)
     nav.set_goal(tuple(goal))
     worst, out, now = math.inf, None, 0.0
     for i in range(int(seconds * RATE)):
         now = i / RATE
-        if i % SCAN_EVERY == 0:
-            scan(now)
+        sense(now, i % SCAN_EVERY == 0)
         out = nav.tick(now)
-        worst = min(worst, clearance(np.array(nav.pose.position), edges, case.circles,
-                                     case.radius))
+        if base is None:
+            worst = min(worst, clearance(np.array(nav.pose.position), edges, case.circles,
+                                         case.radius))
+        else:
+            base.send(out.twist, now)
         if out.state.final:
             break
+    end = nav.pose.position
+    if base is not None:
+        stop_and_coast(base, now)
+        worst = float(distances(base.positions(), edges, case.circles).min()) - case.radius
+        end = base.pose.position
     return {'state': out.state.value, 'time': now, 'clearance': worst,
-            'reason': out.reason, 'end': tuple(round(v, 2) for v in nav.pose.position)}
+            'reason': out.reason, 'end': tuple(round(v, 2) for v in end)}

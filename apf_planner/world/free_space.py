@@ -75,6 +75,21 @@ class FreeSpace:
             clearance = min(clearance, float(np.min(np.abs(aq - t * self._ab) - self._half)))
         return clearance
 
+    def clearances(self, points) -> np.ndarray:
+        """Return ``clearance`` of each point (N, 2), vectorised."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        q = points[:, 0] + 1j * points[:, 1]
+        clearance = self._workspace_r - np.abs(q - (self._cx + 1j * self._cy))
+        if self._radii.size:
+            clearance = np.minimum(clearance, np.min(
+                np.abs(q[:, None] - self._centers[None]) - self._radii[None], axis=1))
+        if self._a.size:
+            aq = q[:, None] - self._a[None]
+            t = np.clip((aq * self._ab.conjugate()[None]).real / self._ab2[None], 0.0, 1.0)
+            clearance = np.minimum(clearance, np.min(
+                np.abs(aq - t * self._ab[None]) - self._half[None], axis=1))
+        return clearance
+
     def is_free(self, x: float, y: float) -> bool:
         """Return True when the robot centred at (x, y) touches nothing."""
         return self.clearance(x, y) > 0.0
@@ -112,6 +127,10 @@ class CombinedFreeSpace:
     def clearance(self, x: float, y: float) -> float:
         """Return the smaller of the two parts' clearances (m): > 0 free."""
         return min(self.grid_space.clearance(x, y), self.shapes.clearance(x, y))
+
+    def clearances(self, points) -> np.ndarray:
+        """Return ``clearance`` of each point (N, 2), vectorised."""
+        return np.minimum(self.grid_space.clearances(points), self.shapes.clearances(points))
 
     def is_free(self, x: float, y: float) -> bool:
         """Return True when the robot centred at (x, y) touches no real shape."""
