@@ -31,6 +31,12 @@ as given, the goal behind its base):
   robot's diameter, 0.4 m);
 * ``inside``: the robot starts inside the node test's U, near its base.
 
+The robot (``--base``): ``held`` (the default), a real base (sim/real_base.py: each command
+on time, a period late (30 %) or lost (20 %), held at most 2 periods; odometry at 50 Hz,
+5 ms late; seeded by the start's index), the Navigator in robot.source odometry, the body's
+clearance measured along the whole motion (every 2 ms); ``ideal``, the Navigator's own
+simulated robot (exactly one period of each command), the clearance at the ticks.
+
 Prints a table and writes it (markdown) to ``--out`` (default benchmarks/results/pockets.md).
 
 Held-out worlds (``--random N --seed S``): N random worlds (u_traps.random_case), none of them
@@ -67,26 +73,39 @@ from apf_planner.sim.u_traps import (CASES, Case, drive, node_values, random_cas
 DEFAULT_OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'results', 'pockets.md')
 DEFAULTS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                         'config', 'planner.yaml')
+#: ``--check paper``: the one-period end-point safety check (the paper_*.yaml files) instead
+#: of the defaults' (robot/rollout.py rule 5), to measure what the longer check changes.
+PAPER_CHECK = {'safety.command_hold_periods': 1.0, 'safety.margin': 0.0}
+CHECK: dict = {}
 
 
 def run(case: Case, start, goal, kinematics: str = 'holonomic',
-        seconds: float = SECONDS) -> dict:
-    """Drive one case from ``start`` (u_traps.drive) with a Navigator of the node's settings."""
-    values = node_values(load_params_file(DEFAULTS), start, kinematics, case.radius)
-    return drive(Navigator(*check_node_parameters(values)), case, goal, seconds)
+        seconds: float = SECONDS, held: Optional[int] = None) -> dict:
+    """
+    Drive one case from ``start`` (u_traps.drive) with a Navigator of the node's settings.
+
+    ``held``: the seed of a real base (sim/real_base.py) whose odometry the Navigator gets;
+    None: the Navigator's own simulated robot.
+    """
+    values = node_values(load_params_file(DEFAULTS), start, kinematics, case.radius,
+                         held=held is not None)
+    values.update(CHECK)
+    return drive(Navigator(*check_node_parameters(values)), case, goal, seconds, held=held)
 
 
 def _job(args) -> tuple:
-    name, k, kinematics = args
+    name, k, kinematics, held = args
     case = next(c for c in CASES if c.name == name)
     start, goal = starts(case)[k]
-    return name, k, kinematics, run(case, start, goal, kinematics)
+    return name, k, kinematics, run(case, start, goal, kinematics,
+                                    held=k if held else None)
 
 
 def _random_job(args) -> tuple:
-    count, seed, i, kinematics = args
+    count, seed, i, kinematics, held = args
     case = random_cases(count, seed)[i]
-    return case, kinematics, run(case, np.array(case.start), np.array(case.goal), kinematics)
+    return case, kinematics, run(case, np.array(case.start), np.array(case.goal), kinematics,
+                                 held=i if held else None)
 
 
 def _run_all(job, jobs: list, workers: int) -> list:
@@ -164,24 +183,35 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     parser.add_argument('--random', type=int, default=0, metavar='N',
                         help='run N random held-out U worlds instead of the fixed table')
     parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--base', choices=('held', 'ideal'), default='held',
+                        help='the robot: a real base (commands held, late or lost; odometry '
+                             'at 50 Hz, late: sim/real_base.py, seeded by the run) or the '
+                             'ideal simulated one')
+    parser.add_argument('--check', choices=('default', 'paper'), default='default',
+                        help='the safety check: the defaults\' or the paper\'s one-period one')
     args = parser.parse_args(argv)
+    CHECK.clear()
+    CHECK.update(PAPER_CHECK if args.check == 'paper' else {})
     if args.random:
         return random_main(args)
     names = [c.name for c in CASES if args.only is None or c.name in args.only]
-    jobs = [(n, k, 'holonomic') for n in names for k in range(STARTS)]
-    jobs += [(n, k, 'differential') for n in names if n in args.differential
+    held = args.base == 'held'
+    jobs = [(n, k, 'holonomic', held) for n in names for k in range(STARTS)]
+    jobs += [(n, k, 'differential', held) for n in names if n in args.differential
              for k in range(STARTS)]
     text = table(_run_all(_job, jobs, args.jobs), ['holonomic', 'differential'])
     print(text)
     if args.out:
         with open(args.out, 'w') as handle:
             handle.write('# U traps and pockets seen by a simulated lidar '
-                         '(python -m benchmarks.pockets)\n\n' + text + '\n')
+                         f'(python -m benchmarks.pockets --base {args.base} --check '
+                         f'{args.check})\n\n'
+                         + text + '\n')
 
 
 def random_main(args) -> None:
     """Run the held-out random worlds, holonomic and differential; print (and write)."""
-    jobs = [(args.random, args.seed, i, k) for i in range(args.random)
+    jobs = [(args.random, args.seed, i, k, args.base == 'held') for i in range(args.random)
             for k in ('holonomic', 'differential')]
     text = random_table(_run_all(_random_job, jobs, args.jobs))
     print(text)

@@ -82,6 +82,7 @@ class Navigator:
             if self.source is RobotSource.SIMULATED else None
         self.odometry: Optional[Pose2D] = None
         self._odometry_time: Optional[float] = None
+        self._odometry_stamp = 0.0
         self.model = WorldModel(config, param_world)
         self.model.map_source = ObstacleSource.MAP in set(values['obstacle_sources'])
         #: The markers tracked across messages (tracks.py), None with tracking off.
@@ -361,11 +362,13 @@ class Navigator:
         history (the scan source), else None.
         """
         self.odometry, self._odometry_time = pose, now
+        self._odometry_stamp = now  # the pose's time, for its age (rollout.py rule 5)
         if stamp is None or self.values['scan.time_source'] == 'receive':
             stamp = now
         timeout = self.values['odom_timeout']
         if now - timeout <= stamp <= now + STAMP_TOLERANCE:
             self._history.add(stamp, pose)
+            self._odometry_stamp = min(stamp, now)
             return None
         self._history.clear()
         if ObstacleSource.SCAN not in set(self.values['obstacle_sources']):
@@ -458,7 +461,7 @@ class Navigator:
             return self._hold(rollout.state, self._end_reason)
         if moving is not rollout.moving:  # a new prediction (tracks.py), or none now
             rollout.set_moving(moving)
-        tick = rollout.step(pose)
+        tick = rollout.step(pose, 0.0 if self.plant is not None else now - self._odometry_stamp)
         ended = tick.state.final
         if self.plant is not None and not ended:
             self.plant.apply(tick.twist, self.config.period)

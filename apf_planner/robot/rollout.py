@@ -26,25 +26,35 @@ Each ``step(pose)``:
    planned point for LAG_SECONDS, and for the time patience_steps steps take at max_speed,
    is stuck (times and distances, so that the tracking does not depend on the rate);
 5. the safety check (static): a real base holds a command until the next one arrives, which
-   may be late or lost, and the pose it is planned from (odometry) is already ``age``
-   seconds old.  So the motion that this command really drives (plant.sweep: the
-   unicycle's arc, not the holonomic direction) is checked from the pose over the horizon
-   T = safety.command_hold_periods x period + age (the node passes the odometry's age, a
-   simulated robot's is 0) against the real free space (world/free_space.py): points along
-   it at most safety.margin apart (at most MAX_SWEEP_POINTS of them, then farther) must all
-   have a clearance (robot radius included) above the margin m = max(safety.margin,
-   spacing / 2).  The clearance is 1-Lipschitz, so the whole swept motion keeps more than
-   m - spacing / 2 >= 0: the body never touches over T; the margin m covers what the
-   horizon does not (the previous command, not this one, drives the robot during the
-   age).  A pose whose clearance exceeds m + |v| T skips the points (every point is
-   within |v| T of it).  A command that fails is halved in translation (up to
+   may come late (up to hold - 1 periods) or be lost (the base then holds this one, at most
+   hold = safety.command_hold_periods periods after it was sent), and the pose the command
+   is planned from (odometry) is already ``age`` seconds old (the node passes it; a
+   simulated robot's is 0).  So the check covers the horizon T = hold x period + age from
+   the pose, against the real free space (world/free_space.py), for the motions that the
+   base may really drive (plant.sweep: the unicycle's arc, not the holonomic direction):
+   this command over T; and, for each command sent lately that the base may still drive
+   while this one is on its way (the lead: at most T / period of them), the lead over a
+   lag L (the age, or the age plus a late arrival's hold - 1 periods), then this command
+   over T - L.  Points along those motions, at most m apart (at most MAX_SWEEP_POINTS a
+   motion, then farther: m grows to half their spacing), must all have a clearance (robot
+   radius included) above the margin m = safety.margin x min(1, |v| / max_speed): the
+   clearance is 1-Lipschitz, so the swept motions keep more than m / 2 > 0 between the
+   points.  The margin covers what the motions leave out (odometry noise, a lag driven by
+   two leads in turn); it shrinks with the speed (a slow robot's motions are nearly
+   exact), so that a robot that was shortened may still creep up to a plan that hugs an
+   obstacle (the navigation function's descent at a large k), instead of stopping short
+   of it.  A pose whose clearance exceeds the margin plus the fastest motion's length
+   skips the points.  A command that fails is halved in translation (up to
    MAX_STEP_HALVINGS times, as the planner's own step) and finally dropped; turning in
    place is always allowed.  A robot that is already within the margin (in contact, or
-   brought closer by a late command) may only move to a larger clearance, never closer on
-   the way.  safety.margin 0 checks the end point alone: with 1 hold period, the paper's
-   one-period end-point check.  A holonomic command that the check shortened re-anchors
-   the plan at the robot (the anchor rule): the planner goes on from where the robot
-   really is, and its trap detector sees it held.
+   brought closer by what the margin covers) may only move to a larger clearance, never
+   closer on the way, by this command's motion alone (the leads are already driven).
+   safety.margin 0 checks the end points alone: with 1 hold period, the paper's
+   one-period end-point check (the paper_*.yaml files), which the holonomic planner's own
+   safe step already makes in plan_path's world (the check is skipped there).  A
+   holonomic command that the check shortened re-anchors the plan at the robot (the
+   anchor rule): the planner goes on from where the robot really is, and its trap
+   detector sees it held.
 6. with moving obstacles (``set_moving``; world/moving.py), the predictive safety check
    (robot/moving_safety.py) after the static one, on every command, standing still too: the
    step must leave the robot able to stop or keep clear of the obstacles' predicted motion
