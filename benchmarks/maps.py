@@ -14,15 +14,18 @@ from their start and goal regions, in the maps anywhere at least MAP_MIN_DISTANC
 pairs whose start or goal lies within the grid world's conservative margin of a wall (half a
 cell diagonal: world/grid_world.py rule 2) are drawn again (the count is reported).
 Robot: radius 0.22 m, 0.5 m/s, 20 Hz, holonomic and differential, the default parameters
-(navigation.function auto: a map is planned on the grid).  Cases (sim/grid_runs.py):
-``known`` (the map is the belief), ``lidar`` (a belief at grid.resolution over the map's
-extent, all unknown at first; LDS-01 scans at 10 Hz; the field rebuilt when its path is
-blocked), ``lidar-scan`` (the same, the field rebuilt on every change of the belief: the
-other policy, measured on the smaller worlds).  Reported per world kind, case and drive:
-reached, least true clearance of the body (exact squares, sim/grid_clearance.py), path length
-over the exact grid shortest path (sim/grid_paths.py), simulated time, wall time, world and
-field builds, failure kinds; and the time to build the world (clearance field, safety index)
-and the navigation function per map size.  Nothing here asserts; the table goes to
+(navigation.function auto: a map is planned on the grid); ``--base held`` (the default): a real
+base (sim/real_base.py: commands late or lost, held at most 2 periods, odometry at 50 Hz and
+late; the clearance measured along the whole motion), ``--base ideal``: the ideal plant;
+``--check paper``: the paper's one-period end-point safety check instead of the defaults'.
+Cases (sim/grid_runs.py): ``known`` (the map is the belief), ``lidar`` (a belief at
+grid.resolution over the map's extent, all unknown at first; LDS-01 scans at 10 Hz; the field
+rebuilt when its path is blocked), ``lidar-scan`` (the same, the field rebuilt on every change
+of the belief: the other policy, measured on the smaller worlds). Reported per world kind, case
+and drive: reached, least true clearance of the body (exact squares, sim/grid_clearance.py),
+path length over the exact grid shortest path (sim/grid_paths.py), simulated time, wall time,
+world and field builds, failure kinds; and the time to build the world (clearance field, safety
+index) and the navigation function per map size. Nothing here asserts; the table goes to
 benchmarks/results/maps.md (and is copied into docs/benchmarks.md).
 
 ``--choice N``: the default of navigation.function measured: N random sphere worlds per
@@ -72,13 +75,18 @@ SCAN_POLICY_WORLDS = {('rooms_and_doorways', 1), ('turtlebot3_world', 0)}
 #: The pairs' seed (the worlds' seeds are --seeds).
 PAIR_SEED = 7
 RESULTS = os.path.join(os.path.dirname(__file__), 'results', 'maps.md')
+#: ``--check paper``: the one-period end-point safety check (the paper_*.yaml files) instead
+#: of the defaults' (robot/rollout.py rule 5), to measure what the longer check changes.
+PAPER_CHECK = {'safety.command_hold_periods': 1.0, 'safety.margin': 0.0}
+#: The run's settings (main sets them; the forked workers inherit them).
+SETTINGS = {'check': {}, 'held': True}
 
 
 def config(kinematics: str, **changes) -> PlannerConfig:
     """Return the benchmark's configuration (the defaults, radius, speed, drive)."""
     values = default_values()
     values.update({'robot_radius': ROBOT_RADIUS, 'max_speed': SPEED,
-                   'robot.kinematics': kinematics, **changes})
+                   'robot.kinematics': kinematics, **SETTINGS['check'], **changes})
     return PlannerConfig.from_parameters(values)
 
 
@@ -172,7 +180,8 @@ def one_run(task) -> dict:
     try:
         run = run_on_grid(cfg, truth, start, goal, lidar=lidar,
                           replan='scan' if case == 'lidar-scan' else 'blocked',
-                          belief=(unknown_at(truth, cfg.grid_resolution) if lidar else None))
+                          belief=(unknown_at(truth, cfg.grid_resolution) if lidar else None),
+                          held=100 * seed + index if SETTINGS['held'] else None)
     except InvalidWorldError as error:
         return {'world': name, 'seed': seed, 'case': case, 'drive': kinematics,
                 'status': 'invalid', 'ratio': math.nan, 'clearance': math.inf,
@@ -311,9 +320,16 @@ def main(argv=None) -> None:
                         help='append to --log, skipping the runs it already holds')
     parser.add_argument('--from-log', action='store_true',
                         help='tabulate the runs of --log (e.g. of an interrupted run)')
+    parser.add_argument('--base', choices=('held', 'ideal'), default='held',
+                        help='the robot: a real base (sim/real_base.py, seeded by the run) '
+                             'or the ideal simulated plant')
+    parser.add_argument('--check', choices=('default', 'paper'), default='default',
+                        help='the safety check: the defaults\' or the paper\'s one-period one')
     parser.add_argument('--choice', type=int, default=0, metavar='N',
                         help='only the navigation.function table, N worlds per size')
     args = parser.parse_args(argv)
+    SETTINGS.update({'check': PAPER_CHECK if args.check == 'paper' else {},
+                     'held': args.base == 'held'})
     if args.choice:
         choice(args.choice, os.path.join(os.path.dirname(RESULTS), 'navigation_function.md'))
         return
@@ -371,7 +387,8 @@ def write_tables(args, names_seeds, results, total) -> None:
     builds = build_times([(n, s) for n, s in names_seeds if s in (0, args.seeds[0])])
     lines = ['# The planner in maps and generated buildings (python -m benchmarks.maps)', '',
              f'`python -m benchmarks.maps --pairs {args.pairs} --map-pairs {args.map_pairs} '
-             f'--seeds {" ".join(map(str, args.seeds))} --processes {args.processes}`: '
+             f'--seeds {" ".join(map(str, args.seeds))} --processes {args.processes} '
+             f'--cases {" ".join(args.cases)} --base {args.base} --check {args.check}`: '
              f'{len(results)} runs in {total / 60.0:.1f} min on {os.cpu_count()} cores '
              f'({platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the '
              f'end: a shared machine, so wall times are upper bounds).', '',
