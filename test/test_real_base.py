@@ -217,3 +217,18 @@ def test_the_longer_horizon_does_not_stop_the_robot_short_of_a_plan_that_hugs(ki
     for seed in range(4):
         status, _, _ = sphere_run(seed, kinematics, held=False)
         assert status == 'reached', seed
+
+
+@pytest.mark.parametrize('start', [0, 1])
+def test_a_robot_whose_odometry_is_late_passes_its_plan_s_points_and_reaches(start):
+    # the wide U of benchmarks/pockets.py at 1.5 m/s, 50 Hz: the robot is up to 25 ms of travel
+    # (1.25 periods) further on than its odometry; without the age in the catch distance it
+    # trailed its plan's points and the navigation function stalled up to navigation.k_max
+    from apf_planner.ros.node_parameters import check_node_parameters  # imports rclpy
+    from apf_planner.config.params_file import load_params_file
+    case = next(c for c in u_traps.CASES if c.name == 'wide')
+    begin, goal = u_traps.starts(case)[start]
+    values = u_traps.node_values(load_params_file(str(DEFAULTS)), begin, 'holonomic',
+                                 case.radius, held=True)
+    outcome = u_traps.drive(Navigator(*check_node_parameters(values)), case, goal, held=start)
+    assert outcome['state'] == 'reached', outcome

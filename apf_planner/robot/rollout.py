@@ -21,8 +21,10 @@ Each ``step(pose)``:
    differential, the unicycle pursues the farthest of the plan's points whose command the
    safety check (5) leaves whole, else the next one, at the speed of the plan still ahead.
    A point is passed when the robot is within CATCH_STEPS steps (at least CATCH_MIN m; a
-   holonomic robot: HOLONOMIC_CATCH_PERIODS periods of travel) of it or of a later point,
-   or beyond it towards the next; a robot that passes no
+   holonomic robot: HOLONOMIC_CATCH_PERIODS periods of travel), plus max_speed x the pose's
+   ``age`` (a robot whose odometry is late is up to that much further on: without it, a
+   holonomic robot on 50 Hz odometry trails its plan's points and its escapes stall), of it
+   or of a later point, or beyond it towards the next; a robot that passes no
    planned point for LAG_SECONDS, and for the time patience_steps steps take at max_speed,
    is stuck (times and distances, so that the tracking does not depend on the rate);
 5. the safety check (static): a real base holds a command until the next one arrives, which
@@ -252,8 +254,8 @@ class Rollout:
         """
         Return the command for one control period from ``pose`` (the module's rules).
 
-        ``age`` (s): how old ``pose`` is (odometry: the time since its stamp); the safety
-        check covers it (rule 5).
+        ``age`` (s): how old ``pose`` is (odometry: the time since its stamp); the points
+        passed (rule 4) and the safety check (rule 5) cover it.
         """
         self._age = max(0.0, float(age))
         self._record(pose)
@@ -263,7 +265,7 @@ class Rollout:
         if distance <= config.goal_tolerance:
             return self._finish(State.REACHED, f'goal reached ({number(distance)} m away)')
         head = self.head
-        if head.pass_points(pose.position, self._catch):
+        if head.pass_points(pose.position, self._catch + config.max_speed * self._age):
             self._lag = 0
         event = head.extend(pose.position, self._lookahead,
                             whole_steps=not self._differential and self._whole_steps,
