@@ -26,3 +26,19 @@ def test_a_box_corner_between_two_beams_is_kept_off_by_half_their_chord():
     assert free.clearance(0.0, 0.0) == pytest.approx(
         np.hypot(0.9, 0.9) - 0.5 * np.hypot(0.2, 0.2) - 0.1)
     assert corner_gap <= 0.5 * np.hypot(0.2, 0.2) + 1e-12
+
+
+def test_the_vectorised_clearances_are_the_clearance_of_each_point():
+    from apf_planner.world.free_space import CombinedFreeSpace
+    from apf_planner.world.grid_world import GridFreeSpace
+    rng = np.random.default_rng(3)
+    segments = rng.uniform(-3.0, 3.0, (20, 2, 2))
+    shapes = FreeSpace([0.0, 0.0], 4.0, rng.uniform(-3.0, 3.0, (6, 2)), rng.uniform(0.1, 0.5, 6),
+                       0.2, segments)
+    mask = np.zeros((40, 40), dtype=bool)
+    mask[10:14, 5:30] = True
+    both = CombinedFreeSpace(GridFreeSpace(mask, 0.1, (-2.0, -2.0), 0.2), shapes)
+    points = rng.uniform(-4.5, 4.5, (200, 2))
+    for space in (shapes, both):
+        np.testing.assert_allclose(space.clearances(points),
+                                   [space.clearance(x, y) for x, y in points], atol=1e-12)
