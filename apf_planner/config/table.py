@@ -174,10 +174,10 @@ SPECS: tuple = (
                   'base holds a command until the next arrives, which may be late or lost) '
                   'plus the odometry\'s age', 1.0, 100.0),
     ParameterSpec('safety.margin', DOUBLE, 0.02,
-                  'Clearance (m) the safety check keeps along the command\'s swept motion '
-                  '(points at most this far apart): it covers the motion of the previous '
-                  'command during the odometry\'s age; 0 with 1 hold period: the paper\'s '
-                  'end-point check', 0.0, 1.0),
+                  'Clearance (m) the safety check keeps along a command\'s swept motions at '
+                  'max_speed, in proportion to the speed below it (points at most this far '
+                  'apart): for what the checked motions leave out (odometry noise); 0 with 1 '
+                  'hold period: the paper\'s one-period end-point check', 0.0, 1.0),
     ParameterSpec('frame_id', STRING, 'map',
                   'Frame of the goal, obstacles, path and markers (no tf2: others are '
                   'rejected)', read_only=True),
