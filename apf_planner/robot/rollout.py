@@ -119,8 +119,9 @@ PURSUIT_CANDIDATES = 8
 #: (so that the margin also covers the clearance between two points), and at most this many
 #: (a bound on the work of one check: 128 points cover 2.5 m at the default 0.02 m).
 MAX_SWEEP_POINTS = 128
-#: Commands kept for the check's lead motions (rule 5): a base holds one at most
-#: safety.command_hold_periods periods, the odometry's age adds a few more.
+#: Commands kept for the check's lead motions (rule 5): the leads are the last
+#: T / period commands sent, at most this many (2 hold periods and 6 periods of odometry
+#: age; older leads of a staler pose are left to the margin).
 SENT_KEPT = 8
 
 
