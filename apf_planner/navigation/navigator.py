@@ -494,7 +494,7 @@ class Navigator:
             return self._hold(rollout.state, self._end_reason)
         if moving is not rollout.moving:  # a new prediction (tracks.py), or none now
             rollout.set_moving(moving)
-        tick = rollout.step(pose)
+        tick = rollout.step(pose, self.robot.age(now))
         if tick.event and 'stalled' in tick.event:
             self.model.stalled = True  # the belief rule: the next build recomputes the field
         ended = tick.state.final

@@ -36,6 +36,9 @@ class RobotPose:
         self.odometry: Optional[Pose2D] = None
         #: The receipt time (s) of the newest odometry, None before any.
         self.odometry_time: Optional[float] = None
+        #: The time (s) the newest odometry pose was taken at: its stamp when the stamp rule
+        #: accepts it (never after its receipt), else its receipt.
+        self.odometry_stamp = 0.0
         self._history = PoseHistory()
 
     @property
@@ -51,17 +54,26 @@ class RobotPose:
         ``stamp`` None is the receipt time.  Return why the pose is kept out of the history
         by the odometry stamp rule, else None.
         """
-        self.odometry, self.odometry_time = pose, now
+        self.odometry, self.odometry_time, self.odometry_stamp = pose, now, now
         if stamp is None:
             stamp = now
         if now - odom_timeout <= stamp <= now + STAMP_TOLERANCE:
             self._history.add(stamp, pose)
+            self.odometry_stamp = min(stamp, now)
             return None
         self._history.clear()
         when = (f'{number(stamp - now)} s after' if stamp > now else
                 f'{number(now - stamp)} s (more than odom_timeout = {odom_timeout:g} s) before')
         return (f'odom: stamped {when} its receipt: not the ROS clock, pose not kept for '
                 'placing scans (scan.time_source receive uses the receipt time)')
+
+    def age(self, now: float) -> float:
+        """
+        Return how old the pose is at ``now`` (s): 0 simulated, else now - odometry_stamp.
+
+        The rollout's safety check and pass rule cover it (rollout.py rules 4 and 5).
+        """
+        return 0.0 if self.plant is not None else max(0.0, now - self.odometry_stamp)
 
     def pose_at(self, stamp: float, now: float) -> Pose2D:
         """
