@@ -278,3 +278,30 @@ def test_position_noise_sets_the_slowest_motion_reported_moving(noise, moving):
     for i in range(4 * SETTLE):
         send(nav, i * PERIOD, [walker(i * PERIOD, SLOW)])
     assert (nav.moving(4 * SETTLE * PERIOD) is not None) is moving
+
+
+def test_a_robot_waiting_for_its_goal_gets_out_of_the_way_of_the_obstacle_covering_it():
+    """The wait rule: goal_covered holds the robot, unless the obstacle runs into it."""
+    nav = empty_room(start=[-0.5, 0.0])
+    goal, velocity = (0.5, 0.0), (-1.2, 0.0)
+    start = (goal[0] + 1.2 * (SETTLE + 2) * PERIOD, 0.0)  # on the goal after SETTLE messages
+    i = 0
+    while True:  # the walker comes along y = 0: over the goal, then at the robot
+        t = i * PERIOD
+        obstacle = walker(t, velocity, start)
+        send(nav, t, [obstacle, WALL])
+        if i >= SETTLE and math.dist(obstacle[0], goal) < 0.3:
+            break
+        i += 1
+    nav.set_goal(goal)
+    closest, moved = math.inf, False
+    for j in range(i + 1, i + 60):
+        t = j * PERIOD
+        obstacle = walker(t, velocity, start)
+        send(nav, t, [obstacle, WALL])
+        out = nav.tick(t)
+        closest = min(closest, math.dist(nav.pose.position, obstacle[0]))
+        if out.state is State.GOAL_COVERED and (out.twist.linear_x or out.twist.linear_y):
+            moved = True
+    assert moved  # it left its place while it waited for the goal
+    assert closest > 0.4 + ROBOT_RADIUS  # and the walker never reached it

@@ -480,9 +480,10 @@ class Navigator:
     def _step(self, now: float) -> Output:
         """Return the stop of the first stop rule that holds, else step the rollout once."""
         moving = self._track(now)
-        stop = self._stop(now) or self._moving_goal_stop(moving, now)
+        stop = self._stop(now)
         if stop is not None:
             return self._hold(*stop)
+        waiting = self._moving_goal_stop(moving, now)
         pose = self.pose
         new_plan = self.rollout is None
         if new_plan:
@@ -494,6 +495,8 @@ class Navigator:
             return self._hold(rollout.state, self._end_reason)
         if moving is not rollout.moving:  # a new prediction (tracks.py), or none now
             rollout.set_moving(moving)
+        if waiting is not None:
+            return self._wait(*waiting)
         tick = rollout.step(pose, self.robot.age(now))
         if tick.event and 'stalled' in tick.event:
             self.model.stalled = True  # the belief rule: the next build recomputes the field
@@ -519,6 +522,20 @@ class Navigator:
         self.hold()
         self.state, self.reason = state, reason
         return Output(STOP, state, reason)
+
+    def _wait(self, state: State, reason: str) -> Output:
+        """
+        Wait for a moving obstacle to leave the goal (the wait rule of rollout.py).
+
+        The robot holds, unless an obstacle is about to run into it: then it moves out of
+        its way (Rollout.wait), still in ``state``.
+        """
+        twist = self.rollout.wait(self.pose)
+        if twist.linear_x == 0.0 and twist.linear_y == 0.0:
+            self.robot.hold()
+        self.robot.drive(twist, self.config.period)
+        self.state, self.reason = state, reason
+        return Output(twist, state, reason)
 
     def _moving_goal_stop(self, moving, now: float) -> Optional[tuple]:
         """Return goal_covered while a moving obstacle covers the goal (stop_rules), or None."""

@@ -244,6 +244,22 @@ class Rollout:
         self._twist = STOP
         self._sent.append(STOP)
 
+    def wait(self, pose: Pose2D) -> BodyTwist:
+        """
+        Return the command of a robot that the navigator holds at ``pose`` (the wait rule).
+
+        The robot stands still, unless the predictive check (6) finds standing still unsafe
+        (an obstacle about to run into it: a robot that stands in a crowd is still hit);
+        then it takes the evasion rule's velocity, and the plan goes on from where it is
+        (the anchor rule).  Without moving obstacles: the stop.
+        """
+        twist = STOP if self.moving is None else self._guard_moving(pose, STOP)
+        if twist.linear_x != 0.0 or twist.linear_y != 0.0:
+            self.head.anchor()
+        self._twist = twist
+        self._sent.append(twist)
+        return twist
+
     def restart(self) -> None:
         """Forget the progress history (the robot was teleported); the path starts anew."""
         self.planner.restart()
