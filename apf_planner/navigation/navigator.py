@@ -24,8 +24,8 @@ cause does: the plan goes on to the same goal.  The enclosed rule's world was bu
 the robot or the goal was then: the tick (not the rule) rebuilds it once and asks again.
 
 One idea, the order in which one tick's jobs run and the inputs that feed them; each rule
-lives in the module named above, this one only calls them (about 500 lines, most of them the
-docstrings of the inputs).
+lives in the module named above, this one only calls them (over 500 lines, most of them the
+docstrings of the inputs: a split would cut one tick's order in two).
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ from ..config.numbers import point as point_text
 from .pose_history import StampError
 from .robot_pose import RobotPose
 from .scan_placement import convert_scan, scan_beams, ScanJob, sensor_pose
-from .tracks import MarkerTracks, ScanTracks
+from .tracks import MarkerTracks, MovingSources, ScanTracks
 from .world_model import OBSTACLE_PARAMETERS, WorldModel
 from ..config.enums import ObstacleSource, RobotSource, State
 from ..config.planner_config import PlannerConfig
@@ -49,7 +49,6 @@ from ..perception.tracking import TrackerConfig
 from ..robot.plant import BodyTwist, Pose2D, SimulatedPlant, start_pose, STOP
 from ..fields.grid_kernel import has_navigation_field
 from ..robot.rollout import Rollout
-from ..world.moving import MovingObstacles
 from ..world.world import InvalidWorldError, World
 
 #: Parameters whose change restarts the plan from where the robot is (the method's own state).
@@ -96,7 +95,8 @@ class Navigator:
         #: The scan's compact objects tracked (tracks.py), None with tracking.scan off.
         self.scan_tracks = ScanTracks() if values.get('tracking.scan') \
             and ObstacleSource.SCAN in set(values['obstacle_sources']) else None
-        self._moving = (None, None, None)  # (marker set, scan set, their union) last given
+        #: Both tracked sources as one moving set (tracks.py).
+        self._moving = MovingSources(self.tracks, self.scan_tracks)
         self._markers_time: Optional[float] = None
         self._map_time: Optional[float] = None
         self._map_refused: Optional[str] = None  # no good map yet: why the last one was not
@@ -291,34 +291,11 @@ class Navigator:
 
     def moving(self, now: float):
         """Return the moving obstacles at ``now`` (markers and scan tracks: tracks.py), or None."""
-        markers = self.tracks.moving(now) if self.tracks is not None else None
-        scans = self.scan_tracks.moving(now) if self.scan_tracks is not None else None
-        if scans is None or markers is None:
-            return scans if markers is None else markers
-        last_markers, last_scans, union = self._moving
-        if markers is not last_markers or scans is not last_scans:
-            # the same object for the same two sets: the rollout takes a new set only when new
-            union = MovingObstacles(np.concatenate([markers.centers, scans.centers]),
-                                    np.concatenate([markers.velocities, scans.velocities]),
-                                    np.concatenate([markers.radii, scans.radii]))
-            self._moving = (markers, scans, union)
-        return union
-
-    def moving_keys(self, now: float) -> list:
-        """Return the keys of the moving obstacles ((ns, id); ('scan', track)), as moving."""
-        keys = self.tracks.moving_keys() if self.tracks is not None \
-            and self.tracks.any_moving else []
-        if self.scan_tracks is not None and self.scan_tracks.any_moving:
-            keys += self.scan_tracks.moving_keys(now)
-        return keys
+        return self._moving.moving(now)
 
     def drawn_tracks(self) -> Optional[tuple]:
         """Return (ids, centres, velocities) of every moving track, for RViz, or None."""
-        drawn = [tracks.drawn() for tracks in (self.tracks, self.scan_tracks)
-                 if tracks is not None and tracks.any_moving]
-        if not drawn:
-            return None
-        return tuple(np.concatenate(parts) for parts in zip(*drawn))
+        return self._moving.drawn()
 
     def _track(self, now: float):
         """Apply the tracks' expiry rule (moving markers back to static); return moving(now)."""
@@ -542,7 +519,7 @@ class Navigator:
         if moving is None:
             return None
         return stop_rules.moving_covered_rule(self.goal, moving, self.config.robot_radius,
-                                              lambda: self.moving_keys(now))
+                                              lambda: self._moving.keys(now))
 
     def _stop(self, now: float) -> Optional[tuple]:
         """

@@ -268,3 +268,47 @@ class ScanTracks:
     def drawn(self) -> tuple:
         """Return (track ids, newest centres (M, 2), velocities (M, 2)) of the moving tracks."""
         return self._ids, self._moving[0], self._moving[1]
+
+
+class MovingSources:
+    """The moving obstacles of every tracked source (markers, scan) as one set, in that order."""
+
+    def __init__(self, markers: Optional[MarkerTracks], scans: Optional[ScanTracks]) -> None:
+        """Join the two sources (either None when its tracking is off)."""
+        self.markers, self.scans = markers, scans
+        self._union = (None, None, None)  # (marker set, scan set, their union) last given
+
+    def moving(self, now: float) -> Optional[MovingObstacles]:
+        """
+        Return the moving obstacles at ``now``, None if there are none.
+
+        The same object for the same two predicted sets: the rollout takes a new set only
+        when one is new (its prediction rule).
+        """
+        markers = self.markers.moving(now) if self.markers is not None else None
+        scans = self.scans.moving(now) if self.scans is not None else None
+        if scans is None or markers is None:
+            return scans if markers is None else markers
+        last_markers, last_scans, union = self._union
+        if markers is not last_markers or scans is not last_scans:
+            union = MovingObstacles(np.concatenate([markers.centers, scans.centers]),
+                                    np.concatenate([markers.velocities, scans.velocities]),
+                                    np.concatenate([markers.radii, scans.radii]))
+            self._union = (markers, scans, union)
+        return union
+
+    def keys(self, now: float) -> list:
+        """Return the keys of the moving obstacles ((ns, id); ('scan', track)), as moving."""
+        keys = self.markers.moving_keys() if self.markers is not None \
+            and self.markers.any_moving else []
+        if self.scans is not None and self.scans.any_moving:
+            keys += self.scans.moving_keys(now)
+        return keys
+
+    def drawn(self) -> Optional[tuple]:
+        """Return (ids, centres, velocities) of every moving track, for RViz, or None."""
+        drawn = [tracks.drawn() for tracks in (self.markers, self.scans)
+                 if tracks is not None and tracks.any_moving]
+        if not drawn:
+            return None
+        return tuple(np.concatenate(parts) for parts in zip(*drawn))
