@@ -20,7 +20,6 @@ Nothing here asserts.
 from __future__ import annotations
 
 import argparse
-import array
 from pathlib import Path
 import pickle
 import threading
@@ -49,16 +48,9 @@ def _config():
 
 
 def _serialized(grid) -> bytes:
-    from nav_msgs.msg import OccupancyGrid
     from rclpy.serialization import serialize_message
-    message = OccupancyGrid()
-    message.header.frame_id = 'map'
-    message.info.resolution = float(grid.resolution)
-    message.info.height, message.info.width = (int(n) for n in grid.shape)
-    message.info.origin.position.x, message.info.origin.position.y = grid.origin
-    message.info.origin.orientation.w = 1.0
-    message.data = array.array('b', grid.data.tobytes())
-    return serialize_message(message)
+    from benchmarks.node_map import _map_message
+    return serialize_message(_map_message(grid))
 
 
 def payload(name: str, value) -> dict:
