@@ -11,11 +11,13 @@ import pytest
 
 from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.config.table import default_values
-from apf_planner.fields.grid_kernel import GridKernel
+from apf_planner.fields.grid_kernel import GridKernel, navigation_field
 from apf_planner.fields.kernels import FieldKernel, make_kernel
 from apf_planner.fields.repulsive import MIN_RHO
-from apf_planner.planner.hybrid import HybridPlanner, Mode
+from apf_planner.planner.hybrid import GRID_KICK_SIDE, HybridPlanner, Mode
+from apf_planner.planner.stall import SADDLE_KICK_STEPS
 from apf_planner.sim.map_worlds import long_corridor, rack_between, rooms_and_doorways, u_traps
+from apf_planner.sim.u_traps import NODE_U
 from apf_planner.world.grid_world import GridWorld
 from apf_planner.world.occupancy import OccupancyGrid
 from apf_planner.world.world import Pocket, World
@@ -116,14 +118,48 @@ def run(planner, start, steps=4000):
     return result.status.value, events
 
 
-def test_a_grid_world_has_no_pocket_exit_and_no_kick():
+def test_a_grid_world_has_no_pocket_exit_and_a_stall_kicks_to_the_fixed_side():
     pocket = Pocket(np.array([5.0, 5.0]), 1.0, np.array([6.5, 5.0]), np.array([0, 1]))
     planner = hybrid(ROOMS, (9.0, 9.5), pocket)
     assert planner._exit.pocket is None
     planner.mode = Mode.NAVIGATION_FUNCTION
-    event = planner._stall(1.0, 1.0, 'a test stall')
-    assert 'no kick' in event and planner._kick.steps == 0
+    for _ in range(2):   # the grid tie rule: the same side at every stall
+        event = planner._stall(1.0, 1.0, 'a test stall')
+        assert 'kicked' in event
+        assert (planner._kick.steps, planner._kick.sign) == (SADDLE_KICK_STEPS, GRID_KICK_SIDE)
     assert planner.exit is None
+    # An exact saddle of the field (no descent at all): the kick is across the goal's line.
+    planner._kernel.navigation_descent = lambda x, y, k: (0.0, 0.0, 1.0)
+    direction, _ = planner._escape_direction(1.0, 1.0)
+    goal = np.array([8.0, 8.5]) / math.hypot(8.0, 8.5)
+    assert direction == pytest.approx((-goal[1], goal[0]))
+
+
+def mirror_symmetric_u():
+    """Return a walled 10 m room with the node test's U (mouth -x), its rows mirror images."""
+    data = np.zeros((200, 200), dtype=np.int8)
+    data[:2, :] = data[-2:, :] = data[:, :2] = data[:, -2:] = 100
+    for box in NODE_U:
+        (c0, r0), (c1, r1) = np.rint((box.min(0) + 5.0) / 0.05), np.rint((box.max(0) + 5.0) / 0.05)
+        data[int(r0):int(r1), int(c0):int(c1)] = 100
+    assert (data == data[::-1]).all()
+    return GridWorld(OccupancyGrid(data, 0.05, (-5.0, -5.0)), 0.2)
+
+
+@pytest.mark.parametrize('start', [(-3.0, 0.0), (0.0, 0.0)])
+def test_the_grid_tie_rule_kicks_the_plan_off_the_ridge_of_a_symmetric_u(start):
+    # The axis y = 0 of the U is a ridge of the field: two equal ways round.  The cost-to-go
+    # is made exactly mirror-symmetric (Dijkstra's sums and the single goal cell otherwise
+    # tip it by rounding), so the descent runs along the axis into the saddle at the mouth
+    # and stalls there; without the kick the stalls repeat until k_max (stuck).
+    world, goal = mirror_symmetric_u(), (3.0, 0.0)
+    field = navigation_field(world, goal)
+    field.cost_to_go = np.minimum(field.cost_to_go, field.cost_to_go[::-1])
+    field._f = np.minimum(field._f, field._f[::-1])
+    planner = hybrid(world, goal, robot_radius=0.2)
+    status, events = run(planner, start, steps=6000)
+    assert [e for e in events if 'grid navigation function stalled' in e], events
+    assert status == 'reached', events[-1]
 
 
 def test_the_grid_progress_rule_measures_the_descent_by_the_fields_value():

@@ -70,11 +70,21 @@ minimum to kick out of and no pocket whose gaps mislead it.
   the APF only led into the next doorway's trap (benchmarks/maps.py: in rooms and doorways
   the release rule made the paths 5-8 % longer);
 - the grid stall rule: a stall there (the field leads into what the safety check refuses,
-  a stale field, an exact tie) gets no kick and no pocket exit (a field without a way to the
-  goal, whose goal cell is not free, is stuck at once, with the reason): k, which the grid
-  field does not use, doubles as before and only counts the stalls, so the plan goes on for
-  a bounded number of windows (until k_max: stuck), time for a caller to rebuild the field
-  on a newer belief (benchmarks/maps.py measures when).
+  a stale field, an exact tie) gets no pocket exit (a field without a way to the goal, whose
+  goal cell is not free, is stuck at once, with the reason): k, which the grid field does
+  not use, doubles as before and only counts the stalls, so the plan goes on for a bounded
+  number of windows (until k_max: stuck), time for a caller to rebuild the field on a newer
+  belief (benchmarks/maps.py measures when);
+- the grid tie rule: each grid stall kicks the plan SADDLE_KICK_STEPS steps across the
+  descent direction, always to its left (GRID_KICK_SIDE; where the field has no descent at
+  all, to the left of the straight line to the goal).  The reason: the field's one minimum
+  does not rule out a ridge, the cut locus where two ways round an obstacle cost the same
+  (a mirror-symmetric U, the robot on its axis): there the descent runs along the ridge, or
+  vanishes at its saddle, and the robot stays on it.  Across the ridge the field falls to
+  both sides, so any step off it leads on down one way round; the side is fixed (the field
+  has no obstacle centres to take a side of), so that the kicks of successive stalls on the
+  same ridge add up instead of cancelling.  Away from a tie a kick of a few steps only
+  delays the descent, which comes back to its way.
 """
 
 from __future__ import annotations
@@ -101,6 +111,10 @@ from ..world.world import Pocket, World
 #: steps of where it was (an oscillation about a spurious minimum); a slower drift, such as a
 #: zig-zag through a narrow passage, is progress.
 NAVIGATION_STALL_STEPS = 2.0
+
+#: The grid tie rule: a grid stall kicks to this side of the descent direction (+1: left),
+#: the same side at every stall, so that kicks off one ridge add up.
+GRID_KICK_SIDE = 1.0
 
 #: Divides a navigation-function descent of zero length (at its minimum) without a NaN.
 TINY_NORM = 1e-300
@@ -326,9 +340,10 @@ class HybridPlanner:
             return f'navigation function trapped at k = {self.k:g} (navigation.k_max): {trap}'
         self.k = min(2.0 * self.k, self.config.navigation_k_max)
         self._monitor.reset()
-        if self._grid:  # the grid stall rule: no kick; k counts the stalls
-            return (f'grid navigation function stalled ({trap}): no kick (it has no local '
-                    f'minima); k = {self.k:g} counts the stalls')
+        if self._grid:  # the grid tie rule: a fixed side; k counts the stalls
+            self._kick.start(SADDLE_KICK_STEPS, GRID_KICK_SIDE)
+            return (f'grid navigation function stalled ({trap}): kicked off the tie to the '
+                    f'left of the descent; k = {self.k:g} counts the stalls')
         self._kick.start(SADDLE_KICK_STEPS, self._kick_side(x, y))
         return f'navigation function stalled ({trap}): k raised to {self.k:g}'
 
@@ -336,6 +351,8 @@ class HybridPlanner:
         """Return (direction, clearance) of the navigation function's descent, kicked if due."""
         kernel = self._kernel if self.exit is None else self._exit.kernel
         ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
+        if self._grid and self._kick.steps > 0 and ux == uy == 0.0:
+            ux, uy = self._goal_x - x, self._goal_y - y  # the grid tie rule: a saddle
         norm = max(math.hypot(ux, uy), TINY_NORM)
         return self._kick.apply((ux / norm, uy / norm)), clearance
 
