@@ -21,7 +21,7 @@ apf_planner:
       release_distance: 1.0        # m closer than the trap point before the APF takes over
       release_alignment: 0.99      # ... and cos(APF, escape direction) above this
       max_switches: 5
-      function: auto               # sphere_world | grid | auto (grid with a map or walls)
+      function: auto               # sphere_world | grid | auto (grid with a map, walls or lidar only)
     grid:
       resolution: 0.05             # m: cells of a grid the planner builds (a map keeps its own)
       occupied_thresh: 0.65        # a cell at least this likely occupied is an obstacle

@@ -27,10 +27,15 @@ def config_from(path, **changes) -> PlannerConfig:
 
 
 def u_trap_run(case: u_traps.Case, start, goal, kinematics: str = 'holonomic',
-               seconds: float = u_traps.SECONDS) -> dict:
-    """Drive a u_traps case from ``start``: a Navigator of the node's lidar settings (DEFAULTS)."""
+               seconds: float = u_traps.SECONDS, function: str = 'auto') -> dict:
+    """
+    Drive a u_traps case from ``start``: a Navigator of the node's lidar settings (DEFAULTS).
+
+    ``function``: navigation.function (auto: the lidar belief's grid, world_model.py).
+    """
     from apf_planner.navigation.navigator import Navigator
     from apf_planner.ros.node_parameters import check_node_parameters  # imports rclpy
     values = u_traps.node_values(load_params_file(str(DEFAULTS)), start, kinematics,
                                  case.radius)
+    values['navigation.function'] = function
     return u_traps.drive(Navigator(*check_node_parameters(values)), case, goal, seconds)

@@ -29,7 +29,8 @@ PERIOD = 0.05
 
 def lidar_navigator(background: bool, **changes) -> Navigator:
     values = load_params_file(str(LIDAR))
-    values.update({'start': [-3.5, -0.2], 'control_rate': 20.0, 'max_speed': 1.0, **changes})
+    values.update({'start': [-3.5, -0.2], 'control_rate': 20.0, 'max_speed': 1.0,
+                   'navigation.function': 'sphere_world', **changes})  # auto: the grid belief
     config, values, world = check_node_parameters(values)
     nav = Navigator(config, values, world)
     nav.background = background

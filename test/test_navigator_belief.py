@@ -219,12 +219,18 @@ def test_a_window_beyond_the_cell_budget_is_refused():
         check_node_parameters(values)
 
 
-def test_auto_keeps_the_sphere_world_for_a_lidar_only_robot():
+def test_auto_plans_a_lidar_only_robot_on_the_belief_and_paper_mode_on_the_sphere_world():
     room = open_room()
     nav = belief_navigator(room, (2.0, 4.0), **{'navigation.function': 'auto'})
     scan(nav, room, 0.0)
     nav.set_goal((6.0, 4.0))
-    assert not nav.model.uses_belief() and not isinstance(nav.world, GridWorld)
+    assert nav.model.uses_belief() and isinstance(nav.world, GridWorld)
+    assert nav.model.belief is not None
+    assert default_values()['navigation.function'] == 'auto'
+    paper = belief_navigator(room, (2.0, 4.0), **{'navigation.function': 'auto',
+                                                  'obstacle_sources': ['markers']})
+    paper.set_goal((6.0, 4.0))     # markers only (paper mode): the sphere world
+    assert not paper.model.uses_belief() and not isinstance(paper.world, GridWorld)
 
 
 def test_a_build_dropped_by_the_freshness_rule_still_gives_its_belief():

@@ -180,7 +180,9 @@ def true_clearance(point, boxes) -> float:
 
 
 def lidar_navigator(start, kinematics='holonomic') -> Navigator:
+    """Return a lidar-only Navigator in the sphere world (scan groups, their memory)."""
     values = load_params_file(str(DEFAULTS))
+    values['navigation.function'] = 'sphere_world'   # auto plans a lidar-only robot on a grid
     values.update({'obstacle_sources': ['scan'], 'robot_radius': ROBOT_RADIUS,
                    'workspace.radius': 6.0, 'obstacles.x': [], 'obstacles.y': [],
                    'obstacles.radius': [], 'start': list(start), 'control_rate': 50.0,
@@ -330,18 +332,23 @@ def test_the_stall_kick_goes_to_the_robots_side_of_the_line_from_the_obstacle_to
 
 # --- closed loops: the benchmark's cases (benchmarks/pockets.py) -----------------------------
 
-@pytest.mark.parametrize('name, k, kinematics', [
-    ('node_u', 0, 'holonomic'),          # the node test's U
-    ('turned_30', 0, 'holonomic'),       # on the U's axis: the saddle in front of it (rule 6)
-    ('gappy', 1, 'holonomic'),           # a U of seven boxes with narrow gaps
-    ('by_wall', 0, 'holonomic'),         # one way round: the pocket exit (rules 2d, 4b)
-    ('inside', 0, 'holonomic'),          # starting in the pocket (rules 2d, 4b)
-    ('node_u', 0, 'differential'),       # the plan's head kept free
+@pytest.mark.parametrize('name, k, kinematics, function', [
+    ('node_u', 0, 'holonomic', 'sphere_world'),      # the node test's U
+    ('turned_30', 0, 'holonomic', 'sphere_world'),   # on the U's axis: the saddle (rule 6)
+    ('gappy', 1, 'holonomic', 'sphere_world'),       # a U of seven boxes with narrow gaps
+    ('by_wall', 0, 'holonomic', 'sphere_world'),     # one way round: the pocket exit (2d, 4b)
+    ('inside', 0, 'holonomic', 'sphere_world'),      # starting in the pocket (rules 2d, 4b)
+    ('node_u', 0, 'differential', 'sphere_world'),   # the plan's head kept free
+    # auto, lidar only: the belief's grid.  The nominal starts are mirror-symmetric: the
+    # field's two ways round tie on the U's axis (hybrid.py, the grid tie rule).
+    ('node_u', 0, 'holonomic', 'auto'),
+    ('mouth_down', 0, 'holonomic', 'auto'),
+    ('gappy', 0, 'differential', 'auto'),
 ])
-def test_the_hybrid_escapes_u_traps_seen_by_a_simulated_lidar(name, k, kinematics):
+def test_the_hybrid_escapes_u_traps_seen_by_a_simulated_lidar(name, k, kinematics, function):
     case = next(c for c in pockets.CASES if c.name == name)
     start, goal = pockets.starts(case)[k]
-    result = u_trap_run(case, start, goal, kinematics, seconds=60.0)
+    result = u_trap_run(case, start, goal, kinematics, seconds=60.0, function=function)
     assert result['state'] == 'reached', result['reason']
     assert result['clearance'] > 0.0
 

@@ -109,8 +109,8 @@ SPECS: tuple = (
                   'World model of the hybrid: sphere_world (disks in a disk, the paper\'s '
                   'navigation function), grid (an occupancy grid: the cost-to-go of the goal, '
                   'one minimum in any geometry; a sphere world is rasterised at '
-                  'grid.resolution) or auto (grid when a map is given or walls are present, '
-                  'else the sphere world)',
+                  'grid.resolution) or auto (grid when a map is given, walls are present or '
+                  'the lidar alone sees the obstacles (its belief), else the sphere world)',
                   choices=tuple(f.value for f in NavigationFunction)),
     ParameterSpec('grid.resolution', DOUBLE, 0.05,
                   'Cell size (m) of a grid the planner builds (a lidar belief, a rasterised '
