@@ -27,8 +27,7 @@ BEAMS = 360
 
 def navigator(goal=None, **changes) -> Navigator:
     values = load_params_file(str(CONFIG_DIR / 'lidar.yaml'))
-    values.update({'control_rate': 10.0, 'max_speed': 0.5,
-                   'navigation.function': 'sphere_world', **changes})  # auto: the grid belief
+    values.update({'control_rate': 10.0, 'max_speed': 0.5, **changes})
     nav = Navigator(*check_node_parameters(values))
     if goal is not None:
         nav.set_goal(goal)

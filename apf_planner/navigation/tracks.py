@@ -64,6 +64,11 @@ REPREDICT_S = 0.005
 #: m: the largest circle of a scan object tracked as a possible mover: a person with a bag,
 #: a robot, a cart; a wider object is taken for a piece of the building (static).
 MAX_TRACKED_RADIUS = 0.6
+#: A scan object of fewer points is not tracked: the spread of its fitted centre jumps below
+#: it (noise 0.01 m, 360 beams, 150 scans each: 5 points 0.035 m, 7 points 0.017 m, 9 or more
+#: at most 0.014 m), beyond what SCAN_POSITION_NOISE assumes.  A person (0.25 m) keeps 7
+#: points out to about 4 m with 1-degree beams (an LDS-01 sees 3.5 m).
+MIN_TRACKED_POINTS = 7
 #: m: the standard deviation of a tracked scan object's centre, for its tracker.  The round
 #: rule bounds it: a fit passes only with a residual within FIT_TOLERANCE, and the fitted
 #: centre of a 0.25 m pillar at 1-3.5 m then varies by at most 0.021 m (range noise 0.01:
@@ -178,16 +183,16 @@ def compact_objects(scan: ScanObstacles, sensor: Sequence[float]) -> tuple:
     """
     Return (centres (K, 2), radii (K,)) of the scan's compact objects (the round rule).
 
-    An object (scan_obstacles.py, its object rule) is compact when its points fit a circle
-    of radius at most MAX_TRACKED_RADIUS: the whole-object rule's round fit
-    (perception/fitting.object_circles at the scan conversion's tolerances: at least three
-    points, an arc of 60 degrees or more, a residual within FIT_TOLERANCE, the centre behind
-    the points as seen from ``sensor``).  The detection is that fitted circle: its centre
-    does not depend on the view (a pillar's centre is where it is from any side, also half
-    hidden or cut by the field of view).  A box (its circle guessed as deep as wide moves
-    as the robot sees other faces), a wall, a piece of one cut by the workspace, a single
-    return sliding along a wall are not round, so they are never tracked: their centres
-    move as the robot does, not as an obstacle.
+    An object (scan_obstacles.py, its object rule) is compact when it has at least
+    MIN_TRACKED_POINTS points and they fit a circle of radius at most MAX_TRACKED_RADIUS:
+    the whole-object rule's round fit (perception/fitting.object_circles at the scan
+    conversion's tolerances: an arc of 60 degrees or more, a residual within
+    FIT_TOLERANCE, the centre behind the points as seen from ``sensor``).  The detection is
+    that fitted circle: a pillar's centre is where it is from any side.  A box (its circle
+    guessed as deep as wide moves as the robot sees other faces), a wall, a piece of one,
+    a single return sliding along a wall are not round, so they are never tracked: their
+    centres move as the robot does, not as an obstacle; nor is an object of few points,
+    whose fit jumps by centimetres when a beam more or less hits it.
     """
     labels, points = scan.labels, scan.points
     if not labels.size:
@@ -202,7 +207,8 @@ def compact_objects(scan: ScanObstacles, sensor: Sequence[float]) -> tuple:
     centers, radii, round_ = object_circles(points[:, 0], points[:, 1], starts, counts, owner,
                                             np.asarray(sensor, dtype=float), MIN_RADIUS,
                                             MAX_TRACKED_RADIUS, FIT_TOLERANCE)
-    return centers[round_], radii[round_]
+    keep = round_ & (counts >= MIN_TRACKED_POINTS)
+    return centers[keep], radii[keep]
 
 
 class ScanTracks:
