@@ -381,6 +381,19 @@ class ObstaclePlayer:
 
 # ----------------------------------------------------------------- helpers of test_node_edges.py
 
+def first_zero_after(probe: 'Probe', start: int, timeout: float = DEADLINE) -> int:
+    """
+    Return the index of the first zero cmd_vel the probe received from index ``start`` on.
+
+    A stop's state and its zero cmd_vel travel on two topics: a moving command published a
+    tick before the stop may arrive after the state that names the stop.  Waits for it.
+    """
+    def found():
+        return next((i + 1 for i in range(start, len(probe.cmd_vel))
+                     if norm(probe.cmd_vel[i]) == 0.0), None)
+    return probe.spin_until(found, timeout, what='a zero cmd_vel') - 1
+
+
 def norm(twist) -> float:
     """Return the planar speed of a Twist (m/s)."""
     return math.hypot(twist.linear.x, twist.linear.y)

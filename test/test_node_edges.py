@@ -22,9 +22,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 from apf_planner.ros.marker_obstacles import obstacles_from_markers
 from apf_planner.ros.visualization import MAX_DRAWN
 from apf_planner.offline.plan_path import main as plan_path
-from ros_harness import (FAST, FrozenSubscriber, log_lines, marker_array_bytes, norm,
-                         parameter_message, ParameterClient, Probe, StampRecorder,
-                         write_params)
+from ros_harness import (FAST, first_zero_after, FrozenSubscriber, log_lines,
+                         marker_array_bytes, norm, parameter_message, ParameterClient, Probe,
+                         StampRecorder, write_params)
 from scenarios import LOCAL_MINIMUM
 
 SLOW = ['-p', 'control_rate:=20.0', '-p', 'max_speed:=1.0']
@@ -276,13 +276,16 @@ def test_a_message_of_100000_markers_is_refused_unread_and_the_loop_keeps_tickin
     node.wait_for_output(r'obstacles: 100000 markers, more than max_obstacles = 1000: message '
                          r'refused, robot stopped until a usable one arrives')
     probe.wait_state('obstacles_stale')
-    wait_ticks(probe, 20)
+    # cmd_vel and the state are two topics: a moving command sent before the stop may still
+    # be on its way when the state arrives, so the stop is the first zero, and all after it
+    stopped = first_zero_after(probe, len(probe.cmd_vel))
+    probe.spin_until(lambda: len(probe.cmd_vel) >= stopped + 20, what='20 more cmd_vel')
     gap = recorder.largest_gap(since=sent - 1.0)
     print(f'largest odom gap while 10^5 markers arrived: {gap:.3f} s')
     assert gap < 0.5
     assert len([line for line in log_lines(node.output(), 'WARN')
                 if 'more than max_obstacles' in line]) == 1
-    assert norm(probe.cmd_vel[-1]) == 0.0
+    assert all(norm(t) == 0.0 for t in probe.cmd_vel[stopped:])
 
 
 def test_after_a_refused_huge_message_a_usable_one_resumes_the_plan(start_node):

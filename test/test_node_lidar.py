@@ -22,7 +22,7 @@ from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker
 
 from apf_planner.sim.scan_simulation import box_edges, room_edges, simulate_scan
-from ros_harness import NodeProcess, norm, Probe, write_params
+from ros_harness import first_zero_after, NodeProcess, norm, Probe, write_params
 
 ROBOT_RADIUS = 0.2
 ROOM = 5.0  # the walls of [-5, 5]^2 reach into the workspace disk of radius 6
@@ -217,7 +217,7 @@ def test_a_scan_of_a_million_beams_is_refused_undecoded_and_the_node_keeps_ticki
         probe.spin_until(lambda: 'more than 804096 (at most 100000 beams): refused before '
                          'decoding, scan unused' in node.output(), what='the size warning')
         probe.wait_state('obstacles_stale', timeout=5.0)
-        ticks = len(probe.cmd_vel)
+        ticks = first_zero_after(probe, len(probe.cmd_vel))  # cmd_vel may trail the state
         probe.spin_until(lambda: len(probe.cmd_vel) >= ticks + 20, what='20 more cmd_vel')
         assert all(norm(t) == 0.0 for t in probe.cmd_vel[ticks:])
         assert node.process.poll() is None and 'Traceback' not in node.output()
