@@ -27,33 +27,12 @@ Each ``step(pose)``:
    or of a later point, or beyond it towards the next; a robot that passes no
    planned point for LAG_SECONDS, and for the time patience_steps steps take at max_speed,
    is stuck (times and distances, so that the tracking does not depend on the rate);
-5. the safety check (static): a real base holds a command until the next one arrives, which
-   may come late (up to hold - 1 periods) or be lost (the base then holds this one, at most
-   hold = safety.command_hold_periods periods after it was sent), and the pose the command
-   is planned from (odometry) is already ``age`` seconds old (the node passes it; a
-   simulated robot's is 0).  So the check covers the horizon T = hold x period + age from
-   the pose, against the real free space (world/free_space.py), for the motions that the
-   base may really drive (plant.sweep: the unicycle's arc, not the holonomic direction):
-   this command over T; and, for each command sent lately that the base may still drive
-   while this one is on its way (the lead: at most T / period of them), the lead over a
-   lag L (the age, or the age plus a late arrival's hold - 1 periods), then this command
-   over T - L.  Points along those motions, at most m apart (at most MAX_SWEEP_POINTS a
-   motion, then farther: m grows to half their spacing), must all have a clearance (robot
-   radius included) above the margin m = safety.margin x min(1, |v| / max_speed): the
-   clearance is 1-Lipschitz, so the swept motions keep more than m / 2 > 0 between the
-   points.  The margin covers what the motions leave out (odometry noise, a lag driven by
-   two leads in turn); it shrinks with the speed (a slow robot's motions are nearly
-   exact), so that a robot that was shortened may still creep up to a plan that hugs an
-   obstacle (the navigation function's descent at a large k), instead of stopping short
-   of it.  A pose whose clearance exceeds the margin plus the fastest motion's length
-   skips the points.  A command that fails is halved in translation (up to
-   MAX_STEP_HALVINGS times, as the planner's own step) and finally dropped; turning in
-   place is always allowed.  A robot that is already within the margin (in contact, or
-   brought closer by what the margin covers) may only move to a larger clearance, never
-   closer on the way, by this command's motion alone (the leads are already driven).
-   safety.margin 0 checks the end points alone: with 1 hold period, the paper's
-   one-period end-point check (the paper_*.yaml files), which the holonomic planner's own
-   safe step already makes in plan_path's world (the check is skipped there).  A
+5. the safety check (static; robot/static_safety.py): the command, and the recent ones a
+   real base may still drive, are checked along their swept motion over the horizon
+   T = safety.command_hold_periods x period + the pose's age against the real free
+   space, with the margin safety.margin x min(1, |v| / max_speed); a command that
+   fails is halved in translation (up to MAX_STEP_HALVINGS times) and finally dropped,
+   turning in place always allowed.  A
    holonomic command that the check shortened re-anchors the plan at the robot (the
    anchor rule): the planner goes on from where the robot really is, and its trap
    detector sees it held.
@@ -80,7 +59,6 @@ world's own (grid_world.real_free_space).
 
 from __future__ import annotations
 
-import collections
 from dataclasses import dataclass
 import math
 from typing import Optional
@@ -91,10 +69,11 @@ from ..config.numbers import number, point as point_text
 from .drive import make_drive
 from .head import PlanHead, point_along
 from . import moving_safety
-from .plant import BodyTwist, Pose2D, predict, STOP, sweep
+from .plant import BodyTwist, Pose2D, predict, STOP
+from .static_safety import StaticCheck
 from ..config.enums import Kinematics, State
 from ..config.planner_config import PlannerConfig
-from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS, SAFE_MARGIN
+from ..planner.hybrid import HybridPlanner, MAX_STEP_HALVINGS
 from ..world.free_space import FreeSpace
 from ..world.grid_world import real_free_space
 from ..world.moving import MovingObstacles
@@ -117,14 +96,6 @@ HOLONOMIC_CATCH_PERIODS = 0.5
 LAG_SECONDS = 20.0
 #: Differential drive: planned points tried as the pursuit target, farthest first.
 PURSUIT_CANDIDATES = 8
-#: The static safety check's points along the swept motion are at most safety.margin apart
-#: (so that the margin also covers the clearance between two points), and at most this many
-#: (a bound on the work of one check: 128 points cover 2.5 m at the default 0.02 m).
-MAX_SWEEP_POINTS = 128
-#: Commands kept for the check's lead motions (rule 5): the leads are the last
-#: T / period commands sent, at most this many (2 hold periods and 6 periods of odometry
-#: age; older leads of a staler pose are left to the margin).
-SENT_KEPT = 8
 
 
 @dataclass(frozen=True)
@@ -166,8 +137,7 @@ class Rollout:
         self.length = 0.0
         self._max_points = max_path_points
         self._twist = STOP
-        #: The commands sent lately (newest last): a real base may still drive one of them.
-        self._sent: collections.deque = collections.deque(maxlen=SENT_KEPT)
+        self.static_check = StaticCheck()  # rule 5, and the commands sent lately
         self._lag = 0
         self.ticks = 0
         self.steps = 0  # commands sent (ticks that did not end the plan)
@@ -214,12 +184,10 @@ class Rollout:
         # The holonomic planner's own safe step already checks its world over one period: with
         # the paper's one-period end-point check and no other real shapes (plan_path) the
         # second check is skipped; the unicycle's arcs and longer horizons are always checked.
-        self._guarded = (free_space is not None or self._differential
-                         or config.safety_command_hold_periods > 1.0
-                         or config.safety_margin > 0.0)
+        self.static_check.configure(
+            config, self.free_space, free_space is not None or self._differential
+            or config.safety_command_hold_periods > 1.0 or config.safety_margin > 0.0)
         self._period = config.period
-        self._hold = config.safety_command_hold_periods * config.period
-        self._margin = config.safety_margin
         self._age = 0.0
         unit = max(config.step_length, config.drive_step)
         if self._differential:
@@ -242,7 +210,7 @@ class Rollout:
     def hold(self) -> None:
         """Start the next command from rest (the robot was stopped from outside)."""
         self._twist = STOP
-        self._sent.append(STOP)
+        self.static_check.record(STOP)
 
     def wait(self, pose: Pose2D) -> BodyTwist:
         """
@@ -257,7 +225,7 @@ class Rollout:
         if twist.linear_x != 0.0 or twist.linear_y != 0.0:
             self.head.anchor()
         self._twist = twist
-        self._sent.append(twist)
+        self.static_check.record(twist)
         return twist
 
     def restart(self) -> None:
@@ -330,7 +298,7 @@ class Rollout:
     def _command(self, twist: BodyTwist, event: Optional[str]) -> Tick:
         """Send ``twist`` (already checked by the safety check)."""
         self._twist = twist
-        self._sent.append(twist)
+        self.static_check.record(twist)
         self.steps += 1
         return Tick(twist, self.state, event)
 
@@ -338,12 +306,12 @@ class Rollout:
         """End the plan: stop at once."""
         self.state = state
         self._twist = STOP
-        self._sent.append(STOP)
+        self.static_check.record(STOP)
         return Tick(STOP, state, event)
 
     def _guard(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
         """Apply the safety checks: the static one (5), then the predictive one (6) if set."""
-        twist = self._guard_static(pose, twist)
+        twist = self.static_check.guard(pose, twist, self._age)
         if self.moving is None:
             return twist
         return self._guard_moving(pose, twist)
@@ -378,83 +346,6 @@ class Rollout:
         wx, wy = float(velocity[0]), float(velocity[1])
         return BodyTwist(cos_yaw * wx + sin_yaw * wy, -sin_yaw * wx + cos_yaw * wy,
                          twist.angular_z)
-
-    def _guard_static(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
-        """Shorten the command until its motions over the horizon are clear (check 5)."""
-        vx, vy, w = twist.linear_x, twist.linear_y, twist.angular_z
-        if (vx == 0.0 and vy == 0.0) or not self._guarded:
-            return twist
-        horizon = self._hold + self._age
-        leads = self._leads()
-        fastest = max([math.hypot(vx, vy)]
-                      + [math.hypot(u.linear_x, u.linear_y) for u in leads])
-        here = self.free_space.clearance(pose.x, pose.y)
-        if here > self._margin + SAFE_MARGIN * fastest * horizon:
-            return twist
-        for _ in range(MAX_STEP_HALVINGS + 1):
-            if self._swept_clear(pose, twist, leads, here):
-                return twist
-            vx, vy = 0.5 * vx, 0.5 * vy
-            twist = BodyTwist(vx, vy, w)
-        return BodyTwist(0.0, 0.0, w)
-
-    def _leads(self) -> list:
-        """Return the recent commands that a base may still drive during the lag (rule 5)."""
-        count = int(math.ceil((self._hold + self._age) / self._period))
-        leads = []
-        for command in list(self._sent)[-count:]:
-            moving = command.linear_x != 0.0 or command.linear_y != 0.0
-            if moving and command not in leads:
-                leads.append(command)
-        return leads
-
-    def _swept_clear(self, pose: Pose2D, twist: BodyTwist, leads: list,
-                     here: float) -> bool:
-        """
-        Return whether ``twist``'s motions over the horizon from ``pose`` pass (rule 5).
-
-        The motions: the command from the pose over T; and for each lead command u (sent
-        lately, which the base may still drive until this command arrives) and each lag L
-        (the odometry's age a, or a plus a late arrival's (hold - 1) periods): u for L, then
-        this command for T - L.
-        """
-        speed = math.hypot(twist.linear_x, twist.linear_y)
-        horizon = self._hold + self._age
-        margin = self._margin * min(1.0, speed / self.config.max_speed)
-        paths = [(None, 0.0)]
-        if here > margin:  # within the margin already: only this command's motion counts
-            late = self._hold - self._period
-            paths += [(lead, lag) for lead in leads if lead != twist
-                      for lag in sorted({self._age, self._age + late}) if lag > 0.0]
-        points = []
-        for lead, lag in paths:
-            start = pose
-            if lead is not None:
-                length = math.hypot(lead.linear_x, lead.linear_y) * lag
-                points.append(self._sweep_points(pose, lead, lag, length, margin))
-                start = predict(pose, lead, lag)
-            points.append(self._sweep_points(start, twist, horizon - lag,
-                                             speed * (horizon - lag), margin))
-        spacing = max(spacing for _, spacing in points)
-        points = np.concatenate([chunk for chunk, _ in points])
-        batch = getattr(self.free_space, 'clearances', None)
-        clearances = batch(points) if batch is not None else np.array(
-            [self.free_space.clearance(x, y) for x, y in points])
-        if here > margin:
-            return bool(clearances.min() > max(margin, 0.5 * spacing) if margin > 0.0
-                        else clearances.min() > 0.0)
-        # within the margin already: only to a larger clearance, never closer on the way
-        return bool(clearances.min() >= here and clearances[-1] > here)
-
-    @staticmethod
-    def _sweep_points(pose: Pose2D, twist: BodyTwist, duration: float, length: float,
-                      margin: float) -> tuple:
-        """Return (the points along the motion, at most ``margin`` apart, their spacing)."""
-        if margin > 0.0:
-            gaps = min(MAX_SWEEP_POINTS, max(1, math.ceil(length / margin)))
-        else:
-            gaps = 1  # the end point alone
-        return sweep(pose, twist, duration, gaps + 1)[1:], length / gaps
 
     def _record(self, pose: Pose2D) -> None:
         """Append the pose to the path when it moved; thin the older half past the bound."""
