@@ -1,7 +1,7 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
 """
-A real base (sim/real_base.py) and the safety check over its horizon (robot/static_safety.py, rule 5 of rollout.py).
+A real base (sim/real_base.py) and the safety check over its horizon (robot/static_safety.py).
 
 A base holds each command until the next arrives (late by a period, or lost: held two
 periods) and its odometry is a 50 Hz sample, late; the check covers that motion, so the body
