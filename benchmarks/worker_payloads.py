@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from apf_planner.config.table import default_values
-from apf_planner.navigation.world_model import build_planning_world, grid_planning_world
+from apf_planner.navigation.planning_builds import build_planning_world, grid_planning_world
 from apf_planner.ros.background import Background, Isolated
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.sim.grid_paths import reachable_pairs
@@ -128,7 +128,7 @@ def main(argv=None) -> None:
 
 
 def _request(config, grid, goal):
-    from apf_planner.navigation.world_model import BuildInputs
+    from apf_planner.navigation.planning_builds import BuildInputs
     from apf_planner.perception.scan_memory import ScanMemory
     return BuildInputs(config, np.zeros((0, 2)), np.zeros(0), (goal,), None, ScanMemory(),
                        None, False, (0, 0), 0, 1, grid, goal)

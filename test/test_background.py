@@ -16,7 +16,7 @@ import time
 import numpy as np
 import pytest
 
-from apf_planner.navigation.world_model import build_planning_world, grid_planning_world
+from apf_planner.navigation.planning_builds import build_planning_world, grid_planning_world
 from apf_planner.ros.background import Background, Isolated, WORKER_NICENESS, WorkerLost
 from apf_planner.ros.inputs import world_job
 from apf_planner.sim.map_worlds import rooms_and_doorways

@@ -16,7 +16,7 @@ import numpy as np
 from apf_planner.config.enums import State
 from apf_planner.config.params_file import load_params_file
 from apf_planner.navigation.navigator import Navigator
-from apf_planner.navigation.world_model import build_planning_world
+from apf_planner.navigation.planning_builds import build_planning_world
 from apf_planner.robot.plant import Pose2D
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.sim.scan_simulation import simulate_scan

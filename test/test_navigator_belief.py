@@ -21,7 +21,7 @@ from apf_planner.config.table import default_values, ParameterError
 from apf_planner.fields.grid_kernel import cached_navigation_field
 from apf_planner.navigation import scan_belief
 from apf_planner.navigation.navigator import Navigator
-from apf_planner.navigation.world_model import build_planning_world
+from apf_planner.navigation.planning_builds import build_planning_world
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.sim.grid_clearance import true_clearance
 from apf_planner.sim.grid_lidar import (LDS01_BEAMS, LDS01_RANGE_MAX, LDS01_RANGE_MIN,

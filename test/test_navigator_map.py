@@ -17,7 +17,7 @@ from apf_planner.config.enums import State
 from apf_planner.config.table import default_values
 from apf_planner.navigation.navigator import Navigator
 from apf_planner.fields.grid_kernel import has_navigation_field
-from apf_planner.navigation.world_model import build_planning_world, planning_grid
+from apf_planner.navigation.planning_builds import build_planning_world, planning_grid
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.config.table import ParameterError
 from apf_planner.sim.grid_clearance import true_clearance

@@ -208,7 +208,7 @@ class Navigator:
         """
         Return the snapshot of a planning world asked for by the background rule, or None.
 
-        The caller builds it (world_model.build_planning_world, in any thread) and gives the
+        The caller builds it (planning_builds.build_planning_world, in any thread) and gives the
         result to install_build.
         """
         if self._wanted is None:

@@ -5,7 +5,7 @@ The node's background worker: the costly input jobs run beside the control loop.
 
 The background rule (navigation/navigator.py): converting a scan (navigation/
 scan_placement.convert_scan) and building a planning world with a scan in it
-(navigation/world_model.build_planning_world) cost tens of milliseconds for a dense, noisy
+(navigation/planning_builds.build_planning_world) cost tens of milliseconds for a dense, noisy
 scan; on the control tick they would stretch the gap between commands, which a real base
 keeps driving.  The tick hands each job here as a function of a snapshot and takes the
 result on a later tick; it never waits.

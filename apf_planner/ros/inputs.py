@@ -19,10 +19,10 @@ space (the safety check's) is the newest scan's as soon as the scan is converted
 
 The process rule (background.py): a map's decoding (its GridFreeSpace: a distance
 transform) and a grid planning world's build (its GridWorld and the goal's field:
-world_model.grid_planning_world) run in the worker process, so that scipy never holds the
+planning_builds.grid_planning_world) run in the worker process, so that scipy never holds the
 control loop's interpreter; what is cheap stays in the thread: a scan's conversion, a sphere
 world's build, and a grid build's planning grid (the map with the circles), which the
-same-grid rule (world_model.py) compares with the world in use before any field is computed.
+same-grid rule (planning_builds.py) compares with the world in use before any field is computed.
 A failed job (or a worker process that died) is reported; the last map and world stay.
 """
 
@@ -42,8 +42,9 @@ from .background import Background, Isolated
 from .conversions import MessageError
 from .marker_obstacles import obstacles_from_serialized
 from ..navigation.scan_placement import convert_scan, scan_beams, ScanJob
-from ..navigation.world_model import (build_planning_world, BuildInputs, grid_built,
-                                      grid_planning_world, planning_grid, reused_grid_world)
+from ..navigation.planning_builds import (build_planning_world, BuildInputs, grid_built,
+                                          grid_planning_world, planning_grid,
+                                          reused_grid_world)
 
 #: The background worker's kinds of job, the first served first (background.py).
 SCAN_JOB, MAP_JOB, WORLD_JOB = 'scan', 'map', 'world'
