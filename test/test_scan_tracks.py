@@ -137,3 +137,54 @@ def test_with_tracking_scan_off_the_scan_is_static():
     for i in range(10):
         scan(nav, i * PERIOD, [(-2.0 + 1.0 * i * PERIOD, 1.0, 0.3)], seed=i)
     assert nav.scan_tracks is None and nav.moving(0.9) is None
+
+
+def test_two_people_side_by_side_are_split_at_their_junction_and_both_tracked():
+    # 0.05 m apart, closer than the cluster tolerance: one scan object of two arcs
+    people = [(2.0, 0.33, 0.3), (2.0, -0.32, 0.3)]
+    centers, radii = compact(people)
+    assert len(radii) == 2  # without the junction rule: none (the pair is not round)
+    for person in people:
+        assert np.min(np.hypot(*(centers - person[:2]).T)) < 0.05
+    # one round object's outline has no junction: still one detection, at its centre
+    centers, radii = compact([(2.0, 0.0, 0.3)])
+    assert len(radii) == 1
+    # nor do the inside of a room's corner and a wall make round parts
+    pose = (0.0, 0.0, 0.0)
+    ranges = simulate_scan(pose, (), [(-2.0, 2.4, 2.0, 2.6)], 3.0, BEAMS, 0.1, 12.0,
+                           noise=0.01, seed=3)
+    obstacles = scan_to_obstacles(ranges, -math.pi, 2 * math.pi / BEAMS, 0.1, 12.0, pose,
+                                  (0.0, 0.0), 6.0, 0.2, 0.3)
+    assert len(compact_objects(obstacles, pose[:2])[1]) == 0
+
+
+def test_a_person_walking_at_0_6_m_s_is_reported_moving():
+    # at 10 Hz with the scan's centre noise, the markers' 99.99 % test reports motion only
+    # from about 0.73 m/s: people slowing down in a crowd were static to the planner
+    nav = navigator(start=[-3.5, -2.0])
+    for i in range(20):
+        now = i * PERIOD
+        scan(nav, now, [(-2.0 + 0.6 * now, 1.0, 0.3)], seed=i)
+    moving = nav.moving(19 * PERIOD)
+    assert moving is not None and len(moving) == 1
+    np.testing.assert_allclose(moving.velocities[0], (0.6, 0.0), atol=0.15)
+
+
+def test_a_moving_track_is_not_written_into_the_lidar_belief():
+    # the mover rule: a person crossing in front of a lidar-only robot leaves no wall behind
+    nav = navigator(start=[-3.5, -2.0], goal=[3.5, -2.0],
+                    **{'navigation.function': 'grid'})
+    person = None
+    for i in range(25):
+        now = i * PERIOD
+        person = (-2.0 + 1.0 * now, 0.0, 0.3)
+        scan(nav, now, [person], seed=i)
+        nav.tick(now)
+    assert nav.moving(24 * PERIOD) is not None
+    belief = nav.model.belief
+    # the cells about the person's newest place: its newest scans' hits, left out
+    ys, xs = np.mgrid[0:belief.shape[0], 0:belief.shape[1]]
+    centres = np.column_stack([xs.ravel(), ys.ravel()]) * belief.resolution \
+        + np.asarray(belief.origin) + 0.5 * belief.resolution
+    near = np.hypot(*(centres - person[:2]).T) < person[2] + 0.15
+    assert near.any() and not np.any(belief.data.ravel()[near] >= 50)

@@ -325,6 +325,8 @@ class Navigator:
             self.scan_tracks.update(scan, beams[0], now if time is None else time)
         self.model.set_scan(scan, beams)
         if lidar is not None:
+            if self.scan_tracks is not None:  # the mover rule (tracks.py)
+                lidar = self.scan_tracks.without_movers(lidar, now if time is None else time)
             self.model.add_scan(lidar)
         self._rebuild()
 

@@ -47,10 +47,12 @@ time by the stamp rule); the expiry rule is the tracker's max_gap_s.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Optional, Sequence
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..perception.fitting import object_circles
 from ..perception.scan_obstacles import ScanObstacles
@@ -73,8 +75,23 @@ MIN_TRACKED_POINTS = 7
 #: rule bounds it: a fit passes only with a residual within FIT_TOLERANCE, and the fitted
 #: centre of a 0.25 m pillar at 1-3.5 m then varies by at most 0.021 m (range noise 0.01:
 #: 0.008, 0.02: 0.016, 0.03: 0.021, 200 scans each; noisier fits are not round).  At 10 Hz
-#: the tracker then reports motion from about 0.7-0.9 m/s on (rule 6); slower stays static.
+#: the tracker then reports motion from about 0.5 m/s on (SCAN_VELOCITY_CHI2); slower stays
+#: static.
 SCAN_POSITION_NOISE = 0.02
+#: The scan tracks' significance test (the tracker's rule 6): chi-square (2 dof) at 99 %, not
+#: the markers' 99.99 %: a scan track is additive (its obstacle stays where the scan saw it),
+#: so a false motion only adds a prediction, while a real one missed leaves a person static;
+#: at 10 Hz and SCAN_POSITION_NOISE people are then reported moving from about 0.5 m/s (at
+#: 99.99 %: 0.73 m/s, so that people slowing down in a crowd were static to the planner).
+SCAN_VELOCITY_CHI2 = 9.21
+#: m: the junction rule splits an object where its outline lies this much farther than its
+#: nearest point on each side: five times a lidar's range noise (0.01 m), a tenth of the gap
+#: in depth between two people side by side (about their radius).
+JUNCTION_DEPTH = 0.05
+#: m: the mover rule leaves out of the lidar belief the returns within a moving track's
+#: radius plus this: the fitted centre's spread (SCAN_POSITION_NOISE, about 3 sigma at 5
+#: points) and the range noise, so that no return of the person is written in as a wall.
+MOVER_MARGIN = 0.1
 #: m: the round rule's fit, at scan_to_obstacles' defaults (its min_radius, fit_tolerance).
 MIN_RADIUS, FIT_TOLERANCE = 0.05, 0.03
 
@@ -193,6 +210,14 @@ def compact_objects(scan: ScanObstacles, sensor: Sequence[float]) -> tuple:
     a single return sliding along a wall are not round, so they are never tracked: their
     centres move as the robot does, not as an obstacle; nor is an object of few points,
     whose fit jumps by centimetres when a beam more or less hits it.
+
+    The junction rule: an object that is not round is split where its outline, seen from
+    the sensor, has a junction (junctions: a point farther than the nearest point on each
+    side of it by JUNCTION_DEPTH), and each part is judged by the round rule.  Two people
+    walking side by side, closer than the object rule's cluster tolerance, are one object
+    of two arcs; the outline of one round object (its range over the beams falls to its
+    nearest point and rises again) has no junction, nor a wall's or a box's outside.  A
+    split only adds detections (tracks are additive), so it can never hide an obstacle.
     """
     labels, points = scan.labels, scan.points
     if not labels.size:
@@ -200,15 +225,60 @@ def compact_objects(scan: ScanObstacles, sensor: Sequence[float]) -> tuple:
     if np.any(np.diff(labels) < 0):  # scan_obstacles gives them in object order
         order = np.argsort(labels, kind='stable')
         labels, points = labels[order], points[order]
+    sensor = np.asarray(sensor, dtype=float)
     counts = np.bincount(labels)
     counts = counts[counts > 0]
+    centers, radii, round_ = _round_fits(points, counts, sensor)
+    keep = round_ & (counts >= MIN_TRACKED_POINTS)
+    split = ~round_ & (counts >= 2 * MIN_TRACKED_POINTS + 1)
+    if not split.any():
+        return centers[keep], radii[keep]
+    parts = _junction_parts(points, counts, split, sensor)
+    part_points = points[parts[0]] if parts[0].size else np.zeros((0, 2))
+    if not parts[1].size:
+        return centers[keep], radii[keep]
+    more_centers, more_radii, more_round = _round_fits(part_points, parts[1], sensor)
+    more = more_round & (parts[1] >= MIN_TRACKED_POINTS)
+    return (np.concatenate([centers[keep], more_centers[more]]),
+            np.concatenate([radii[keep], more_radii[more]]))
+
+
+def _round_fits(points: np.ndarray, counts: np.ndarray, sensor: np.ndarray) -> tuple:
+    """Return object_circles' (centres, radii, round) of consecutive groups of ``counts``."""
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
     owner = np.repeat(np.arange(counts.size), counts)
-    centers, radii, round_ = object_circles(points[:, 0], points[:, 1], starts, counts, owner,
-                                            np.asarray(sensor, dtype=float), MIN_RADIUS,
-                                            MAX_TRACKED_RADIUS, FIT_TOLERANCE)
-    keep = round_ & (counts >= MIN_TRACKED_POINTS)
-    return centers[keep], radii[keep]
+    return object_circles(points[:, 0], points[:, 1], starts, counts, owner, sensor,
+                          MIN_RADIUS, MAX_TRACKED_RADIUS, FIT_TOLERANCE)
+
+
+def _junction_parts(points: np.ndarray, counts: np.ndarray, split: np.ndarray,
+                    sensor: np.ndarray) -> tuple:
+    """
+    Return (point indices, part sizes) of the parts of the ``split`` objects (junction rule).
+
+    Vectorised over every object at once: the nearest range on each side of a point within
+    its object is a segmented running minimum (each object's ranges lowered by a step larger
+    than any range, so that a minimum never runs on into the next object).  A junction
+    point belongs to no part.
+    """
+    owner = np.repeat(np.arange(counts.size), counts)
+    chosen = split[owner]
+    index = np.flatnonzero(chosen)
+    group = owner[index]
+    ranges = np.hypot(*(points[index] - sensor).T)
+    step = 2.0 * float(ranges.max()) + 1.0
+    rank = np.cumsum(np.r_[0, np.diff(group) != 0])  # 0, 1, ... per chosen object
+    left = np.minimum.accumulate(ranges - step * rank) + step * rank
+    back = rank[::-1]  # reversed, the last object first: its ranks must grow
+    back = back.max() - back
+    right = (np.minimum.accumulate(ranges[::-1] - step * back) + step * back)[::-1]
+    junction = ranges - np.maximum(left, right) >= JUNCTION_DEPTH
+    kept = index[~junction]
+    # a new part starts at an object's first kept point and after every junction
+    starts_object = np.r_[True, np.diff(group[~junction]) != 0]
+    after_junction = np.r_[False, np.diff(np.cumsum(junction)[~junction]) != 0]
+    part = np.cumsum(starts_object | after_junction) - 1
+    return kept, np.bincount(part) if part.size else np.zeros(0, dtype=np.int64)
 
 
 class ScanTracks:
@@ -216,7 +286,8 @@ class ScanTracks:
 
     def __init__(self, config: Optional[TrackerConfig] = None) -> None:
         """Start with no track."""
-        self.config = config or TrackerConfig(measurement_sigma=SCAN_POSITION_NOISE)
+        self.config = config or TrackerConfig(measurement_sigma=SCAN_POSITION_NOISE,
+                                              velocity_chi2=SCAN_VELOCITY_CHI2)
         self.forget()
 
     def forget(self) -> None:
@@ -241,6 +312,41 @@ class ScanTracks:
         self._moving = (tracks.positions[moving], tracks.velocities[moving],
                         tracks.radii[moving], tracks.stamps[moving])
         self._predicted = (-math.inf, None)
+
+    def without_movers(self, beams, time: float):
+        """
+        Return the scan's beams (scan_belief.ScanBeams) less the hits on moving tracks.
+
+        The mover rule: a beam whose return lies within a moving track's disc (its radius
+        plus MOVER_MARGIN, at its last hit: this scan's, at ``time``) is left out of the lidar
+        belief (its range NaN: the beam neither clears nor marks a cell), so that a person
+        walking past is not written in as a wall behind it: the belief's field would route
+        round where the crowd was and the blocked rule recompute it scan after scan.  The
+        person stays in the safety check (the scan's shapes) and in the predictive check
+        (its track); its cells from before its track was confirmed are cleared by the
+        beams that later see through them.  Without a moving track: ``beams`` itself.
+        """
+        centers, _, radii, stamps = self._moving
+        fresh = np.abs(stamps - time) <= self.config.min_dt
+        if not fresh.any():
+            return beams
+        x, y, yaw = beams.sensor
+        ranges = np.asarray(beams.ranges, dtype=float)
+        with np.errstate(invalid='ignore'):
+            hit = (ranges >= beams.range_min) & (ranges < beams.range_max)
+        index = np.flatnonzero(hit)
+        if not index.size:
+            return beams
+        angles = np.asarray(beams.angles, dtype=float)[index] + yaw
+        points = np.column_stack([x + ranges[index] * np.cos(angles),
+                                  y + ranges[index] * np.sin(angles)])
+        near = cKDTree(points).query_ball_point(centers[fresh], radii[fresh] + MOVER_MARGIN)
+        movers = np.unique(np.concatenate([np.asarray(n, dtype=np.int64) for n in near]))
+        if not movers.size:
+            return beams
+        ranges = ranges.copy()
+        ranges[index[movers]] = np.nan
+        return dataclasses.replace(beams, ranges=ranges)
 
     def moving(self, now: float) -> Optional[MovingObstacles]:
         """
