@@ -85,9 +85,11 @@ SCAN_POSITION_NOISE = 0.02
 #: 99.99 %: 0.73 m/s, so that people slowing down in a crowd were static to the planner).
 SCAN_VELOCITY_CHI2 = 9.21
 #: m: the junction rule splits an object where its outline lies this much farther than its
-#: nearest point on each side: five times a lidar's range noise (0.01 m), a tenth of the gap
-#: in depth between two people side by side (about their radius).
-JUNCTION_DEPTH = 0.05
+#: nearest point on each side: half a person's radius (two people side by side meet about a
+#: radius, 0.3 m, behind their nearest points), thrice the shallow junctions of a U's walls
+#: and corner pieces, whose small corner fits moved as the robot did (0.05 m gave phantom
+#: motion of 0.6-0.8 m/s in the U traps of benchmarks/pockets.py).
+JUNCTION_DEPTH = 0.15
 #: m: the mover rule leaves out of the lidar belief the returns within a moving track's
 #: radius plus this: the fitted centre's spread (SCAN_POSITION_NOISE, about 3 sigma at 5
 #: points) and the range noise, so that no return of the person is written in as a wall.
@@ -213,11 +215,15 @@ def compact_objects(scan: ScanObstacles, sensor: Sequence[float]) -> tuple:
 
     The junction rule: an object that is not round is split where its outline, seen from
     the sensor, has a junction (junctions: a point farther than the nearest point on each
-    side of it by JUNCTION_DEPTH), and each part is judged by the round rule.  Two people
-    walking side by side, closer than the object rule's cluster tolerance, are one object
-    of two arcs; the outline of one round object (its range over the beams falls to its
-    nearest point and rises again) has no junction, nor a wall's or a box's outside.  A
-    split only adds detections (tracks are additive), so it can never hide an obstacle.
+    side of it by JUNCTION_DEPTH), and its parts are tracked when every part of at least
+    MIN_TRACKED_POINTS points is round.  Two people walking side by side, closer than the
+    object rule's cluster tolerance, are one object of two arcs; the outline of one round
+    object (its range over the beams falls to its nearest point and rises again) has no
+    junction, nor a wall's or a box's outside; the inside of a U or a room has, at its
+    corners, but its parts are walls, which are not round (a short piece at a corner may
+    fit a small circle that moves as the robot does: so a part is taken only with all its
+    object's).  A split only adds detections (tracks are additive): it never hides an
+    obstacle.
     """
     labels, points = scan.labels, scan.points
     if not labels.size:
@@ -233,12 +239,14 @@ def compact_objects(scan: ScanObstacles, sensor: Sequence[float]) -> tuple:
     split = ~round_ & (counts >= 2 * MIN_TRACKED_POINTS + 1)
     if not split.any():
         return centers[keep], radii[keep]
-    parts = _junction_parts(points, counts, split, sensor)
-    part_points = points[parts[0]] if parts[0].size else np.zeros((0, 2))
-    if not parts[1].size:
+    kept, sizes, objects = _junction_parts(points, counts, split, sensor)
+    if not sizes.size:
         return centers[keep], radii[keep]
-    more_centers, more_radii, more_round = _round_fits(part_points, parts[1], sensor)
-    more = more_round & (parts[1] >= MIN_TRACKED_POINTS)
+    more_centers, more_radii, more_round = _round_fits(points[kept], sizes, sensor)
+    whole = sizes >= MIN_TRACKED_POINTS
+    # every whole part of the object round, or none is taken (a wall's corner pieces)
+    flawed = np.bincount(objects[whole & ~more_round], minlength=counts.size) > 0
+    more = more_round & whole & ~flawed[objects]
     return (np.concatenate([centers[keep], more_centers[more]]),
             np.concatenate([radii[keep], more_radii[more]]))
 
@@ -254,7 +262,7 @@ def _round_fits(points: np.ndarray, counts: np.ndarray, sensor: np.ndarray) -> t
 def _junction_parts(points: np.ndarray, counts: np.ndarray, split: np.ndarray,
                     sensor: np.ndarray) -> tuple:
     """
-    Return (point indices, part sizes) of the parts of the ``split`` objects (junction rule).
+    Return (point indices, part sizes, part objects) of the ``split`` objects' parts.
 
     Vectorised over every object at once: the nearest range on each side of a point within
     its object is a segmented running minimum (each object's ranges lowered by a step larger
@@ -278,7 +286,10 @@ def _junction_parts(points: np.ndarray, counts: np.ndarray, split: np.ndarray,
     starts_object = np.r_[True, np.diff(group[~junction]) != 0]
     after_junction = np.r_[False, np.diff(np.cumsum(junction)[~junction]) != 0]
     part = np.cumsum(starts_object | after_junction) - 1
-    return kept, np.bincount(part) if part.size else np.zeros(0, dtype=np.int64)
+    if not part.size:
+        return kept, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    first = np.flatnonzero(np.r_[True, np.diff(part) != 0])
+    return kept, np.bincount(part), group[~junction][first]
 
 
 class ScanTracks:
