@@ -11,6 +11,7 @@ drives past them with a noisy lidar; a track the scans stopped seeing expires.  
 import math
 
 import numpy as np
+import pytest
 
 from apf_planner.config.enums import State
 from apf_planner.config.params_file import load_params_file
@@ -18,8 +19,9 @@ from apf_planner.navigation.navigator import Navigator
 from apf_planner.navigation.tracks import compact_objects, MAX_TRACKED_RADIUS
 from apf_planner.perception.scan_obstacles import scan_to_obstacles
 from apf_planner.ros.node_parameters import check_node_parameters
+from apf_planner.sim import u_traps
 from apf_planner.sim.scan_simulation import simulate_scan
-from scenarios import CONFIG_DIR
+from scenarios import CONFIG_DIR, DEFAULTS
 
 PERIOD = 0.1  # s: a 10 Hz lidar
 BEAMS = 360
@@ -188,3 +190,25 @@ def test_a_moving_track_is_not_written_into_the_lidar_belief():
         + np.asarray(belief.origin) + 0.5 * belief.resolution
     near = np.hypot(*(centres - person[:2]).T) < person[2] + 0.15
     assert near.any() and not np.any(belief.data.ravel()[near] >= 50)
+
+
+@pytest.mark.parametrize('k', [0, 3])
+def test_the_corner_pieces_of_a_u_never_move_while_a_real_base_drives_into_it(k):
+    # the junction rule splits the U's walls at their inner corners; a short piece about an
+    # arm's end fits a small circle that moves as the robot does: taken alone (start 0) or
+    # with a junction as shallow as 0.05 m (start 3) it was a phantom 0.55-0.65 m/s
+    # (benchmarks/pockets.py, node_u, differential, the real base's seed k)
+    case = next(c for c in u_traps.CASES if c.name == 'node_u')
+    start, goal = u_traps.starts(case)[k]
+    values = u_traps.node_values(load_params_file(str(DEFAULTS)), start, 'differential',
+                                 case.radius, held=True)
+    nav = Navigator(*check_node_parameters(values))
+    tick = nav.tick
+
+    def checked(now):
+        out = tick(now)
+        assert nav.moving(now) is None, (now, nav.pose)
+        return out
+
+    nav.tick = checked
+    assert u_traps.drive(nav, case, goal, held=k)['state'] == 'reached'
