@@ -7,6 +7,7 @@ The process rule's jobs are module-level functions (a spawned worker imports the
 they meet the test through files (the worker's pid, a release), never through timing.
 """
 
+import multiprocessing
 import os
 from pathlib import Path
 import signal
@@ -17,7 +18,8 @@ import numpy as np
 import pytest
 
 from apf_planner.navigation.world_model import build_planning_world, grid_planning_world
-from apf_planner.ros.background import Background, Isolated, WORKER_NICENESS, WorkerLost
+from apf_planner.ros.background import (Background, Isolated, Lane, WORKER_NICENESS,
+                                        WorkerLost)
 from apf_planner.ros.inputs import world_job
 from apf_planner.sim.map_worlds import rooms_and_doorways
 from test_navigator_map import centre, give_map, map_navigator
@@ -213,6 +215,94 @@ def test_stop_ends_the_worker_without_waiting_for_its_job(tmp_path):
     else:
         raise AssertionError('the worker still runs')
     assert not (tmp_path / 'done').exists()
+
+
+def lanes_background(preload=None) -> Background:
+    """A worker with the heavy lane and a 'fast' lane niced 1 (as the node's scan lane)."""
+    return Background(('scan', 'map'), lanes={'fast': Lane(1, preload)})
+
+
+def test_a_lane_never_waits_for_another_lanes_job_and_has_its_own_worker(tmp_path):
+    """The lane rule: a scan is converted while a map's build holds the heavy lane."""
+    background = lanes_background()
+    background.submit('map', Isolated(hold, str(tmp_path), 'held'))
+    heavy = int(wait_for(tmp_path / 'started'))
+    background.submit('scan', Isolated(pid_of_worker, lane='fast'))
+    fast = wait_result(background, 'scan')
+    assert fast not in (heavy, os.getpid())
+    background.submit('scan', Isolated(niceness, lane='fast'))
+    assert wait_result(background, 'scan') == min(os.nice(0) + 1, 19)  # the lane's own
+    assert background.busy('map') and background.take('map') is None  # still held
+    (tmp_path / 'release').write_text('')
+    assert wait_result(background, 'map') == 'held'
+    background.stop()
+
+
+def test_an_isolated_job_of_an_unknown_lane_is_refused():
+    background = lanes_background()
+    with pytest.raises(ValueError, match='unknown lane'):
+        background.submit('scan', Isolated(pid_of_worker, lane='slow'))
+    background.submit('map', lambda: Isolated(pid_of_worker, lane='slow'))  # a thread's rest
+    assert isinstance(wait_result(background, 'map'), ValueError)
+    background.stop()
+
+
+def new_children(before: set) -> set:
+    """Return the pids of this process's children started since ``before``, within WAIT."""
+    for _ in range(int(WAIT / 0.01)):
+        children = {child.pid for child in multiprocessing.active_children()} - before
+        if children:
+            return children
+        time.sleep(0.01)
+    return set()
+
+
+def test_a_preloading_lane_starts_its_worker_at_once_and_again_when_it_died(tmp_path):
+    before = {child.pid for child in multiprocessing.active_children()}
+    background = lanes_background(preload=('json',))
+    started = new_children(before)
+    assert len(started) == 1  # before any job: the first scan need not wait for it
+    background.submit('scan', Isolated(hold, str(tmp_path), 'never', retries=0, lane='fast'))
+    killed = int(wait_for(tmp_path / 'started'))
+    assert {killed} == started
+    os.kill(killed, signal.SIGKILL)
+    assert isinstance(wait_result(background, 'scan'), WorkerLost)
+    assert len(new_children(before | started)) == 1  # replaced before the next job
+    background.stop()
+
+
+def test_a_lane_whose_worker_died_gets_a_new_one_and_the_other_lanes_worker_goes_on(tmp_path):
+    background = lanes_background()
+    background.submit('map', Isolated(pid_of_worker))
+    heavy = wait_result(background, 'map')
+    background.submit('scan', Isolated(hold, str(tmp_path), 'never', retries=0, lane='fast'))
+    killed = int(wait_for(tmp_path / 'started'))
+    os.kill(killed, signal.SIGKILL)
+    assert isinstance(wait_result(background, 'scan'), WorkerLost)
+    background.submit('scan', Isolated(pid_of_worker, lane='fast'))
+    fast = wait_result(background, 'scan')
+    assert isinstance(fast, int) and fast not in (killed, heavy, os.getpid())
+    background.submit('map', Isolated(pid_of_worker))
+    assert wait_result(background, 'map') == heavy
+    background.stop()
+
+
+def test_stop_ends_every_lanes_worker_without_waiting_for_their_jobs(tmp_path):
+    background = lanes_background()
+    (tmp_path / 'heavy').mkdir()
+    (tmp_path / 'fast').mkdir()
+    background.submit('map', Isolated(hold, str(tmp_path / 'heavy'), 'late'))
+    background.submit('scan', Isolated(hold, str(tmp_path / 'fast'), 'late', lane='fast'))
+    workers = [int(wait_for(tmp_path / lane / 'started')) for lane in ('heavy', 'fast')]
+    background.stop()  # returns although both jobs wait for their release
+    for worker in workers:
+        for _ in range(int(WAIT / 0.01)):
+            if ended(worker):
+                break
+            time.sleep(0.01)
+        else:
+            raise AssertionError(f'worker {worker} still runs')
+    assert not any((tmp_path / lane / 'done').exists() for lane in ('heavy', 'fast'))
 
 
 def test_a_grid_world_built_in_the_worker_process_equals_the_one_built_here():

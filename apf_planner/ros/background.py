@@ -16,22 +16,29 @@ waits for ``take``.  A job that raises gives the exception as its result (the ca
 so; a scan that fails goes stale like a lidar that stops).  ``stop`` never waits: a job
 under way finishes in its daemon thread and its result is dropped.
 
-The process rule.  The thread shares the interpreter with the control loop, and scipy's C
-code (a map's distance transform, its field's Dijkstra: seconds on a large map) holds the
-interpreter lock while it runs: the tick would wait behind it.  So a heavy job is an
-``Isolated`` (a function and its arguments, picklable: arrays and small dataclasses), run in
-one worker process of its own interpreter (ProcessPoolExecutor, max_workers 1, started with
-``spawn``: a fresh interpreter, never a fork of a process with DDS threads; niced, so that a
-busy machine runs the control loop first); a thread job
-may also end by returning an Isolated, its heavy rest (it then runs as that kind's job).
-The thread only dispatches it and goes on with the other kinds; one isolated job is in
-flight at a time (the others wait in their slots, the newest of each kind), so at most one
-job's inputs and one result are in transit, and its result (``then`` of it, if given, in
-this process) is the kind's result.  A worker that dies under a job (killed, out of memory:
-BrokenProcessPool) is replaced by a new one at the next isolated job; the job's result is a
-WorkerLost error (the caller reports it) and the job runs once more (``retries``), unless a
-newer one of its kind waits.  ``stop`` cancels the waiting jobs and ends the worker process
-(terminate), without waiting for it.
+The process rule.  The thread shares the interpreter with the control loop, and numpy's and
+scipy's C code (a dense scan's conversion, a map's distance transform, its field's Dijkstra:
+milliseconds to seconds) holds the interpreter lock while it runs: the tick would wait
+behind it.  So a heavy job is an ``Isolated`` (a function and its arguments, picklable:
+arrays, bytes and small dataclasses), run in a worker process of its own interpreter
+(ProcessPoolExecutor, max_workers 1, started with ``spawn``: a fresh interpreter, never a
+fork of a process with DDS threads; niced, so that a busy machine runs the control loop
+first); a thread job may also end by returning an Isolated, its heavy rest (it then runs as
+that kind's job).  The thread only dispatches it and goes on with the other kinds.
+
+The lane rule.  Every Isolated names its *lane*, one worker process each (``Lane``: its
+niceness and the modules it imports): a lane has one isolated job in flight at a time (the
+others wait in their slots, the newest of each kind), so at most one job's inputs and one
+result per lane are in transit, and its result (``then`` of it, if given, in this process) is
+the kind's result.  Lanes never wait for each other: the scans' lane (ros/inputs.py) converts
+the newest scan while the map lane builds a field for seconds, so that the real free space is
+always the newest scan's.  A lane given modules to preload starts its worker at once (its
+first job does not wait for a fresh interpreter).  A worker that dies under a job (killed,
+out of memory: BrokenProcessPool) is replaced by a new one at its lane's next isolated job
+(at once if the lane preloads); the job's result is a WorkerLost error (the caller reports
+it) and the job runs once more (``retries``), unless a newer one of its kind waits.  The other
+lanes' workers go on.  ``stop`` cancels the waiting jobs and ends every worker process
+(terminate), without waiting for any.
 
 main.py sets the interpreter's switch interval (SWITCH_INTERVAL) so that the timer's thread
 gets the interpreter from this thread within a millisecond.
@@ -41,6 +48,7 @@ from __future__ import annotations
 
 from concurrent.futures import CancelledError, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
 import functools
 import importlib
 import multiprocessing
@@ -57,6 +65,8 @@ START_METHOD = 'spawn'
 #: The worker process's niceness (added to the node's): on a machine whose cores are all
 #: busy the scheduler runs the control loop's process before the heavy builds.
 WORKER_NICENESS = 5
+#: The lane of an Isolated that names none: the heavy builds (maps, fields, beliefs).
+HEAVY_LANE = 'heavy'
 #: An isolated job whose worker died runs this many times more (a worker killed once by the
 #: system); a job that kills every worker it runs on fails for good after that.
 RETRIES = 1
@@ -67,44 +77,63 @@ class WorkerLost(RuntimeError):
 
 
 class Isolated:
-    """A job for the worker process: ``function(*args)`` there, ``then(result)`` here."""
+    """A job for a worker process: ``function(*args)`` there, ``then(result)`` here."""
 
     def __init__(self, function: Callable, *args, then: Optional[Callable] = None,
-                 retries: int = RETRIES) -> None:
+                 retries: int = RETRIES, lane: str = HEAVY_LANE) -> None:
         """Keep the job; ``function`` and ``args`` must be picklable (module-level)."""
         self.function, self.args, self.then, self.retries = function, args, then, retries
+        self.lane = lane
 
 
-def _prepare_worker(modules: Tuple[str, ...]) -> None:
+@dataclass(frozen=True)
+class Lane:
+    """One worker process (the lane rule): its niceness, and what it imports at once."""
+
+    niceness: int = WORKER_NICENESS
+    #: The modules imported when the worker starts; None: no preload, the worker starts at
+    #: the lane's first job (else at once, and again at once after a worker died).
+    preload: Optional[Tuple[str, ...]] = None
+
+
+def _prepare_worker(modules: Tuple[str, ...], niceness: int = WORKER_NICENESS) -> None:
     """Start a worker: niced, Ctrl-C the node's (which ends the worker), the job modules in."""
-    os.nice(WORKER_NICENESS)
+    os.nice(niceness)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for name in modules:
         importlib.import_module(name)
 
 
+def _ready() -> None:
+    """Nothing (a job that makes a preloading lane's pool start its worker now)."""
+
+
 class Background:
-    """One worker thread (and one worker process) running the newest job of each kind."""
+    """One worker thread (and a worker process per lane) running the newest job of each kind."""
 
     def __init__(self, kinds: Sequence[str], name: str = 'apf_planner_background',
-                 preload: Optional[Sequence[str]] = None) -> None:
+                 preload: Optional[Sequence[str]] = None,
+                 lanes: Optional[Dict[str, Lane]] = None) -> None:
         """
         Start the thread; ``kinds``: the kinds of job, the first served first.
 
-        ``preload``: start the worker process now, with these modules imported (so that the
-        first isolated job does not wait for them); None: start it at the first such job.
+        ``lanes``: the worker processes by name (the lane rule; default: HEAVY_LANE alone);
+        ``preload``: the modules of HEAVY_LANE's worker if ``lanes`` does not give it (its
+        worker then starts now, so that the first isolated job does not wait for them).
         """
         self._kinds = tuple(kinds)
         self._wake = threading.Condition(threading.RLock())
         self._jobs: Dict[str, tuple] = {}  # kind -> (job, attempts so far)
         self._results: Dict[str, object] = {}
         self._running = None     # the kind of the thread job under way
-        self._flight = None      # the kind of the isolated job under way
-        self._modules = tuple(preload or ())
-        self._pool: Optional[ProcessPoolExecutor] = None
+        self._flight: Dict[str, str] = {}  # lane -> the kind of its isolated job under way
+        self._lanes = {HEAVY_LANE: Lane(preload=None if preload is None else tuple(preload))}
+        self._lanes.update(lanes or {})
+        self._pools: Dict[str, ProcessPoolExecutor] = {}
         self._stopped = False
-        if preload is not None:
-            self._worker()
+        for lane, spec in self._lanes.items():
+            if spec.preload is not None:
+                self._worker(lane)
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
 
@@ -112,6 +141,7 @@ class Background:
         """Run ``job()`` (or an Isolated) beside the loop; it replaces a waiting ``kind`` job."""
         if kind not in self._kinds:
             raise ValueError(f'unknown kind of job {kind!r} (known: {self._kinds})')
+        self._check_lane(job)
         with self._wake:
             if not self._stopped:
                 self._jobs[kind] = (job, 0)
@@ -120,7 +150,8 @@ class Background:
     def busy(self, kind: str) -> bool:
         """Return whether a ``kind`` job waits or runs (its result not yet taken counts not)."""
         with self._wake:
-            return kind in self._jobs or kind in (self._running, self._flight)
+            return (kind in self._jobs or kind == self._running
+                    or kind in self._flight.values())
 
     def take(self, kind: str, default=None):
         """Return the newest finished ``kind`` result (once), or ``default``; never waits."""
@@ -133,9 +164,10 @@ class Background:
             self._stopped = True
             self._jobs.clear()
             self._results.clear()
-            pool, self._pool = self._pool, None
+            pools = list(self._pools.values())
+            self._pools.clear()
             self._wake.notify()
-        if pool is not None:
+        for pool in pools:
             processes = list((getattr(pool, '_processes', None) or {}).values())
             pool.shutdown(wait=False, cancel_futures=True)
             for process in processes:  # a job under way is not waited for
@@ -146,20 +178,32 @@ class Background:
         """Return whether the worker thread runs."""
         return self._thread.is_alive()
 
-    def _worker(self) -> ProcessPoolExecutor:
-        """Return the worker process's pool, a new one if there is none (or it broke)."""
+    def _check_lane(self, job) -> None:
+        """Refuse an Isolated of a lane this worker has not (ValueError)."""
+        if isinstance(job, Isolated) and job.lane not in self._lanes:
+            raise ValueError(f'unknown lane {job.lane!r} (known: {tuple(self._lanes)})')
+
+    def _worker(self, lane: str) -> ProcessPoolExecutor:
+        """Return the lane's pool, a new one if there is none (or it broke)."""
         with self._wake:
-            if self._pool is None:
-                self._pool = ProcessPoolExecutor(
+            pool = self._pools.get(lane)
+            if pool is None and not self._stopped:
+                spec = self._lanes[lane]
+                pool = self._pools[lane] = ProcessPoolExecutor(
                     max_workers=1, mp_context=multiprocessing.get_context(START_METHOD),
-                    initializer=_prepare_worker, initargs=(self._modules,))
-            return self._pool
+                    initializer=_prepare_worker, initargs=(spec.preload or (), spec.niceness))
+                if spec.preload is not None:
+                    pool.submit(_ready)  # the pool starts its worker at its first job
+            if pool is None:
+                raise RuntimeError('the background worker is stopped')
+            return pool
 
     def _next(self) -> Optional[str]:
-        """Return the first kind whose job can start (an Isolated waits for the worker)."""
+        """Return the first kind whose job can start (an Isolated waits for its lane)."""
         for kind in self._kinds:
-            if kind in self._jobs and (self._flight is None
-                                       or not isinstance(self._jobs[kind][0], Isolated)):
+            job = self._jobs.get(kind, (None,))[0]
+            if job is not None and (not isinstance(job, Isolated)
+                                    or job.lane not in self._flight):
                 return kind
         return None
 
@@ -173,7 +217,7 @@ class Background:
                 kind = self._next()
                 job, attempts = self._jobs.pop(kind)
                 if isinstance(job, Isolated):
-                    self._flight = kind
+                    self._flight[job.lane] = kind
                 else:
                     self._running = kind
             if isinstance(job, Isolated):
@@ -181,6 +225,7 @@ class Background:
                 continue
             try:
                 result = job()
+                self._check_lane(result)
             except Exception as error:  # noqa: B902 - handed to the tick, which reports it
                 result = error
             with self._wake:
@@ -194,7 +239,7 @@ class Background:
         """Hand an isolated job to the worker process; its result comes to _landed."""
         pool = None
         try:
-            pool = self._worker()
+            pool = self._worker(job.lane)
             future = pool.submit(job.function, *job.args)
         except Exception as error:  # noqa: B902 - a pool shut down or broken meanwhile
             return self._finish(kind, job, attempts, pool, error)
@@ -216,10 +261,12 @@ class Background:
         """Store an isolated job's result; a lost worker's pool is dropped, the job retried."""
         broken = None
         with self._wake:
-            self._flight = None
+            self._flight.pop(job.lane, None)
             if isinstance(result, BrokenProcessPool):
-                if pool is not None and self._pool is pool:
-                    self._pool, broken = None, pool  # the next isolated job starts a new one
+                if pool is not None and self._pools.get(job.lane) is pool:
+                    broken = self._pools.pop(job.lane)  # the lane's next job starts a new one
+                    if self._lanes[job.lane].preload is not None and not self._stopped:
+                        self._worker(job.lane)          # a preloading lane's: now
                 result = WorkerLost(f'the worker process died under the job ({result})')
                 if attempts < job.retries and not self._stopped:
                     self._jobs.setdefault(kind, (job, attempts + 1))

@@ -19,11 +19,23 @@ space (the safety check's) is the newest scan's as soon as the scan is converted
 
 The process rule (background.py): a map's decoding (its GridFreeSpace: a distance
 transform) and a grid planning world's build (its GridWorld and the goal's field:
-world_model.grid_planning_world) run in the worker process, so that scipy never holds the
-control loop's interpreter; what is cheap stays in the thread: a scan's conversion, a sphere
-world's build, and a grid build's planning grid (the map with the circles), which the
-same-grid rule (world_model.py) compares with the world in use before any field is computed.
-A failed job (or a worker process that died) is reported; the last map and world stay.
+world_model.grid_planning_world), or a lidar belief's, run in the heavy lane's worker
+process, so that scipy never holds the control loop's interpreter; what is cheap stays in
+the thread: a sphere world's build, and a grid build's planning grid (the map with the
+circles), which the same-grid rule (world_model.py) compares with the world in use before
+any field is computed.  A failed job (or a worker process that died) is reported; the last
+map and world stay.
+
+The scan lane (background.py's lane rule).  A scan's decoding and conversion (numpy C code:
+about 7 ms for 10^4 noisy beams, which held the interpreter from the tick in the thread) run
+in a worker process of their own, SCAN_LANE: the serialized scan and its ScanJob go there,
+the obstacles and beams come back.  It never waits behind a map's or a belief's build
+(seconds), so the real free space is the newest scan's as soon as it is converted; of the
+scans that come meanwhile the newest waits (the newest-message rule).  The lane's worker is
+niced less than the heavy one (SCAN_WORKER_NICENESS: the control loop first, the scans
+before the builds) and started at configure when ``scan`` is an obstacle source.  A
+conversion that fails, or a scan worker that dies (replaced at once), is reported and the
+scan unused: the obstacles go stale after obstacle_timeout, as when the lidar stops.
 """
 
 from __future__ import annotations
@@ -38,7 +50,7 @@ from visualization_msgs.msg import MarkerArray
 
 from . import cdr_reader as cdr
 from . import conversions
-from .background import Background, Isolated
+from .background import Background, Isolated, Lane
 from .conversions import MessageError
 from .marker_obstacles import obstacles_from_serialized
 from ..navigation.scan_placement import convert_scan, scan_beams, ScanJob
@@ -49,6 +61,12 @@ from ..navigation.world_model import (build_planning_world, BuildInputs, grid_bu
 SCAN_JOB, MAP_JOB, WORLD_JOB = 'scan', 'map', 'world'
 #: The modules of the worker process's jobs, imported when it starts (with a map source).
 WORKER_MODULES = (__name__, 'apf_planner.navigation.world_model')
+#: The scans' worker process (the scan lane), and the modules it imports when it starts.
+SCAN_LANE = 'scan'
+SCAN_MODULES = (__name__,)
+#: The scan lane's niceness (added to the node's): below the heavy lane's (WORKER_NICENESS),
+#: so that the newest scan is converted before a build goes on, above 0 (the control loop).
+SCAN_WORKER_NICENESS = 1
 
 #: Warnings about input that repeats at the input's rate are throttled to one per this (s).
 THROTTLE = 2.0
@@ -72,9 +90,12 @@ class Inputs:
     def start_background(self) -> None:
         """Start the background worker (the node's configure); the Navigator uses it."""
         self.stop_background()
-        maps = 'map' in set(self._node._values['obstacle_sources'])
-        self.background = Background((SCAN_JOB, MAP_JOB, WORLD_JOB),
-                                     preload=WORKER_MODULES if maps else None)
+        sources = set(self._node._values['obstacle_sources'])
+        self.background = Background(
+            (SCAN_JOB, MAP_JOB, WORLD_JOB),
+            preload=WORKER_MODULES if 'map' in sources else None,
+            lanes={SCAN_LANE: Lane(SCAN_WORKER_NICENESS,
+                                   SCAN_MODULES if 'scan' in sources else None)})
         self._node._navigator.background = True
 
     def stop_background(self) -> None:
@@ -251,10 +272,10 @@ class Inputs:
             why = job if isinstance(job, str) else None
         if why is not None:
             return self.get_logger().warning(why, throttle_duration_sec=THROTTLE)
-        convert = functools.partial(decoded_scan, serialized, job)
         if self.background is None:
-            return self._use_scan(convert(), now, job.time)
-        self.background.submit(SCAN_JOB, lambda: (convert(), now, job.time))
+            return self._use_scan(decoded_scan(serialized, job), now, job.time)
+        self.background.submit(SCAN_JOB, Isolated(decoded_scan, serialized, job, lane=SCAN_LANE,
+                                                  then=lambda outcome: (outcome, now, job.time)))
 
     def on_odometry(self, message: Odometry) -> None:
         """Take the robot's pose from odom (robot.source odometry)."""
