@@ -105,6 +105,21 @@ def test_a_bin_has_at_most_max_layers_covers():
     assert np.all(outside_segments(pts, covers) <= TOL)
 
 
+@pytest.mark.parametrize('group', range(2, MAX_LAYERS + 3))
+def test_a_bin_of_distinct_ranges_has_a_layer_each_up_to_max_layers(group):
+    """Every gap of a bin cuts while there are at most MAX_LAYERS layers (the widest first)."""
+    ranges = 1.0 + np.arange(group) ** 2  # distinct, the widest gaps last
+    pts = np.column_stack([ranges, np.zeros(group)])
+    kept, _, covers = bin_points(pts, np.arange(group), ranges, group, max_bins=1)
+    assert np.array_equal(kept, pts[:1])
+    cuts = np.sort(np.argsort(-np.diff(ranges), kind='stable')[:MAX_LAYERS - 1]) + 1
+    layers = [(layer[0], layer[-1]) for layer in np.split(ranges, cuts)]
+    if layers[0] == (ranges[0], ranges[0]):
+        layers = layers[1:]                  # a lone kept point is in the polylines
+    np.testing.assert_allclose(covers[:, :, 0], layers, atol=TOL)  # collinear: exact ends
+    assert np.all(outside_segments(pts[1:], covers) <= TOL)
+
+
 def test_max_bins_below_one_is_refused():
     with pytest.raises(ValueError, match='max_bins'):
         convert(noisy(100), max_bins=0)

@@ -103,12 +103,15 @@ def near_pairs_of(centers: np.ndarray, radii: np.ndarray, new: np.ndarray,
     k = len(radii)
     query = (new & finite).nonzero()[0]
     if query.size * k <= _DENSE_PAIRS:       # few: every new circle against every circle
-        dx = centers[query, 0][:, None] - centers[:, 0]
-        dy = centers[query, 1][:, None] - centers[:, 1]
-        reach = (radii[query][:, None] + radii + margin) * (1.0 + 1e-9)
-        row, b = ((dx * dx + dy * dy <= reach * reach) & finite
-                  & (~new | (np.arange(k) > query[:, None]))).nonzero()
+        # |dx| within the largest reach first (necessary: the distance is at least |dx|),
+        # on the whole table; the exact rule then on the few pairs it leaves
+        x, y = centers[:, 0], centers[:, 1]
+        widest = float(np.max(radii, where=finite, initial=0.0))
+        row, b = (np.abs(x[query][:, None] - x)
+                  <= (radii[query] + (widest + margin))[:, None] * (1.0 + 1e-9)).nonzero()
         a = query[row]
+        keep = (finite[b] & (~new[b] | (b > a))).nonzero()[0]
+        a, b = a[keep], b[keep]
         return near_rule(centers, radii, np.minimum(a, b), np.maximum(a, b), margin)
     index = finite.nonzero()[0]
     x, y = centers[index, 0], centers[index, 1]

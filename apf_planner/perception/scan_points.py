@@ -121,12 +121,15 @@ def _covers(pts: np.ndarray, table: np.ndarray, valid: np.ndarray) -> np.ndarray
     with np.errstate(invalid='ignore'):         # inf - inf after a row's last point
         gap = table[:, 1:] - table[:, :-1]
     candidate = valid[:, 1:] & (gap > 0.0)
-    by_gap = np.argsort(np.where(candidate, -gap, np.inf), axis=1, kind='stable')
-    rank = np.empty_like(by_gap)
-    np.put_along_axis(rank, by_gap, np.arange(by_gap.shape[1]), axis=1)
     cut = np.zeros(table.shape, dtype=bool)
     cut[:, 0] = True
-    cut[:, 1:] = candidate & (rank < MAX_LAYERS - 1)
+    if table.shape[1] <= MAX_LAYERS:    # at most MAX_LAYERS - 1 gaps a bin: every one cuts
+        cut[:, 1:] = candidate
+    else:
+        by_gap = np.argsort(np.where(candidate, -gap, np.inf), axis=1, kind='stable')
+        rank = np.empty_like(by_gap)
+        np.put_along_axis(rank, by_gap, np.arange(by_gap.shape[1]), axis=1)
+        cut[:, 1:] = candidate & (rank < MAX_LAYERS - 1)
     first = np.zeros(table.shape, dtype=bool)
     first[:, 0] = True
     first = first[valid]
