@@ -4,7 +4,7 @@
 The control rate of the node while a dense, noisy lidar floods it (issue 14's node target).
 
     python -m benchmarks.dense_scans [--rates 20 200] [--beams 10000] [--scan-rate 10]
-                                     [--seconds 20] [--executable PATH]
+                                     [--seconds 20] [--executable PATH] [--loop]
 
 Runs the installed planner_node (or --executable: another install, to compare in the same
 run) with ``obstacle_sources: [scan]`` at each control rate, and publishes LaserScans of
@@ -14,7 +14,15 @@ robot is simulated, sent towards a goal 3 m ahead.  Counts the ticks from ``odom
 per tick, stamped by the node) after a warm-up and prints the largest gap between ticks in
 control periods (target < 2), the 99th percentile, the ticks per second and the node's
 warnings.  DDS stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), in
-ROS_DOMAIN_ID if set, else a domain of its own.  Nothing here asserts; tests never time.
+ROS_DOMAIN_ID if set, else a domain of its own.
+
+``--loop`` measures the interpreter lock's share alone, without the node or DDS: a loop of
+this process ticking at each rate (sleeping to its next deadline, as a timer does) while a
+Background (ros/background.py) decodes and converts such a scan (ros/inputs.decoded_scan)
+at --scan-rate, once in its thread (the code before the scan lane) and once in the scan
+lane's worker process, back to back in one run (and with no scans at all: what the machine
+gives a sleeping loop): the largest gap, the 99th percentile and
+the gaps of 2 periods or more.  Nothing here asserts; tests never time.
 """
 
 from __future__ import annotations
@@ -29,6 +37,7 @@ import struct
 import subprocess
 import tempfile
 import time
+from typing import Optional
 
 import numpy as np
 
@@ -119,6 +128,74 @@ def run(rate: float, beams: int, scan_rate: float, seconds: float, executable: l
     return result
 
 
+def _scan_bytes(beams: int, rng) -> bytes:
+    """Return a serialized LaserScan of ``beams`` noisy ranges, in base_scan."""
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import LaserScan
+    message = LaserScan(angle_min=-math.pi, angle_increment=2.0 * math.pi / beams,
+                        range_min=RANGE_MIN, range_max=RANGE_MAX)
+    message.angle_max = message.angle_min + (beams - 1) * message.angle_increment
+    message.header.frame_id = 'base_scan'
+    message.ranges = rng.uniform(0.0, 1.2 * RANGE_MAX, beams).tolist()
+    return serialize_message(message)
+
+
+def loop_gaps(rate: float, beams: int, scan_rate: float, seconds: float,
+              in_worker: Optional[bool]) -> dict:
+    """Tick at ``rate`` for ``seconds`` while scans are converted beside it (None: none)."""
+    from apf_planner.navigation.scan_placement import ScanJob
+    from apf_planner.ros.background import Background, Isolated, Lane
+    from apf_planner.ros.inputs import (decoded_scan, SCAN_JOB, SCAN_LANE, SCAN_MODULES,
+                                        SCAN_WORKER_NICENESS)
+    rng = np.random.default_rng(14)
+    scans = [_scan_bytes(beams, rng) for _ in range(4)]
+    job = ScanJob((0.0, 0.0, 0.0), (0.0, 0.0), (0.0, 0.0), 8.0, 0.2, 0.3)
+    background = Background((SCAN_JOB,), lanes={
+        SCAN_LANE: Lane(SCAN_WORKER_NICENESS, SCAN_MODULES if in_worker else None)})
+    if in_worker:                       # the node starts the lane at configure
+        background.submit(SCAN_JOB, Isolated(decoded_scan, scans[0], job, lane=SCAN_LANE))
+        while background.take(SCAN_JOB) is None:
+            time.sleep(0.01)
+    period, stamps, converted = 1.0 / rate, [], 0
+    begin = deadline = next_scan = time.monotonic()
+    while time.monotonic() - begin < seconds:
+        now = time.monotonic()
+        stamps.append(now)
+        converted += background.take(SCAN_JOB) is not None
+        if now >= next_scan and in_worker is not None:
+            next_scan += 1.0 / scan_rate
+            data = scans[len(stamps) % len(scans)]
+            background.submit(SCAN_JOB, Isolated(decoded_scan, data, job, lane=SCAN_LANE)
+                              if in_worker else functools.partial(decoded_scan, data, job))
+        deadline += period
+        time.sleep(max(0.0, deadline - time.monotonic()))
+    background.stop()
+    gaps = np.diff(stamps) * rate
+    where = {None: 'nowhere (no scans: the machine)', False: 'thread',
+             True: 'scan lane (worker process)'}[in_worker]
+    return {'rate_hz': rate, 'where': where,
+            'converted': converted, 'largest_gap_periods': float(gaps.max()),
+            'gap_p99_periods': float(np.percentile(gaps, 99)),
+            'gaps_over_2_periods': int(np.count_nonzero(gaps >= 2.0))}
+
+
+def main_loop(args) -> None:
+    """Print the --loop table."""
+    import sys
+    from apf_planner.ros.background import SWITCH_INTERVAL
+    sys.setswitchinterval(SWITCH_INTERVAL)  # as the node (ros/main.py)
+    print(f'load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores')
+    print('| loop rate (Hz) | conversion in | scans converted | largest gap (periods) | '
+          'p99 gap (periods) | gaps >= 2 periods |')
+    print('|---|---|---|---|---|---|')
+    for rate in args.rates:
+        for in_worker in (None, False, True):
+            r = loop_gaps(rate, args.beams, args.scan_rate, args.seconds, in_worker)
+            print(f"| {rate:g} | {r['where']} | {r['converted']} | "
+                  f"{r['largest_gap_periods']:.2f} | {r['gap_p99_periods']:.2f} | "
+                  f"{r['gaps_over_2_periods']} |")
+
+
 def main(argv=None) -> None:
     """Run the benchmark and print a markdown table (and the JSON with --json)."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -129,7 +206,11 @@ def main(argv=None) -> None:
     parser.add_argument('--executable', default=None,
                         help='another planner_node to measure (default: the installed one)')
     parser.add_argument('--json', type=Path, default=None)
+    parser.add_argument('--loop', action='store_true',
+                        help='the loop beside the conversion, in this process (no node)')
     args = parser.parse_args(argv)
+    if args.loop:
+        return main_loop(args)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
     import rclpy
