@@ -11,6 +11,8 @@ import multiprocessing
 import os
 from pathlib import Path
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -303,6 +305,56 @@ def test_stop_ends_every_lanes_worker_without_waiting_for_their_jobs(tmp_path):
         else:
             raise AssertionError(f'worker {worker} still runs')
     assert not any((tmp_path / lane / 'done').exists() for lane in ('heavy', 'fast'))
+
+
+def big_result() -> bytes:
+    """A result that takes a while to come through the pipe (64 MB)."""
+    return bytes(64 << 20)
+
+
+#: A process that stops a Background while a lane's result is half-way through the pipe,
+#: then exits; it prints what it saw.
+EXIT_SCRIPT = """
+import glob, sys, time
+from apf_planner.ros.background import Background, Isolated, Lane
+from test_background import big_result, WAIT
+
+def reading():  # a thread of this process blocked in a pipe's read: a result half-way
+    for path in glob.glob('/proc/self/task/*/wchan'):
+        try:
+            if 'pipe_read' in open(path).read():
+                return True
+        except OSError:
+            pass
+    return False
+
+background = Background(('scan',), lanes={'fast': Lane(1, ('test_background',))})
+background.submit('scan', Isolated(big_result, lane='fast'))
+end = time.monotonic() + WAIT
+while not reading() and background.take('scan') is None and time.monotonic() < end:
+    pass
+print('stopped while reading' if reading() else 'missed the reading', flush=True)
+background.stop()
+"""
+
+
+def test_the_process_exit_never_waits_for_a_worker_stopped_while_it_sent_a_result():
+    """The exit rule: the node's exit is not held by a pool's thread reading for ever."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(Path(__file__).parent)] + os.environ.get('PYTHONPATH', '').split(os.pathsep)))
+    for _ in range(3):  # until the stop came while the result was half-way
+        process = subprocess.Popen([sys.executable, '-c', EXIT_SCRIPT], env=env,
+                                   stdout=subprocess.PIPE, text=True)
+        try:
+            out, _ = process.communicate(timeout=2 * WAIT)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.communicate()
+            raise AssertionError('the process never exited after stop') from None
+        assert process.returncode == 0
+        if 'stopped while reading' in out:
+            return
+    raise AssertionError(f'the stop never came while a result was read: {out!r}')
 
 
 def test_a_grid_world_built_in_the_worker_process_equals_the_one_built_here():

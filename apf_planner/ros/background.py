@@ -38,7 +38,9 @@ out of memory: BrokenProcessPool) is replaced by a new one at its lane's next is
 (at once if the lane preloads); the job's result is a WorkerLost error (the caller reports
 it) and the job runs once more (``retries``), unless a newer one of its kind waits.  The other
 lanes' workers go on.  ``stop`` cancels the waiting jobs and ends every worker process
-(terminate), without waiting for any.
+(terminate), without waiting for any; and the exit rule: the process's exit never waits for
+a stopped pool's thread (a worker terminated while it sent a result, a scan's at 10 Hz,
+leaves that thread reading the rest for ever).
 
 main.py sets the interpreter's switch interval (SWITCH_INTERVAL) so that the timer's thread
 gets the interpreter from this thread within a millisecond.
@@ -46,7 +48,8 @@ gets the interpreter from this thread within a millisecond.
 
 from __future__ import annotations
 
-from concurrent.futures import CancelledError, ProcessPoolExecutor
+import contextlib
+from concurrent.futures import CancelledError, process as futures_process, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 import functools
@@ -131,9 +134,6 @@ class Background:
         self._lanes.update(lanes or {})
         self._pools: Dict[str, ProcessPoolExecutor] = {}
         self._stopped = False
-        for lane, spec in self._lanes.items():
-            if spec.preload is not None:
-                self._worker(lane)
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
 
@@ -169,9 +169,15 @@ class Background:
             self._wake.notify()
         for pool in pools:
             processes = list((getattr(pool, '_processes', None) or {}).values())
+            manager = getattr(pool, '_executor_manager_thread', None)  # shutdown drops it
             pool.shutdown(wait=False, cancel_futures=True)
             for process in processes:  # a job under way is not waited for
                 process.terminate()
+            # The exit rule: a worker terminated while it sent a result leaves the pool's
+            # (daemon) thread reading the rest for ever (this process holds the pipe's
+            # other end); the interpreter's exit must not join it.
+            if manager is not None:
+                futures_process._threads_wakeups.pop(manager, None)
 
     @property
     def alive(self) -> bool:
@@ -184,7 +190,13 @@ class Background:
             raise ValueError(f'unknown lane {job.lane!r} (known: {tuple(self._lanes)})')
 
     def _worker(self, lane: str) -> ProcessPoolExecutor:
-        """Return the lane's pool, a new one if there is none (or it broke)."""
+        """
+        Return the lane's pool, a new one if there is none (or it broke).
+
+        Called only from this worker's daemon threads (its own, or a pool's when a worker
+        died), so that every pool's thread, which its first job starts, is a daemon too
+        (the exit rule of ``stop``).
+        """
         with self._wake:
             pool = self._pools.get(lane)
             if pool is None and not self._stopped:
@@ -208,6 +220,11 @@ class Background:
         return None
 
     def _run(self) -> None:
+        for lane, spec in self._lanes.items():  # from this daemon thread: see _worker
+            if spec.preload is not None:
+                with self._wake, contextlib.suppress(Exception):  # else: at the first job
+                    if not self._stopped:
+                        self._worker(lane)
         while True:
             with self._wake:
                 while not self._stopped and self._next() is None:
