@@ -308,8 +308,8 @@ def test_stop_ends_every_lanes_worker_without_waiting_for_their_jobs(tmp_path):
 
 
 def big_result() -> bytes:
-    """A result that takes a while to come through the pipe (64 MB)."""
-    return bytes(64 << 20)
+    """A result that takes a while to come through the pipe (128 MB)."""
+    return bytes(128 << 20)
 
 
 #: A process that stops a Background while a lane's result is half-way through the pipe,
@@ -342,7 +342,8 @@ def test_the_process_exit_never_waits_for_a_worker_stopped_while_it_sent_a_resul
     """The exit rule: the node's exit is not held by a pool's thread reading for ever."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(Path(__file__).parent)] + os.environ.get('PYTHONPATH', '').split(os.pathsep)))
-    for _ in range(3):  # until the stop came while the result was half-way
+    for _ in range(8):  # until the stop came while the result was half-way (a busy
+        # machine may read it whole before the script looks)
         process = subprocess.Popen([sys.executable, '-c', EXIT_SCRIPT], env=env,
                                    stdout=subprocess.PIPE, text=True)
         try:
