@@ -1,6 +1,9 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
-"""The predictive safety check: the contact, contingency and evasion rules, and the rollout."""
+"""
+The predictive safety check: the contact, contingency, evasion, arrival, comfort and
+uncertainty rules, and the rollout.
+"""
 
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -18,14 +21,14 @@ speed = st.floats(-1.5, 1.5)
 SAMPLES = 2001  # brute force: the predicted motion sampled every millisecond or so
 
 
-def _sampled_contact(position, velocity, obstacles, stop_after):
+def _sampled_contact(position, velocity, obstacles, stop_after, growth=0.0):
     """Return True when the sampled predicted motion touches an obstacle (brute force)."""
     t = np.linspace(0.0, ms.SAFETY_HORIZON, SAMPLES)
     moved = np.minimum(t, PERIOD) if stop_after else t
     robot = np.asarray(position) + moved[:, None] * np.asarray(velocity)
     centers = obstacles.centers[None] + t[:, None, None] * obstacles.velocities[None]
     gaps = (np.hypot(*(robot[:, None, :] - centers).transpose(2, 0, 1))
-            - obstacles.radii - ROBOT_RADIUS - ms.PREDICTION_MARGIN)
+            - obstacles.radii - ROBOT_RADIUS - ms.PREDICTION_MARGIN - growth * t[:, None])
     return bool(np.any(gaps < -1e-9))
 
 
@@ -45,6 +48,23 @@ def test_an_accepted_step_is_clear_of_the_sampled_predicted_motion(obstacles, ve
 
 
 @settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(coordinate, coordinate, speed, speed), min_size=1, max_size=5),
+       st.tuples(speed, speed), st.floats(0.0, 1.0))
+def test_an_accepted_step_is_clear_of_the_sampled_motion_with_a_growing_margin(
+        obstacles, velocity, growth):
+    """The contingency rule with the uncertainty rule's margin PREDICTION_MARGIN + growth t."""
+    obstacles = np.array(obstacles)
+    moving = MovingObstacles(obstacles[:, :2], obstacles[:, 2:], np.full(len(obstacles), 0.3))
+    start = np.zeros(2)
+    here = np.hypot(*(moving.centers - start).T) - 0.6 - ms.PREDICTION_MARGIN
+    accepted = np.isinf(ms.contact_times(start, velocity, PERIOD, moving, ROBOT_RADIUS,
+                                         growth=growth)[0])
+    if accepted and np.all(here > 0.0):
+        assert not (_sampled_contact(start, velocity, moving, True, growth)
+                    and _sampled_contact(start, velocity, moving, False, growth))
+
+
+@settings(max_examples=300, deadline=None)
 @given(st.tuples(coordinate, coordinate), st.tuples(speed, speed), st.floats(0.05, 1.0))
 def test_the_first_contact_is_the_first_sampled_contact(p, u, radius):
     p, u = np.array(p), np.array(u)
@@ -58,6 +78,49 @@ def test_the_first_contact_is_the_first_sampled_contact(p, u, radius):
         assert np.hypot(*(p + first * u)) == pytest.approx(radius, abs=1e-9)  # a contact
     else:
         assert not np.any(gaps < -1e-9)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(coordinate, coordinate), st.tuples(speed, speed), st.floats(0.05, 1.0),
+       st.floats(0.0, 1.0))
+def test_the_first_contact_with_a_growing_radius_is_the_first_sampled_contact(p, u, radius,
+                                                                              growth):
+    """The uncertainty rule's contact: |p + t u| <= radius + growth t, against sampling."""
+    p, u = np.array(p), np.array(u)
+    t = np.linspace(0.0, 2.0, 20001)
+    gaps = np.hypot(*(p + t[:, None] * u).T) - radius - growth * t
+    first = ms.first_contact(p, u, radius, 2.0, growth)
+    if gaps[0] <= 0.0:
+        return  # the in-contact case: its own test
+    assert not np.any(gaps[t < first] < -1e-9)  # no sampled contact before it
+    if np.isfinite(first):
+        assert np.hypot(*(p + first * u)) == pytest.approx(radius + growth * first, abs=1e-9)
+    else:
+        assert not np.any(gaps < -1e-9)
+
+
+def test_a_growing_radius_in_contact_is_a_contact_unless_the_pair_parts_faster():
+    """In contact with a growing radius: none only while the gap grows (p.u > growth |p|)."""
+    p = np.array([0.5, 0.0])
+    assert np.isinf(ms.first_contact(p, np.array([1.0, 0.0]), 0.6, 2.0, 0.5))
+    assert ms.first_contact(p, np.array([0.2, 0.0]), 0.6, 2.0, 0.5) == 0.0
+
+
+def test_the_comfort_margin_grows_with_the_contact_s_time():
+    """
+    The uncertainty rule: the same 0.15 m pass is comfortable soon, not seconds ahead.
+
+    A human walking past the standing robot, 0.75 m beside it: 0.15 m of gap when it
+    passes, 0.4 s (near) or 2.5 s (far) from now; the comfort margin is 0.14 m, 0.35 m then.
+    """
+    command = np.zeros(2)
+    near = MovingObstacles([(0.4, 0.75)], [(-1.0, 0.0)], [0.3])
+    far = MovingObstacles([(2.5, 0.75)], [(-1.0, 0.0)], [0.3])
+    for moving in (near, far):
+        assert np.isinf(ms.contact_times((0.0, 0.0), command, PERIOD, moving,
+                                         ROBOT_RADIUS, ms.COMFORT_HORIZON)[0])
+    assert _comfortable((0.0, 0.0), command, near)[0]
+    assert not _comfortable((0.0, 0.0), command, far)[0]
 
 
 def test_a_step_that_ends_clear_but_cannot_stop_or_keep_clear_is_refused():
@@ -101,7 +164,8 @@ def test_a_robot_that_is_about_to_be_run_into_gets_out_of_the_way():
 
 def _comfortable(position, velocities, moving):
     return np.isinf(ms.contact_times(position, velocities, PERIOD, moving, ROBOT_RADIUS,
-                                     ms.COMFORT_HORIZON, ms.COMFORT_MARGIN))
+                                     ms.COMFORT_HORIZON, ms.PREDICTION_MARGIN,
+                                     ms.COMFORT_GROWTH))
 
 
 def test_the_evasion_takes_the_comfortable_velocity_closest_to_the_command():
@@ -123,7 +187,7 @@ def test_the_evasion_takes_the_safe_velocity_closest_to_the_command_without_comf
     command = np.array([1.0, 0.0])
     velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
                               lambda v: True, comfort_horizon=ms.SAFETY_HORIZON,
-                              comfort_margin=ms.PREDICTION_MARGIN)
+                              comfort_growth=0.0)
     options = ms.candidates(command, 1.0)
     times = ms.contact_times((0.0, 0.0), options, PERIOD, moving, ROBOT_RADIUS)
     best = np.min(np.hypot(*(options[np.isinf(times)] - command).T))
@@ -142,6 +206,47 @@ def test_a_safe_command_that_is_not_comfortable_is_replaced_by_a_comfortable_one
                               lambda v: True)
     assert safe and np.any(velocity != command)
     assert _comfortable((0.0, 0.0), velocity, moving)[0]
+
+
+def test_the_evasion_takes_the_comfortable_velocity_that_arrives_soonest():
+    """
+    The arrival rule: of the comfortable candidates, the one with the smallest A(v).
+
+    A human crossing from the left 1 m ahead: the closest comfortable velocity to the
+    command slows down on the line, the arrival rule goes on diagonally, sooner at the goal.
+    """
+    moving = MovingObstacles([(-1.5, 1.0)], [(1.0, 0.0)], [0.3])
+    command, goal = np.array([0.0, 1.0]), np.array([0.0, 8.0])
+    velocity, safe = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                              lambda v: True, goal=goal)
+    closest, _ = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                          lambda v: True)
+    options = ms.candidates(command, 1.0)
+    options = options[_comfortable((0.0, 0.0), options, moving)]
+    lead = ms.COMFORT_HORIZON  # the goal is farther than the horizon's run
+
+    def arrival(v):
+        return lead + np.hypot(*(goal - lead * np.asarray(v)).T)
+
+    assert safe and _comfortable((0.0, 0.0), velocity, moving)[0]
+    assert arrival(velocity) == pytest.approx(arrival(options).min(), abs=2e-3)
+    assert arrival(velocity) < arrival(closest) - 0.1
+
+
+def test_the_arrival_rule_does_not_overshoot_the_goal():
+    """
+    Near the goal the lead is the straight run's time: full speed at a goal 0.42 m away.
+
+    With the whole horizon as the lead, the velocity that ends 3 s on the goal (a seventh of
+    the speed) would arrive soonest.
+    """
+    moving = MovingObstacles([(-1.5, 1.0)], [(1.0, 0.0)], [0.3])
+    command, goal = np.array([0.0, 1.0]), np.array([0.3, 0.3])
+    assert not _comfortable((0.0, 0.0), command, moving)[0]
+    velocity, _ = ms.evade((0.0, 0.0), command, PERIOD, moving, ROBOT_RADIUS, 1.0,
+                           lambda v: True, goal=goal)
+    assert np.hypot(*velocity) == pytest.approx(1.0)
+    assert np.dot(velocity, goal) > 0.99 * np.hypot(*goal)
 
 
 def test_the_evasion_respects_the_static_check():
@@ -183,9 +288,10 @@ def test_without_moving_obstacles_the_rollout_is_unchanged(moving):
 
 
 def test_a_resting_obstacle_is_passed_at_the_safety_margin():
-    """The comfort rule's wider margin is for the obstacles that move, not for one at rest."""
-    # at rest (an ORCA residual) 0.3 m from the robot, beside its way: a 0.25 m pass
-    resting = MovingObstacles([(0.3, 0.85)], [(0.0, 1e-7)], [0.3])
+    """The comfort rule's growing margin is for the obstacles that move, not one at rest."""
+    # at rest (an ORCA residual) beside the robot's way: a 0.11 m pass in 0.2 s, where the
+    # growing margin is 0.12 m
+    resting = MovingObstacles([(0.2, 0.71)], [(0.0, 1e-7)], [0.3])
     command = np.array([1.0, 0.0])
     assert np.isinf(ms.contact_times((0.0, 0.0), command, PERIOD, resting, ROBOT_RADIUS)[0])
     assert not _comfortable((0.0, 0.0), command, resting)[0]  # with the wider margin

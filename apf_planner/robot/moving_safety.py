@@ -21,26 +21,49 @@ of their centres is at most R = r + r_o + margin; the offset p(t) = q - c + t (v
   it has no contact within T: then the robot can still stop, or keep clear, before any
   predicted contact, not only end the step in free space.
 - the evasion rule (holonomic): a command that is not comfortable (the comfort rule) is
-  replaced by the comfortable velocity closest to it among SPEED_FRACTIONS x HEADINGS
-  candidates of at most max_speed (headings evenly spaced from the command's, or +x for a
-  standing robot) and standing still; when none is comfortable, by the safe one closest to
-  it (the command itself when it is safe); when none is safe, by the one whose contact is
-  latest (closest to the command on a tie): a robot that an obstacle is about to run into
-  gets out of its way if it can, a robot that stands still in a crowd is still hit.
-  Candidates are tried in that order until the caller's static check (the real free space)
-  passes one; standing still always does.
+  replaced by the best comfortable velocity (the arrival rule) among SPEED_FRACTIONS x
+  HEADINGS candidates of at most max_speed (headings evenly spaced from the command's, or
+  +x for a standing robot) and standing still; when none is comfortable, by the best safe
+  one (the command itself when it is safe); when none is safe, by the one whose contact is
+  latest (the best on a tie): a robot that an obstacle is about to run into gets out of its
+  way if it can, a robot that stands still in a crowd is still hit.  Candidates are tried
+  in that order until the caller's static check (the real free space) passes one; standing
+  still always does.
+- the arrival rule: the best of a tier is the one that reaches the goal g soonest if it is
+  kept for the time tau it is checked for, then the goal is driven to straight at max_speed:
+  A(v) = tau + |g - q - tau v| / max_speed, tau = min(COMFORT_HORIZON, |g - q| / max_speed)
+  (no longer than the straight run to the goal takes, so that no candidate gains by
+  overshooting it), plus ARRIVAL_TIE per max_speed of deviation from the command (ties).  Far from the goal
+  A is the progress along g - q, less the lateral offset's cost |offset|^2 / (2 |g - q|):
+  slowing on the way (letting a crossing human pass in front, then following behind it)
+  is preferred to running sideways with it or backing away from one that comes head-on,
+  which the closeness to the command preferred (a sideways or backward velocity was as
+  close to it as waiting: circle crossing lost 2.2 s a case to the evasion, case 67 ran
+  3 m sideways beside a human).  Without a goal (the caller's choice): the closeness to the
+  command alone.  The goal's straight line ignores the static obstacles: the rule ranks
+  velocities for the one period that the static check (the caller's) has passed, the plan
+  resumes as soon as its command is comfortable again.
 - the comfort rule: a step is comfortable when the contingency rule finds it safe also over
-  the longer COMFORT_HORIZON with the wider COMFORT_MARGIN about the obstacles that move
-  (PREDICTION_MARGIN about those at rest, below REST_SPEED: held COMFORT_MARGIN off a human
-  standing beside its way, the robot stood still until the timeout, cases circle 220,
-  square 171).  Safety (SAFETY_HORIZON, PREDICTION_MARGIN) is the line that must not be
-  crossed; a robot that keeps only to it drives along the edge of the safe set, in the
+  the longer COMFORT_HORIZON about the obstacles that move with the uncertainty rule's
+  growing margin (PREDICTION_MARGIN alone about those at rest, below REST_SPEED: a robot
+  held off a human standing beside its way stood still until the timeout, cases circle
+  220, square 171).  Safety (SAFETY_HORIZON, PREDICTION_MARGIN) is the line that must not
+  be crossed; a robot that keeps only to it drives along the edge of the safe set, in the
   middle of a crossing crowd, where one human's swerve (its ORCA velocity change, which the
   constant-velocity prediction does not see) or a second human closing the gap leaves no
-  safe velocity at all (the crowd benchmark's collisions without the dynamic repulsion:
-  squeezed between converging humans).  Preferring the comfortable velocities, where there
-  are any, keeps the robot off that edge at the cost of a deviation, not of a detour
-  planned seconds ahead.
+  safe velocity at all (the crowd benchmark's collisions: squeezed between converging
+  humans, circle case 128 without the comfort rule).  Preferring the comfortable
+  velocities, where there are any, keeps the robot off that edge at the cost of a
+  deviation, not of a detour planned seconds ahead.
+- the uncertainty rule: a constant-velocity prediction that is wrong by a velocity error
+  dv is wrong by dv t at the lookahead t, so the comfort margin grows with the contact's
+  time: PREDICTION_MARGIN + COMFORT_GROWTH t (the contact rule with radius R + s t: the
+  first root of |p + t u|^2 = (R + s t)^2, below).  A contact predicted soon is predicted
+  well and needs little room; one predicted seconds ahead needs more.  The fixed
+  COMFORT_MARGIN of 0.3 m that this replaces held the robot 0.3 m off a contact 0.1 s
+  ahead as off one 3 s ahead: it kept the robot out of gaps that it could safely take
+  (circle crossing: 11.22 s a success, against 10.59 s with this rule, no collision
+  either way on cases 0-499).
 
 Only obstacles that can reach the robot within T at the fastest candidate are evaluated, so
 the cost per tick is bounded by the obstacles near the robot (vectorised: candidates x
@@ -67,10 +90,15 @@ PREDICTION_MARGIN = 0.1
 #: which two humans walking at 1 m/s towards each other close a 2 m gap that the robot
 #: would be caught in.
 COMFORT_HORIZON = 3.0
-#: The comfort rule's margin (m), added to the sum of radii as PREDICTION_MARGIN: room for
-#: a human's swerve of about 1 m/s over one 0.25 s step (ORCA's largest change among
-#: humans that meet), three times the prediction margin.
-COMFORT_MARGIN = 0.3
+#: The uncertainty rule's growth of the comfort margin (m/s): the margin that the fixed
+#: comfort rule kept (0.3 m, room for a human's swerve of about 1 m/s over one 0.25 s step)
+#: reached at the safety horizon, (0.3 - PREDICTION_MARGIN) / SAFETY_HORIZON: a velocity
+#: error of 0.1 m/s, a quarter of ORCA's largest change per step among humans that meet.
+COMFORT_GROWTH = (0.3 - PREDICTION_MARGIN) / SAFETY_HORIZON
+#: The arrival rule's tie (s): a deviation of max_speed from the command costs this much
+#: arrival time, so that the closeness to the command decides only between candidates of
+#: about the same arrival (a millisecond: far below a control period).
+ARRIVAL_TIE = 1e-3
 #: The comfort rule: an obstacle slower than this (m/s) is at rest (1.25 cm in a 0.25 s step;
 #: the benchmark's humans at their goals keep ORCA residuals of 1e-6 m/s and less).
 REST_SPEED = 0.05
@@ -80,34 +108,46 @@ SPEED_FRACTIONS = (1.0, 0.75, 0.5, 0.25)
 HEADINGS = 24
 
 
-def first_contact(p: np.ndarray, u: np.ndarray, radius, horizon: float) -> np.ndarray:
+def first_contact(p: np.ndarray, u: np.ndarray, radius, horizon: float,
+                  growth=0.0) -> np.ndarray:
     """
-    Return the first time in [0, horizon] at which |p + t u| <= radius (the contact rule).
+    Return the first time in [0, horizon] at which |p + t u| <= radius + growth t.
 
-    Shapes broadcast: p, u (..., 2), radius (...); inf where there is no contact.
+    The contact rule, with the growing radius of the uncertainty rule (growth 0: a fixed
+    radius).  Shapes broadcast: p, u (..., 2), radius, growth (...); inf where there is no
+    contact.
     """
-    a = np.sum(u * u, axis=-1)
-    b = np.sum(p * u, axis=-1)
-    c = np.sum(p * p, axis=-1) - np.asarray(radius, dtype=float) ** 2
+    growth = np.asarray(growth, dtype=float)
+    radius = np.asarray(radius, dtype=float)
+    a = np.sum(u * u, axis=-1) - growth ** 2
+    b = np.sum(p * u, axis=-1) - radius * growth
+    c = np.sum(p * p, axis=-1) - radius ** 2
     disc = b * b - a * c
-    hit = (b < 0.0) & (disc >= 0.0)
+    # g(t) = |p + t u| - radius - growth t is convex: from outside (c > 0) its first zero is
+    # the smaller root of a t^2 + 2 b t + c, which exists for t > 0 when the pair closes in
+    # (b < 0, disc >= 0) or the radius grows faster than the pair can part (a < 0).
+    hit = (disc >= 0.0) & ((b < 0.0) | (a < 0.0))
     # The smaller root (-b - sqrt(disc)) / a written as c / (-b + sqrt(disc)): no
     # cancellation, and no division by a vanishing a (a barely moving pair).
     denominator = np.where(hit, np.sqrt(np.maximum(disc, 0.0)) - b, 1.0)
-    with np.errstate(over='ignore'):
-        root = np.where(hit, c / denominator, np.inf)
-    root = np.where(c <= 0.0, np.where(b < 0.0, 0.0, np.inf), root)
+    with np.errstate(over='ignore', divide='ignore'):
+        root = np.where(hit & (denominator > 0.0), c / np.where(denominator > 0.0,
+                                                              denominator, 1.0), np.inf)
+    # in contact already: a contact now when g decreases (p.u < growth |p|), else none
+    closing = np.sum(p * u, axis=-1) < growth * np.sqrt(np.sum(p * p, axis=-1))
+    root = np.where(c <= 0.0, np.where(closing, 0.0, np.inf), root)
     return np.where(root <= horizon, np.maximum(root, 0.0), np.inf)
 
 
 def contact_times(position, velocities, period: float, obstacles: MovingObstacles,
                   robot_radius: float, horizon: float = SAFETY_HORIZON,
-                  margin: float = PREDICTION_MARGIN) -> np.ndarray:
+                  margin: float = PREDICTION_MARGIN, growth=0.0) -> np.ndarray:
     """
     Return the contingency rule's contact time of each velocity (C, 2) -> (C,); inf: safe.
 
     ``position`` is the robot's centre now, the obstacles' state is the same instant;
-    ``margin`` a number or one per obstacle (M,).
+    ``margin`` and ``growth`` (m/s: the uncertainty rule's margin growth) a number or one
+    per obstacle (M,).
     """
     v = np.asarray(velocities, dtype=float).reshape(-1, 2)
     if not len(obstacles):
@@ -115,10 +155,11 @@ def contact_times(position, velocities, period: float, obstacles: MovingObstacle
     radius = obstacles.radii + robot_radius + margin
     p = np.asarray(position, dtype=float).reshape(2) - obstacles.centers  # (M, 2)
     u = v[:, None, :] - obstacles.velocities[None, :, :]  # (C, M, 2)
-    keep = first_contact(p, u, radius, horizon).min(axis=1)
-    during = first_contact(p, u, radius, period)
-    after = first_contact(p + period * u, -obstacles.velocities, radius,
-                          max(horizon - period, 0.0))
+    keep = first_contact(p, u, radius, horizon, growth).min(axis=1)
+    during = first_contact(p, u, radius, period, growth)
+    after = first_contact(p + period * u, -obstacles.velocities,
+                          radius + np.asarray(growth) * period, max(horizon - period, 0.0),
+                          growth)
     stop = np.where(np.isfinite(during), during, period + after).min(axis=1)
     return np.maximum(keep, stop)
 
@@ -153,33 +194,41 @@ def evade(position, command, period: float, obstacles: MovingObstacles, robot_ra
           horizon: float = SAFETY_HORIZON,
           margin: float = PREDICTION_MARGIN,
           comfort_horizon: float = COMFORT_HORIZON,
-          comfort_margin: float = COMFORT_MARGIN) -> Tuple[np.ndarray, bool]:
+          comfort_growth: float = COMFORT_GROWTH,
+          goal=None) -> Tuple[np.ndarray, bool]:
     """
     Return (the velocity to drive, whether it is safe): the command if comfortable, else evade.
 
-    The evasion and comfort rules' choice; ``free(velocity)`` is the caller's static check of
-    the step.
+    The evasion, arrival and comfort rules' choice; ``free(velocity)`` is the caller's static
+    check of the step; ``goal`` the arrival rule's (None: the closest to the command).
     """
     command = np.asarray(command, dtype=float).reshape(2)
     comfort_horizon = max(comfort_horizon, horizon)
+    growth = max(comfort_growth, 0.0)
     near = reachable(position, obstacles, robot_radius, max_speed, comfort_horizon,
-                     max(comfort_margin, margin))
-    # the comfort rule's margin is for the obstacles that move; one at rest gets the safety
-    # margin (a robot kept COMFORT_MARGIN off a resting human could not pass it)
+                     margin + growth * comfort_horizon)
+    # the uncertainty rule's growth is for the obstacles that move; one at rest keeps the
+    # safety margin (a robot held off a resting human could not pass it)
     moves = np.hypot(near.velocities[:, 0], near.velocities[:, 1]) > REST_SPEED
-    comfort_margin = np.where(moves, max(comfort_margin, margin), margin)
+    growth = np.where(moves, growth, 0.0)
     if np.isinf(contact_times(position, command, period, near, robot_radius, comfort_horizon,
-                              comfort_margin)[0]):
+                              margin, growth)[0]):
         return command, True
     options = candidates(command, max_speed)
     times = contact_times(position, options, period, near, robot_radius, horizon, margin)
     comfortable = np.isinf(contact_times(position, options, period, near, robot_radius,
-                                         comfort_horizon, comfort_margin))
+                                         comfort_horizon, margin, growth))
     tier = np.where(comfortable, 0, np.where(np.isinf(times), 1, 2))
-    deviation = np.hypot(*(options - command).T)
+    rank = np.hypot(*(options - command).T)
+    if goal is not None:  # the arrival rule
+        to_goal = np.asarray(goal, dtype=float).reshape(2) - np.asarray(
+            position, dtype=float).reshape(2)
+        lead = min(comfort_horizon, float(np.hypot(*to_goal)) / max_speed)
+        arrival = lead + np.hypot(*(to_goal - lead * options).T) / max_speed
+        rank = arrival + ARRIVAL_TIE * rank / max_speed
     latest = np.where(np.isinf(times), 2.0 * horizon + 1.0, times)  # safe ones first
-    # comfortable first, then safe, then the latest contact; the closest to the command
-    order = np.lexsort((deviation, -latest, tier))
+    # comfortable first, then safe, then the latest contact; the best (the arrival rule)
+    order = np.lexsort((rank, -latest, tier))
     for index in order:
         if not np.any(options[index]) or free(options[index]):
             return options[index], bool(np.isinf(times[index]))

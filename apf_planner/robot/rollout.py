@@ -61,10 +61,11 @@ Each ``step(pose)``:
    (robot/moving_safety.py) after the static one, on every command, standing still too: the
    step must leave the robot able to stop or keep clear of the obstacles' predicted motion
    over SAFETY_HORIZON.  A holonomic command that is not comfortable (safe also over
-   COMFORT_HORIZON with COMFORT_MARGIN: the comfort rule) is replaced by the evasion rule's
-   velocity (the closest comfortable one whose step is also free in the real free space,
-   else the closest safe one, the command itself when it is safe, else the one whose
-   contact comes latest); a differential one is halved (as 5) and finally
+   COMFORT_HORIZON with a margin growing with the contact's time: the comfort rule) is
+   replaced by the evasion rule's velocity (the comfortable one whose step is also free in
+   the real free space and that reaches the goal soonest: the arrival rule, else the best
+   safe one, the command itself when it is safe, else the one whose contact comes latest);
+   a differential one is halved (as 5) and finally
    stopped, turning in place allowed.  A replaced command re-anchors the plan (the anchor
    rule).  The planner is given the same obstacles (its moving-obstacle rule).  Without
    moving obstacles none of this runs.
@@ -372,7 +373,8 @@ class Rollout:
             return there > 0.0 or (here <= 0.0 and there > here)
 
         velocity, _ = moving_safety.evade(pose.position, command, self._period, moving,
-                                          config.robot_radius, config.max_speed, free)
+                                          config.robot_radius, config.max_speed, free,
+                                          goal=self.goal)
         if velocity[0] == command[0] and velocity[1] == command[1]:
             return twist
         wx, wy = float(velocity[0]), float(velocity[1])
