@@ -33,13 +33,13 @@ of their centres is at most R = r + r_o + margin; the offset p(t) = q - c + t (v
   kept for the time tau it is checked for, then the goal is driven to straight at max_speed:
   A(v) = tau + |g - q - tau v| / max_speed, tau = min(COMFORT_HORIZON, |g - q| / max_speed)
   (no longer than the straight run to the goal takes, so that no candidate gains by
-  overshooting it), plus ARRIVAL_TIE per max_speed of deviation from the command (ties).  Far from the goal
-  A is the progress along g - q, less the lateral offset's cost |offset|^2 / (2 |g - q|):
-  slowing on the way (letting a crossing human pass in front, then following behind it)
-  is preferred to running sideways with it or backing away from one that comes head-on,
-  which the closeness to the command preferred (a sideways or backward velocity was as
-  close to it as waiting: circle crossing lost 2.2 s a case to the evasion, case 67 ran
-  3 m sideways beside a human).  Without a goal (the caller's choice): the closeness to the
+  overshooting it), plus ARRIVAL_TIE per max_speed of deviation from the command (ties).
+  Far from the goal A ranks by the progress along g - q, less the lateral offset's cost
+  |offset|^2 / (2 |g - q|): a velocity that makes progress (on the way, slower, or at an
+  angle to it) is preferred to one that runs sideways with a human or backs away from one
+  that comes head-on, which the closeness to the command ranked as high as waiting (circle
+  crossing lost 2.2 s a case to the evasion, case 67 ran 3 m sideways beside a human).
+  Without a goal (the caller's choice): the closeness to the
   command alone.  The goal's straight line ignores the static obstacles: the rule ranks
   velocities for the one period that the static check (the caller's) has passed, the plan
   resumes as soon as its command is comfortable again.
@@ -131,8 +131,8 @@ def first_contact(p: np.ndarray, u: np.ndarray, radius, horizon: float,
     # cancellation, and no division by a vanishing a (a barely moving pair).
     denominator = np.where(hit, np.sqrt(np.maximum(disc, 0.0)) - b, 1.0)
     with np.errstate(over='ignore', divide='ignore'):
-        root = np.where(hit & (denominator > 0.0), c / np.where(denominator > 0.0,
-                                                              denominator, 1.0), np.inf)
+        positive = hit & (denominator > 0.0)
+        root = np.where(positive, c / np.where(positive, denominator, 1.0), np.inf)
     # in contact already: a contact now when g decreases (p.u < growth |p|), else none
     closing = np.sum(p * u, axis=-1) < growth * np.sqrt(np.sum(p * p, axis=-1))
     root = np.where(c <= 0.0, np.where(closing, 0.0, np.inf), root)
