@@ -19,6 +19,7 @@ from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.config.table import default_values
 from apf_planner.navigation.navigator import Navigator
 from apf_planner.offline.planning import plan
+from apf_planner.robot import moving_safety
 from apf_planner.robot.plant import BodyTwist, Pose2D
 from apf_planner.robot.rollout import Rollout
 from apf_planner.sim import map_worlds, u_traps
@@ -27,6 +28,7 @@ from apf_planner.sim.grid_runs import run_on_grid
 from apf_planner.sim.random_worlds import random_scenario
 from apf_planner.sim.real_base import drive_rollout, HeldCommandBase
 from apf_planner.world.free_space import FreeSpace
+from apf_planner.world.moving import MovingObstacles
 from apf_planner.world.world import World
 from scenarios import config_from, DEFAULTS, PAPER_CHECK
 
@@ -232,3 +234,34 @@ def test_a_robot_whose_odometry_is_late_passes_its_plan_s_points_and_reaches(sta
                                  case.radius, held=True)
     outcome = u_traps.drive(Navigator(*check_node_parameters(values)), case, goal, held=start)
     assert outcome['state'] == 'reached', outcome
+
+
+# ----------------------------------------------------------------- moving obstacles
+@pytest.mark.parametrize('centre, speed', [((0.0, -0.8), 1.5), ((0.3, -0.9), 1.0),
+                                           ((0.0, -0.7), 1.5)])
+def test_an_evasion_is_checked_against_the_real_shapes_over_the_whole_horizon(centre, speed):
+    # a person closing from -y, a wall 0.08 m ahead on the way to the goal: running on at
+    # 1 m/s ends its first period free (0.05 m) but reaches the wall in the second, which
+    # a real base may still drive; the evasion's velocity must pass the swept check
+    rollout = wall_ahead(0.08)
+    rollout.set_moving(MovingObstacles(np.array([centre]), np.array([[0.0, speed]]),
+                                       np.array([0.3])))
+    pose = Pose2D(0.0, 0.0)
+    twist = rollout.step(pose).twist
+    assert rollout.static_check.passes(pose, twist, 0.0), twist
+
+
+def test_the_predictive_check_lets_a_command_run_as_long_as_the_base_may_hold_it():
+    # an obstacle creeping towards a differential robot 0.08 m beyond the predictive check's
+    # reach: 1 m/s for one period and then a stop keeps clear, for the two periods a real
+    # base may hold the command it does not (the command is halved)
+    robot_radius = config_from(DEFAULTS).robot_radius
+    reach = 0.3 + robot_radius + moving_safety.PREDICTION_MARGIN
+    creeping = MovingObstacles(np.array([[reach + 0.08, 0.0]]), np.array([[-0.01, 0.0]]),
+                               np.array([0.3]))
+    for changes, kept in (({}, False), (PAPER_CHECK, True)):
+        rollout = wall_ahead(5.0, robot__kinematics='differential', **changes)
+        rollout.set_moving(creeping)
+        twist = rollout._guard(Pose2D(0.0, 0.0), FORWARD)
+        assert (twist.linear_x == 1.0) is kept, (changes, twist)
+        assert twist.linear_x > 0.0

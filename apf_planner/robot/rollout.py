@@ -38,11 +38,13 @@ Each ``step(pose)``:
    detector sees it held.
 6. with moving obstacles (``set_moving``; world/moving.py), the predictive safety check
    (robot/moving_safety.py) after the static one, on every command, standing still too: the
-   step must leave the robot able to stop or keep clear of the obstacles' predicted motion
-   over SAFETY_HORIZON.  A holonomic command that is not comfortable (safe also over
-   COMFORT_HORIZON with a margin growing with the contact's time: the comfort rule) is
-   replaced by the evasion rule's velocity (the comfortable one whose step is also free in
-   the real free space and that reaches the goal soonest: the arrival rule, else the best
+   command, driven as long as a real base may drive it (the static check's horizon T: hold
+   periods and the pose's age, the contingency rule's dt), must leave the robot able to stop
+   or keep clear of the obstacles' predicted motion over SAFETY_HORIZON.  A holonomic
+   command that is not comfortable (safe also over COMFORT_HORIZON with a margin growing
+   with the contact's time: the comfort rule) is replaced by the evasion rule's velocity
+   (the comfortable one that also passes the static check (5) unshortened, over the same
+   horizon, and that reaches the goal soonest: the arrival rule, else the best
    safe one, the command itself when it is safe, else the one whose contact comes latest);
    a differential one is halved (as 5) and finally
    stopped, turning in place allowed.  A replaced command re-anchors the plan (the anchor
@@ -318,36 +320,43 @@ class Rollout:
         return self._guard_moving(pose, twist)
 
     def _guard_moving(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
-        """Return the command if the predictive check (6) finds it safe, else evade or stop."""
+        """
+        Return the command if the predictive check (6) finds it safe, else evade or stop.
+
+        The command is judged as a real base may drive it: for the static check's horizon T
+        (hold periods and the pose's age) before a stop can take over (the contingency
+        rule's dt); an evasion velocity must pass the static check (5) unshortened.
+        """
         cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
         config, moving = self.config, self.moving
+        duration = self.static_check.horizon(self._age)
         if self._differential:
             for _ in range(MAX_STEP_HALVINGS + 1):
                 end = predict(pose, twist, self._period)
                 velocity = ((end.x - pose.x) / self._period, (end.y - pose.y) / self._period)
                 if np.isinf(moving_safety.contact_times(
-                        pose.position, velocity, self._period, moving,
+                        pose.position, velocity, duration, moving,
                         config.robot_radius)[0]):
                     return twist
                 twist = BodyTwist(0.5 * twist.linear_x, 0.0, twist.angular_z)
             return BodyTwist(0.0, 0.0, twist.angular_z)
         vx, vy = twist.linear_x, twist.linear_y
         command = (cos_yaw * vx - sin_yaw * vy, sin_yaw * vx + cos_yaw * vy)
-        here = self.free_space.clearance(pose.x, pose.y)
+
+        def body(velocity) -> BodyTwist:
+            wx, wy = float(velocity[0]), float(velocity[1])
+            return BodyTwist(cos_yaw * wx + sin_yaw * wy, -sin_yaw * wx + cos_yaw * wy,
+                             twist.angular_z)
 
         def free(velocity) -> bool:
-            there = self.free_space.clearance(pose.x + velocity[0] * self._period,
-                                              pose.y + velocity[1] * self._period)
-            return there > 0.0 or (here <= 0.0 and there > here)
+            return self.static_check.passes(pose, body(velocity), self._age)
 
-        velocity, _ = moving_safety.evade(pose.position, command, self._period, moving,
+        velocity, _ = moving_safety.evade(pose.position, command, duration, moving,
                                           config.robot_radius, config.max_speed, free,
                                           goal=self.goal)
         if velocity[0] == command[0] and velocity[1] == command[1]:
             return twist
-        wx, wy = float(velocity[0]), float(velocity[1])
-        return BodyTwist(cos_yaw * wx + sin_yaw * wy, -sin_yaw * wx + cos_yaw * wy,
-                         twist.angular_z)
+        return body(velocity)
 
     def _record(self, pose: Pose2D) -> None:
         """Append the pose to the path when it moved; thin the older half past the bound."""

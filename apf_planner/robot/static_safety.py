@@ -82,6 +82,14 @@ class StaticCheck:
         """Note a command sent (the stop too): the base may drive it over the next horizon."""
         self._sent.append(twist)
 
+    def horizon(self, age: float) -> float:
+        """Return T (s): how long a command sent now may be driven (hold periods + age)."""
+        return self._hold + max(0.0, float(age))
+
+    def passes(self, pose: Pose2D, twist: BodyTwist, age: float) -> bool:
+        """Return whether ``twist``'s motions from ``pose`` are clear as they are (the rules)."""
+        return self.guard(pose, twist, age) == twist
+
     def guard(self, pose: Pose2D, twist: BodyTwist, age: float) -> BodyTwist:
         """Return ``twist``, shortened until its motions from ``pose`` are clear (the rules)."""
         self._age = max(0.0, float(age))
