@@ -21,8 +21,14 @@ late; the clearance measured along the whole motion), ``--base ideal``: the idea
 Cases (sim/grid_runs.py): ``known`` (the map is the belief), ``lidar`` (a belief at
 grid.resolution over the map's extent, all unknown at first; LDS-01 scans at 10 Hz; the field
 rebuilt when its path is blocked), ``lidar-scan`` (the same, the field rebuilt on every change
-of the belief: the other policy, measured on the smaller worlds). Reported per world kind, case
-and drive: reached, least true clearance of the body (exact squares, sim/grid_clearance.py),
+of the belief: the other policy, measured on the smaller worlds), ``known-extra`` (the map
+known, but the true world has obstacles that are not on it: seeded boxes and pillars of
+0.2-0.6 m on or near the pair's shortest path, never covering the start or goal, the pair
+kept reachable for the disc (sim/map_worlds.unmapped_obstacles, seeded by EXTRA_SEED, the
+world's name and seed and the pair: the same for both drives); the planner's belief is the
+map plus the LDS-01 scans ray-cast on the true world, obstacle_sources map + scan; the
+clearance and the shortest path of the ratio are the true world's). Reported per world kind,
+case and drive: reached, least true clearance of the body (exact squares, sim/grid_clearance.py),
 path length over the exact grid shortest path (sim/grid_paths.py), simulated time, wall time,
 world and field builds, failure kinds; and the time to build the world (clearance field, safety
 index) and the navigation function per map size. Nothing here asserts; the table goes to
@@ -47,6 +53,7 @@ import os
 import platform
 import sys
 import time
+import zlib
 from typing import List, Tuple
 
 import numpy as np
@@ -56,6 +63,7 @@ from apf_planner.config.table import default_values
 from apf_planner.fields.grid_kernel import navigation_field
 from apf_planner.sim import map_worlds
 from apf_planner.sim.grid_paths import DiscGraph, reachable_pairs
+from apf_planner.sim.map_worlds import Unmapped, unmapped_obstacles
 from apf_planner.sim.grid_runs import run_on_grid, unknown_like
 from apf_planner.world.map_file import load_map
 from apf_planner.world.occupancy import OccupancyGrid, UNKNOWN
@@ -74,6 +82,8 @@ CROP_MARGIN = 0.5
 SCAN_POLICY_WORLDS = {('rooms_and_doorways', 1), ('turtlebot3_world', 0)}
 #: The pairs' seed (the worlds' seeds are --seeds).
 PAIR_SEED = 7
+#: The seed of the obstacles not on the map (known-extra), with the world and the pair's.
+EXTRA_SEED = 16
 RESULTS = os.path.join(os.path.dirname(__file__), 'results', 'maps.md')
 #: ``--check paper``: the one-period end-point safety check (the paper_*.yaml files) instead
 #: of the defaults' (robot/rollout.py rule 5), to measure what the longer check changes.
@@ -143,6 +153,14 @@ def pairs(name: str, seed: int, count: int) -> Tuple[np.ndarray, int]:
     return np.array(kept), examined - len(kept)
 
 
+@functools.lru_cache(maxsize=None)
+def unmapped(name: str, seed: int, count: int, index: int) -> Unmapped:
+    """Return the true world of pair ``index`` in known-extra: the map and what it lacks."""
+    start, goal = pairs(name, seed, count)[0][index]
+    return unmapped_obstacles(world(name, seed)[0], start, goal, ROBOT_RADIUS,
+                              (EXTRA_SEED, zlib.crc32(name.encode()), seed, index))
+
+
 def coarse(truth: OccupancyGrid, resolution: float) -> OccupancyGrid:
     """Return ``truth``'s occupied cells at ``resolution``: every cell a square overlaps."""
     belief = unknown_at(truth, resolution)
@@ -175,21 +193,29 @@ def one_run(task) -> dict:
     truth = world(name, seed)[0]
     start, goal = pairs(name, seed, count)[0][index]
     lidar = case.startswith('lidar')
+    known_map, extras = None, {}
+    if case == 'known-extra':      # the truth has more than the map the planner is given
+        extra = unmapped(name, seed, count, index)
+        known_map, truth = truth, extra.grid
+        extras = {'extras': len(extra.shapes), 'left_out': extra.left_out}
     cfg = config(kinematics)
     clock = time.perf_counter()
     try:
         run = run_on_grid(cfg, truth, start, goal, lidar=lidar,
                           replan='scan' if case == 'lidar-scan' else 'blocked',
                           belief=(unknown_at(truth, cfg.grid_resolution) if lidar else None),
-                          held=100 * seed + index if SETTINGS['held'] else None)
+                          held=100 * seed + index if SETTINGS['held'] else None,
+                          known_map=known_map)
     except InvalidWorldError as error:
         return {'world': name, 'seed': seed, 'case': case, 'drive': kinematics,
                 'status': 'invalid', 'ratio': math.nan, 'clearance': math.inf,
                 'time': 0.0, 'wall': 0.0, 'world_builds': 0, 'field_builds': 0,
-                'kind': f'invalid: {error}'[:60]}
+                'kind': f'invalid: {error}'[:60], 'index': index, **extras}
     wall = time.perf_counter() - clock
-    shortest = graph(name, seed).length(start, goal)
-    return {'world': name, 'seed': seed, 'case': case, 'drive': kinematics,
+    shortest = (graph(name, seed) if known_map is None
+                else DiscGraph(truth, ROBOT_RADIUS)).length(start, goal)
+    return {'world': name, 'seed': seed, 'index': index, **extras,
+            'case': case, 'drive': kinematics,
             'status': run.status, 'ratio': run.length / shortest, 'clearance': run.min_clearance,
             'time': run.ticks * cfg.period, 'wall': wall, 'world_builds': run.world_builds,
             'field_builds': run.field_builds,
@@ -312,7 +338,8 @@ def main(argv=None) -> None:
     parser.add_argument('--map-pairs', type=int, default=4, help='pairs per published map')
     parser.add_argument('--seeds', type=int, nargs='+', default=[1, 2, 3])
     parser.add_argument('--processes', type=int, default=2)
-    parser.add_argument('--cases', nargs='+', default=['known', 'lidar', 'lidar-scan'])
+    parser.add_argument('--cases', nargs='+', default=['known', 'lidar', 'lidar-scan'],
+                        choices=['known', 'known-extra', 'lidar', 'lidar-scan'])
     parser.add_argument('--out', default=RESULTS)
     parser.add_argument('--log', default=RESULTS.replace('.md', '.jsonl'),
                         help='every run as a JSON line, written as it ends')
@@ -348,7 +375,7 @@ def main(argv=None) -> None:
                 continue       # the other replanning policy, on the smaller worlds only
             for kinematics in ('holonomic', 'differential'):
                 tasks += [(name, seed, i, count, case, kinematics) for i in range(count)]
-    order = {'known': 0, 'lidar': 1, 'lidar-scan': 2}
+    order = {'known': 0, 'known-extra': 1, 'lidar': 2, 'lidar-scan': 3}
     tasks.sort(key=lambda t: (order[t[4]], t[0] == 'warehouse'))  # the quickest first
     results = []
     if args.resume:   # skip as many tasks of each (world, seed, case, drive) as the log holds
@@ -380,6 +407,22 @@ def main(argv=None) -> None:
     write_tables(args, names_seeds, results, total)
 
 
+def unmapped_lines(results: List[dict]) -> List[str]:
+    """Return the sentence on the obstacles not on the map of the known-extra runs, if any."""
+    placed = {}                # each pair once (both drives share its obstacles)
+    for r in results:
+        if r['case'] == 'known-extra':
+            placed[(r['world'], r['seed'], r['index'])] = (r['extras'], r['left_out'])
+    if not placed:
+        return []
+    worlds = sorted({key[0] for key in placed})
+    counts = {w: [v[0] for k, v in placed.items() if k[0] == w] for w in worlds}
+    return ['', f'known-extra: {sum(v[0] for v in placed.values())} obstacles not on the map '
+            f'on {len(placed)} pairs (' + ', '.join(
+                f'{w} {min(c)}-{max(c)} a pair' for w, c in counts.items())
+            + f'), {sum(v[1] for v in placed.values())} left out (no draw kept the rules).']
+
+
 def write_tables(args, names_seeds, results, total) -> None:
     """Write the results' tables to ``args.out`` and print them."""
     redrawn = {f'{n} {s}': pairs(n, s, args.map_pairs if n in MAPS else args.pairs)[1]
@@ -398,7 +441,7 @@ def write_tables(args, names_seeds, results, total) -> None:
              'distance to an occupied square over every pose. Pairs redrawn for the '
              f'conservative margin: {sum(redrawn.values())} '
              f'({", ".join(f"{k}: {v}" for k, v in redrawn.items() if v) or "none"}).', '']
-    lines += summarise(results)
+    lines += summarise(results) + unmapped_lines(results)
     lines += ['', 'Build times (median of 3; the world: clearance field and safety index; '
               'the field: the navigation function of one goal):', '',
               '| world | cells | size | world (ms) | navigation function (ms) |',

@@ -6,9 +6,13 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
+from apf_planner.sim.grid_clearance import SquareIndex
 from apf_planner.sim.grid_paths import DiscGraph, reachable_pairs
 from apf_planner.sim.map_worlds import (GeneratedWorld, long_corridor, rack_between,
-                                        rooms_and_doorways, u_traps)
+                                        RESOLUTION, rooms_and_doorways, shape_cells, u_traps,
+                                        UNMAPPED_KEEP_OUT, UNMAPPED_LATERAL,
+                                        unmapped_obstacles, UNMAPPED_PASSAGE_MARGIN,
+                                        UNMAPPED_SIZE, UNMAPPED_SPACING)
 from apf_planner.world.occupancy import FREE, OCCUPIED, UNKNOWN
 
 GENERATORS = (rooms_and_doorways, long_corridor, rack_between, u_traps)
@@ -178,3 +182,63 @@ def test_u_traps_open_toward_the_start_side():
 def test_u_traps_refuse_what_does_not_fit():
     with pytest.raises(RuntimeError, match='could not place'):
         u_traps(0, count=40, max_tries=200)
+
+
+def unmapped_case(name, seed):
+    """Return (map grid, start, goal, Unmapped) of a generated world's first reachable pair."""
+    generated = {'rooms_and_doorways': rooms_and_doorways, 'long_corridor': long_corridor,
+                 'rack_between': rack_between}[name](seed)
+    start, goal = reachable_pairs(generated.grid, 0.22, 1, seed, 2.0, generated.start_region,
+                                  generated.goal_region)[0]
+    return generated.grid, start, goal, unmapped_obstacles(generated.grid, start, goal, 0.22,
+                                                           (16, seed))
+
+
+def polyline_distance(path, point) -> float:
+    """Return the distance from a point to a polyline (K, 2)."""
+    a, b, p = path[:-1], path[1:], np.asarray(point, dtype=float)
+    d = b - a
+    t = np.clip(np.sum((p - a) * d, axis=1) / np.maximum(np.sum(d * d, axis=1), 1e-300), 0, 1)
+    return float(np.hypot(*(a + t[:, None] * d - p).T).min())
+
+
+UNMAPPED_CASES = [(name, seed) for name in ('rooms_and_doorways', 'long_corridor')
+                  for seed in (1, 2, 3)]
+
+
+def test_unmapped_obstacles_are_seeded():
+    grid, start, goal, first = unmapped_case('rooms_and_doorways', 1)
+    again = unmapped_obstacles(grid, start, goal, 0.22, (16, 1))
+    other = unmapped_obstacles(grid, start, goal, 0.22, (16, 2))
+    assert np.array_equal(first.grid.data, again.grid.data) and first.shapes == again.shapes
+    assert not np.array_equal(first.grid.data, other.grid.data)
+
+
+@pytest.mark.parametrize('name, seed', UNMAPPED_CASES)
+def test_unmapped_obstacles_take_only_floor_near_the_path_and_keep_off_start_and_goal(
+        name, seed):
+    grid, start, goal, unmapped = unmapped_case(name, seed)
+    added = unmapped.grid.data != grid.data
+    assert (grid.data[added] == FREE).all() and (unmapped.grid.data[added] == OCCUPIED).all()
+    taken = np.zeros_like(added)
+    for kind, x, y, size, yaw in unmapped.shapes:   # each shape on the floor, none on another
+        cells = shape_cells(grid, kind, (x, y), size, yaw)
+        assert len(cells) and (grid.data[cells[:, 0], cells[:, 1]] == FREE).all()
+        assert not taken[cells[:, 0], cells[:, 1]].any()
+        taken[cells[:, 0], cells[:, 1]] = True
+    assert np.array_equal(taken, added)
+    length, path = DiscGraph(grid, 0.22).shortest_path(start, goal)
+    assert len(unmapped.shapes) + unmapped.left_out == max(1, round(length / UNMAPPED_SPACING))
+    assert len(unmapped.shapes) >= 1
+    for kind, x, y, size, _ in unmapped.shapes:    # on or near the shortest path
+        assert kind in ('box', 'pillar') and UNMAPPED_SIZE[0] <= size <= UNMAPPED_SIZE[1]
+        assert polyline_distance(path, (x, y)) <= UNMAPPED_LATERAL + 1e-9
+    squares = SquareIndex(added, RESOLUTION, grid.origin)
+    assert squares.distance(np.stack([start, goal])).min() >= 0.22 + UNMAPPED_KEEP_OUT
+
+
+@pytest.mark.parametrize('name, seed', UNMAPPED_CASES)
+def test_unmapped_obstacles_leave_a_way_for_a_disc_wider_than_the_robot(name, seed):
+    grid, start, goal, unmapped = unmapped_case(name, seed)
+    wider = DiscGraph(unmapped.grid, 0.22 + UNMAPPED_PASSAGE_MARGIN)
+    assert np.isfinite(wider.length(start, goal))

@@ -18,9 +18,16 @@ in a GridWorld (world/grid_world.py).  Rules:
   ``'scan'``: on every change; ``'blocked'``: only when its path from the robot (the
   steepest descent over the cells: fields/field_path.py, the blocked rule) crosses a cell
   that is no longer free, else it is kept (``GridWorld.updated(keep_fields=True)``); and
-  always when the plan is stalled (an escape held still for a window).
-* **map known + obstacles not on the map**: ``extra_disks`` with ``lidar=False``: the belief
-  is the map plus what the scans see (both written in, the newest scan wins), the rest as
+  always when the plan stalled (an escape held still for a window) since the last build:
+  then at the next scan the world and its field are rebuilt even if the belief did not
+  change (the node's belief rule: navigator.py marks the model stalled, its next build
+  recomputes the field).  The blocked rule follows the field's path over the cells, the
+  robot its interpolated descent: an obstacle beside the one may stand on the other (a
+  pillar not on the map, benchmarks/results/maps_known_extra.md), and only the stall tells.
+* **map known + obstacles not on the map**: ``known_map`` (the published map; ``truth`` is
+  the world as it is, with more on it, e.g. sim/map_worlds.unmapped_obstacles) or
+  ``extra_disks`` with ``lidar=False``: the belief starts as the map (``known_map``, else
+  ``truth``) and the scans of the truth are written in (the newest scan wins), the rest as
   lidar only.
 * **a real base** (``held``: its seed): the robot is sim/real_base.HeldCommandBase (commands
   held, late or lost; odometry at 50 Hz and late): the rollout steps from the newest
@@ -103,19 +110,25 @@ def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
                 lidar: bool = False, replan: str = 'blocked', extra_disks=None,
                 max_ticks: Optional[int] = None, start_yaw: float = 0.0,
                 belief: Optional[OccupancyGrid] = None,
-                held: Optional[int] = None) -> GridRun:
+                held: Optional[int] = None,
+                known_map: Optional[OccupancyGrid] = None) -> GridRun:
     """
     Drive from ``start`` to ``goal`` on ``truth`` (the module's rules); return the run.
 
     ``belief``: the lidar's first belief (default: all UNKNOWN like ``truth``), e.g. at
     another resolution.  ``held``: the seed of a real base (None: the ideal plant).
+    ``known_map``: the map the planner is given when it is not ``truth`` (not with ``lidar``).
     """
     if replan not in ('blocked', 'scan'):
         raise ValueError(f"replan must be 'blocked' or 'scan', got {replan!r}")
+    if lidar and known_map is not None:
+        raise ValueError('lidar only has no known map')
     pose = Pose2D(float(start[0]), float(start[1]), start_yaw)
-    sensing = lidar or extra_disks is not None
-    if belief is None or not lidar:
-        belief = unknown_like(truth) if lidar else truth
+    sensing = lidar or extra_disks is not None or known_map is not None
+    if lidar:
+        belief = unknown_like(truth) if belief is None else belief
+    else:
+        belief = truth if known_map is None else known_map
     if sensing:
         belief = scan_into(belief, truth, pose, extra_disks)
     clock = time.perf_counter()
@@ -132,6 +145,7 @@ def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
         line = math.hypot(goal[0] - start[0], goal[1] - start[1])
         max_ticks = int(TIME_FACTOR * 3.0 * line / config.drive_step) + SLACK_TICKS
     events, world_builds, field_builds = [], 1, 1
+    stalled = False            # the plan stalled since the last build (the stall rule)
     status = 'timeout'
     now = 0.0
     for tick_index in range(max_ticks):
@@ -142,22 +156,23 @@ def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
             plant.pose, age = odometry, now - stamp  # the plant: what the planner knows
         if sensing and tick_index and tick_index % scan_ticks == 0:
             belief = scan_into(belief, truth, plant.pose, extra_disks)
-            if not np.array_equal(world.mask, occupied_mask(
-                    belief, world.occupied_thresh_percent, world.unknown_is_free)):
+            changed = not np.array_equal(world.mask, occupied_mask(
+                belief, world.occupied_thresh_percent, world.unknown_is_free))
+            if changed or stalled:
                 clock = time.perf_counter()
                 new = world.updated(belief, keep_fields=True)
-                stalled = any('stalled' in e for e in events[-1:])
                 if replan == 'scan' or stalled or path_blocked(world, new, goal,
                                                                plant.pose.position):
                     new = world.updated(belief)
                     navigation_field(new, goal)
                     field_builds += 1
                 builds.append(time.perf_counter() - clock)
-                world, world_builds = new, world_builds + 1
+                world, world_builds, stalled = new, world_builds + 1, False
                 rollout.reconfigure(config, world)
         tick = rollout.step(plant.pose, age)
         if tick.event:
             events.append(tick.event)
+            stalled = stalled or (sensing and 'stalled' in tick.event)
         if tick.state.final:
             status = tick.state.value
             break
