@@ -4,7 +4,7 @@
 U traps and pockets seen by a simulated lidar: the Navigator closed loop, without ROS.
 
     python -m benchmarks.pockets [--jobs 2] [--only NAME ...] [--kinematics ...] [--out FILE]
-    python -m benchmarks.pockets --random N [--seed S] [--jobs 2] [--out FILE]
+    python -m benchmarks.pockets --random N [--seed S] [--jobs 2] [--out FILE] [--only r2_13]
     python -m benchmarks.pockets --function grid ...   # navigation.function (default: auto)
 
 Every case is a Navigator with the node's settings of test/test_node_lidar.py (scan source
@@ -217,8 +217,9 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
 
 def random_main(args) -> None:
     """Run the held-out random worlds, holonomic and differential; print (and write)."""
+    names = [c.name for c in random_cases(args.random, args.seed)]
     jobs = [(args.random, args.seed, i, k, args.function, args.base == 'held')
-            for i in range(args.random)
+            for i in range(args.random) if args.only is None or names[i] in args.only
             for k in ('holonomic', 'differential')]
     text = random_table(_run_all(_random_job, jobs, args.jobs))
     print(text)

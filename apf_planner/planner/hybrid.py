@@ -85,6 +85,16 @@ minimum to kick out of and no pocket whose gaps mislead it.
   has no obstacle centres to take a side of), so that the kicks of successive stalls on the
   same ridge add up instead of cancelling.  Away from a tie a kick of a few steps only
   delays the descent, which comes back to its way.
+- the grid slide rule: a step that the safe step rule refuses at every halving (the plan is
+  on a surface and its direction points into it) is taken along the surface instead: the
+  direction less its component into the surface (-n, n the unit gradient of the planner's
+  clearance), halved as before; none head-on (less than SLIDE_MIN_ALONG left along it).
+  The reason: where the free cells' edge is a staircase (a wall seen at a slant), the
+  bilinear field's descent between cells that are mostly not free can point into them
+  while the field's way runs along the edge; held still there, every planner step of a
+  tick is a zero step, and the stall windows use up k_max in a few ticks
+  (benchmarks/results/pockets_random_grid_seed2.md, r2_13 differential), before any new
+  belief could help.  Sliding follows the way the field's cells take along the edge.
 """
 
 from __future__ import annotations
@@ -127,6 +137,12 @@ SAFE_MARGIN = 1.000001
 
 #: Halvings of a step that would leave free space before the robot holds still.
 MAX_STEP_HALVINGS = 12
+
+#: The grid slide rule: the clearance's gradient by central differences this far apart (m),
+#: a fraction of a 0.05 m cell (the clearance field is bilinear in cells); and the least
+#: part of a unit descent left along the surface that is still slid along (else head-on).
+SLIDE_DIFFERENCE = 0.005
+SLIDE_MIN_ALONG = 0.05
 
 
 class Mode(str, enum.Enum):
@@ -440,17 +456,49 @@ class HybridPlanner:
         """
         Return the step (m) of length ``step`` along ``direction`` into free space.
 
-        The safe step rule: halved up to MAX_STEP_HALVINGS times, else no step.
+        The safe step rule: halved up to MAX_STEP_HALVINGS times, else (in a grid world)
+        the grid slide rule: the same along the surface, else no step.
 
         A point whose clearance exceeds the step cannot leave free space in one step, so
         only steps near a surface are checked.
         """
+        length = step
         for _ in range(MAX_STEP_HALVINGS + 1):
             dx, dy = direction[0] * step, direction[1] * step
             if clearance > SAFE_MARGIN * step or self._kernel.clearance(x + dx, y + dy) > 0.0:
                 return np.array([dx, dy])
             step *= 0.5
+        slid = self._slide(x, y, direction) if self._grid else None
+        for _ in range(MAX_STEP_HALVINGS + 1 if slid is not None else 0):
+            dx, dy = slid[0] * length, slid[1] * length
+            if self._kernel.clearance(x + dx, y + dy) > 0.0:
+                return np.array([dx, dy])
+            length *= 0.5
         return np.zeros(2)
+
+    def _slide(self, x: float, y: float, direction: tuple) -> Optional[tuple]:
+        """
+        Return ``direction`` slid along the surface at (x, y), or None (the grid slide rule).
+
+        The component into the surface (along -n, n the unit gradient of the clearance,
+        central differences SLIDE_DIFFERENCE apart) is taken out; None where the direction
+        does not point into the surface or nothing of it is left along it.
+        """
+        h, clearance = SLIDE_DIFFERENCE, self._kernel.clearance
+        nx = clearance(x + h, y) - clearance(x - h, y)
+        ny = clearance(x, y + h) - clearance(x, y - h)
+        norm = math.hypot(nx, ny)
+        if not norm > 0.0:
+            return None
+        nx, ny = nx / norm, ny / norm
+        into = direction[0] * nx + direction[1] * ny
+        if not into < 0.0:
+            return None
+        tx, ty = direction[0] - into * nx, direction[1] - into * ny
+        along = math.hypot(tx, ty)
+        if along < SLIDE_MIN_ALONG:
+            return None
+        return tx / along, ty / along
 
     def _finish(self, status: State, event: str) -> StepResult:
         """End the plan with ``status``; the velocity is zero from now on."""
