@@ -35,7 +35,7 @@ worlds are held-out-style: drawn from the ranges below, not fitted to any publis
   show never narrows a way to less than the robot's width plus twice the margin: the
   planner's world is conservative by up to half a cell diagonal (world/grid_world.py rule
   2), and a way between 2 r and 2 r + 0.07 m (at 0.05 m cells) that the exact disc passes is
-  shut in it (benchmarks/results/maps_known_extra.md: 8 of 33 pairs with the exact disc).
+  shut in it (benchmarks/results/maps_known_extra.md: 7 of 28 pairs run with the exact disc).
   A draw that breaks a rule is drawn again, up to ``UNMAPPED_TRIES`` times, then that
   obstacle is left out (both counted).
 
