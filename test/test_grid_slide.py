@@ -5,6 +5,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from apf_planner.config.planner_config import PlannerConfig
 from apf_planner.config.table import default_values
@@ -44,9 +45,10 @@ def test_a_step_into_a_wall_from_its_surface_slides_along_it():
     x, y = 2.0, surface(clearance, 2.0)
     direction = (-0.23, -math.sqrt(1.0 - 0.23 ** 2))
     step = planner._safe_step(x, y, direction, 0.05, float(clearance(x, y)))
-    assert np.hypot(*step) > 0.01              # it moves, and along the wall: -x
-    assert step[0] < 0.0 and abs(step[1]) < 0.2 * abs(step[0])
-    assert clearance(x + step[0], y + step[1]) > 0.0
+    assert np.hypot(*step) > 0.01              # it moves along the wall (-x) and off it
+    assert step[0] < 0.0 and step[1] > 0.0
+    assert math.isclose(step[1], -step[0], rel_tol=0.1)     # at 45 degrees (SLIDE_OUT 1)
+    assert clearance(x + step[0], y + step[1]) > clearance(x, y)
 
 
 def test_a_step_straight_into_a_wall_is_held():
@@ -57,12 +59,14 @@ def test_a_step_straight_into_a_wall_is_held():
     assert np.hypot(*step) < 1e-3             # head-on: nothing along the wall to slide
 
 
-def test_the_held_out_u_world_r2_13_differential_reaches_its_goal():
+@pytest.mark.parametrize('seed, name', [(2, 'r2_13'), (1, 'r1_32')])
+def test_held_out_u_worlds_of_the_slide_rule_differential_reach_their_goal(seed, name):
     # benchmarks/results/pockets_random_grid_seed2.md: the plan's head descended the field
     # onto an arm's surface where the descent points into it; every step was refused and
-    # the stalls used up k_max in 3 ticks.  Slid along the arm it goes round.
-    cases = u_traps.random_cases(60, 2)
-    case = next(c for c in cases if c.name == 'r2_13')
+    # the stalls used up k_max in 3 ticks.  Slid along the arm it goes round.  r1_32 (seed
+    # 1): slid exactly along a surface, the differential body could not follow (lag).
+    cases = u_traps.random_cases(60, seed)
+    case = next(c for c in cases if c.name == name)
     run = pockets.run(case, np.array(case.start), np.array(case.goal), 'differential',
                       function='grid', held=cases.index(case))
     assert run['state'] == 'reached', run['reason'][-120:]

@@ -88,7 +88,8 @@ minimum to kick out of and no pocket whose gaps mislead it.
 - the grid slide rule: a step that the safe step rule refuses at every halving (the plan is
   on a surface and its direction points into it) is taken along the surface instead: the
   direction less its component into the surface (-n, n the unit gradient of the planner's
-  clearance), halved as before; none head-on (less than SLIDE_MIN_ALONG left along it).
+  clearance), turned SLIDE_OUT off it (45 degrees), halved as before; none head-on (less
+  than SLIDE_MIN_ALONG left along it).
   The reason: where the free cells' edge is a staircase (a wall seen at a slant), the
   bilinear field's descent between cells that are mostly not free can point into them
   while the field's way runs along the edge; held still there, every planner step of a
@@ -143,6 +144,11 @@ MAX_STEP_HALVINGS = 12
 #: part of a unit descent left along the surface that is still slid along (else head-on).
 SLIDE_DIFFERENCE = 0.005
 SLIDE_MIN_ALONG = 0.05
+#: The slid direction also leaves the surface: along it plus this much of n (1: at 45
+#: degrees), so that the plan does not hug the surface at zero clearance, where a
+#: differential body, inside the safety check's margin, may only move to a larger clearance
+#: and cannot follow (seed-1 held-out world r1_32: `lag` with a slide along the surface).
+SLIDE_OUT = 1.0
 
 
 class Mode(str, enum.Enum):
@@ -481,8 +487,9 @@ class HybridPlanner:
         Return ``direction`` slid along the surface at (x, y), or None (the grid slide rule).
 
         The component into the surface (along -n, n the unit gradient of the clearance,
-        central differences SLIDE_DIFFERENCE apart) is taken out; None where the direction
-        does not point into the surface or nothing of it is left along it.
+        central differences SLIDE_DIFFERENCE apart) is taken out and SLIDE_OUT n added; None
+        where the direction does not point into the surface or nothing of it is left along
+        it.
         """
         h, clearance = SLIDE_DIFFERENCE, self._kernel.clearance
         nx = clearance(x + h, y) - clearance(x - h, y)
@@ -498,7 +505,9 @@ class HybridPlanner:
         along = math.hypot(tx, ty)
         if along < SLIDE_MIN_ALONG:
             return None
-        return tx / along, ty / along
+        tx, ty = tx / along + SLIDE_OUT * nx, ty / along + SLIDE_OUT * ny
+        norm = math.hypot(tx, ty)
+        return tx / norm, ty / norm
 
     def _finish(self, status: State, event: str) -> StepResult:
         """End the plan with ``status``; the velocity is zero from now on."""
