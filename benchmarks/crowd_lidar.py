@@ -27,7 +27,6 @@ only when it is already close.  Nothing here asserts; the figures are the measur
 from __future__ import annotations
 
 import argparse
-import contextlib
 import math
 import multiprocessing
 from pathlib import Path
@@ -35,8 +34,8 @@ import tempfile
 
 import numpy as np
 
-from benchmarks.crowd_node import human_motion, humans_at, RESULTS, TIME_LIMIT, write_params
-from benchmarks.crowd_node import _score, table
+from benchmarks.crowd_node import human_motion, humans_at, RESULTS, write_params
+from benchmarks.crowd_node import _score, drive_core, table
 
 #: The scan's smallest range (m): the RPLIDAR A1's 0.15 m.
 RANGE_MIN = 0.15
@@ -46,12 +45,10 @@ def run_lidar(case: int, scenario_kind: str = 'circle', function: str = 'auto',
               beams: int = 360, range_max: float = 8.0, scan_rate: float = 10.0,
               noise: float = 0.01) -> dict:
     """Run one case through an in-process Navigator seeing the humans by lidar only."""
-    from apf_planner.config.enums import State
     from apf_planner.config.params_file import load_params_file
     from apf_planner.navigation.navigator import Navigator
     from apf_planner.ros.node_parameters import check_node_parameters
     from apf_planner.sim.scan_simulation import simulate_scan
-    from apf_planner.world.world import InvalidWorldError
 
     scenario, times, positions = human_motion(case, scenario_kind)
     radii = np.asarray(scenario.human_radii, dtype=float)
@@ -61,13 +58,10 @@ def run_lidar(case: int, scenario_kind: str = 'circle', function: str = 'auto',
                    'obstacle_timeout': 1.0})
     config, node_values, param_world = check_node_parameters(values)
     navigator = Navigator(config, node_values, param_world)
-    goal = tuple(map(float, scenario.robot_goal))
-    period = config.period
-    every = max(1, int(round(1.0 / (scan_rate * period))))
+    every = max(1, int(round(1.0 / (scan_rate * config.period))))
     increment = 2.0 * math.pi / beams
-    stamps, poses, states, reached_at = [0.0], [navigator.pose.position], [], None
-    for i in range(int(TIME_LIMIT / period) + 2):
-        t = i * period
+
+    def sense(i: int, t: float) -> None:  # a scan every 1 / scan_rate s, from the robot
         if i % every == 0:
             pose = navigator.pose
             disks = np.column_stack([humans_at(times, positions, t)[0], radii])
@@ -75,19 +69,9 @@ def run_lidar(case: int, scenario_kind: str = 'circle', function: str = 'auto',
                                    RANGE_MIN, range_max, -math.pi, noise,
                                    seed=case * 100003 + i)
             navigator.take_scan(ranges, -math.pi, increment, RANGE_MIN, range_max, t, t)
-        if navigator.goal is None:  # the resend rule of crowd_node.py
-            with contextlib.suppress(InvalidWorldError):
-                navigator.set_goal(goal)
-        out = navigator.tick(t)
-        stamps.append(t + period)
-        poses.append(navigator.pose.position)
-        if not states or states[-1] != out.state.value:
-            states.append(out.state.value)
-        if out.state is State.REACHED:
-            reached_at = t
-            break
-    return _score(case, True, scenario, times, positions, np.array(stamps), np.array(poses),
-                  reached_at, states)
+
+    return _score(case, True, scenario, times, positions,
+                  *drive_core(navigator, tuple(map(float, scenario.robot_goal)), sense))
 
 
 def _job(args) -> dict:

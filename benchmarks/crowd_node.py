@@ -191,11 +191,9 @@ def run_case(case: int, tracking: bool, scenario_kind: str = 'circle') -> dict:
 
 def run_core(case: int, tracking: bool, scenario_kind: str = 'circle') -> dict:
     """Run one case through an in-process Navigator (--core); the result as run_case's."""
-    from apf_planner.config.enums import State
     from apf_planner.navigation.navigator import Navigator
     from apf_planner.ros.node_parameters import check_node_parameters
     from apf_planner.config.params_file import load_params_file
-    from apf_planner.world.world import InvalidWorldError
 
     scenario, times, positions = human_motion(case, scenario_kind)
     radii = np.asarray(scenario.human_radii, dtype=float)
@@ -204,13 +202,30 @@ def run_core(case: int, tracking: bool, scenario_kind: str = 'circle') -> dict:
     config, node_values, param_world = check_node_parameters(values)
     navigator = Navigator(config, node_values, param_world)
     keys = [('humans', h) for h in range(len(radii))]
-    goal = tuple(map(float, scenario.robot_goal))
-    period = config.period
+
+    def sense(i: int, t: float) -> None:  # one markers message a tick, stamped
+        navigator.set_markers(humans_at(times, positions, t)[0], radii, t, keys, t)
+
+    return _score(case, tracking, scenario, times, positions,
+                  *drive_core(navigator, tuple(map(float, scenario.robot_goal)), sense))
+
+
+def drive_core(navigator, goal, sense) -> tuple:
+    """
+    Tick ``navigator`` to ``goal`` until reached or the time limit; ``sense(i, t)`` feeds it.
+
+    Return (pose stamps, poses, states, reach time or None) for _score.  The resend rule
+    (module docstring): a refused goal is sent again every tick.
+    """
+    from apf_planner.config.enums import State
+    from apf_planner.world.world import InvalidWorldError
+
+    period = navigator.config.period
     stamps, poses, states, reached_at = [0.0], [navigator.pose.position], [], None
     for i in range(int(TIME_LIMIT / period) + 2):
         t = i * period
-        navigator.set_markers(humans_at(times, positions, t)[0], radii, t, keys, t)
-        if navigator.goal is None:  # the resend rule (module docstring)
+        sense(i, t)
+        if navigator.goal is None:
             with contextlib.suppress(InvalidWorldError):
                 navigator.set_goal(goal)
         out = navigator.tick(t)
@@ -221,8 +236,7 @@ def run_core(case: int, tracking: bool, scenario_kind: str = 'circle') -> dict:
         if out.state is State.REACHED:
             reached_at = t
             break
-    return _score(case, tracking, scenario, times, positions, np.array(stamps),
-                  np.array(poses), reached_at, states)
+    return np.array(stamps), np.array(poses), reached_at, states
 
 
 def _score(case, tracking, scenario, times, positions, stamps, poses, reached_at,
