@@ -16,7 +16,7 @@ import pytest
 from apf_planner.config.enums import State
 from apf_planner.config.params_file import load_params_file
 from apf_planner.navigation.navigator import Navigator
-from apf_planner.navigation.tracks import compact_objects, MAX_TRACKED_RADIUS
+from apf_planner.perception.compact_objects import compact_objects, MAX_TRACKED_RADIUS
 from apf_planner.perception.scan_obstacles import scan_to_obstacles
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.sim import u_traps

@@ -33,11 +33,11 @@ changed (as the tracker's own); nothing at all per tick without a moving obstacl
 
 The scan's objects are tracked too (ScanTracks, ``tracking.scan``), unkeyed: the tracker
 associates the circles of one scan with the tracks of the last (its assignment and gates).
-Only *compact* objects are tracked (the round rule, compact_objects): an object whose points
-fit a circle of at most MAX_TRACKED_RADIUS (a person's legs or body, a round robot, a post),
-whose centre is where it is from any view.  Walls, racks, rooms and boxes, whose circles are
-re-cut or re-guessed as the robot moves, are never tracked, so that their circles' drift can
-never become a velocity.  A scan track is *additive*: the scan's circles and segments stay
+Only *compact* objects are tracked (perception/compact_objects.py: the round and junction
+rules): an object whose points fit a circle of at most MAX_TRACKED_RADIUS (a person's legs or
+body, a round robot, a post), whose centre is where it is from any view.  Walls, racks, rooms
+and boxes, whose circles are re-cut or re-guessed as the robot moves, are never tracked, so
+that their circles' drift can never become a velocity.  A scan track is *additive*: the scan's circles and segments stay
 in the planning world and in the safety check where the scan saw them (the newest scan
 decides), and a moving track adds its predicted motion (the rollout's predictive check and
 dynamic repulsion): an obstacle seen moving is avoided where it is and where it goes, never
@@ -54,7 +54,7 @@ from typing import Optional, Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..perception.fitting import object_circles
+from ..perception.compact_objects import compact_objects
 from ..perception.scan_obstacles import ScanObstacles
 from ..perception.tracking import Tracker, TrackerConfig
 from ..world.moving import MovingObstacles
@@ -63,14 +63,6 @@ from ..world.moving import MovingObstacles
 #: obstacle moves 1.5 cm in it, well inside the predictive check's 0.1 m margin, and a
 #: 1 kHz control loop predicts 200 times a second, not 1000.
 REPREDICT_S = 0.005
-#: m: the largest circle of a scan object tracked as a possible mover: a person with a bag,
-#: a robot, a cart; a wider object is taken for a piece of the building (static).
-MAX_TRACKED_RADIUS = 0.6
-#: A scan object of fewer points is not tracked: the spread of its fitted centre jumps below
-#: it (noise 0.01 m, 360 beams, 150 scans each: 5 points 0.035 m, 7 points 0.017 m, 9 or more
-#: at most 0.014 m), beyond what SCAN_POSITION_NOISE assumes.  A person (0.25 m) keeps 7
-#: points out to about 4 m with 1-degree beams (an LDS-01 sees 3.5 m).
-MIN_TRACKED_POINTS = 7
 #: m: the standard deviation of a tracked scan object's centre, for its tracker.  The round
 #: rule bounds it: a fit passes only with a residual within FIT_TOLERANCE, and the fitted
 #: centre of a 0.25 m pillar at 1-3.5 m then varies by at most 0.021 m (range noise 0.01:
@@ -84,18 +76,10 @@ SCAN_POSITION_NOISE = 0.02
 #: at 10 Hz and SCAN_POSITION_NOISE people are then reported moving from about 0.5 m/s (at
 #: 99.99 %: 0.73 m/s, so that people slowing down in a crowd were static to the planner).
 SCAN_VELOCITY_CHI2 = 9.21
-#: m: the junction rule splits an object where its outline lies this much farther than its
-#: nearest point on each side: half a person's radius (two people side by side meet about a
-#: radius, 0.3 m, behind their nearest points), thrice the shallow junctions of a U's walls
-#: and corner pieces, whose small corner fits moved as the robot did (0.05 m gave phantom
-#: motion of 0.6-0.8 m/s in the U traps of benchmarks/pockets.py).
-JUNCTION_DEPTH = 0.15
 #: m: the mover rule leaves out of the lidar belief the returns within a moving track's
 #: radius plus this: the fitted centre's spread (SCAN_POSITION_NOISE, about 3 sigma at 5
 #: points) and the range noise, so that no return of the person is written in as a wall.
 MOVER_MARGIN = 0.1
-#: m: the round rule's fit, at scan_to_obstacles' defaults (its min_radius, fit_tolerance).
-MIN_RADIUS, FIT_TOLERANCE = 0.05, 0.03
 
 
 class MarkerTracks:
@@ -196,100 +180,6 @@ class MarkerTracks:
         """Return (track ids, newest centres (M, 2), velocities (M, 2)) of the moving tracks."""
         rows, tracker = self._rows, self.tracker
         return tracker.ids[rows], tracker.positions[rows], tracker.velocities[rows]
-
-
-def compact_objects(scan: ScanObstacles, sensor: Sequence[float]) -> tuple:
-    """
-    Return (centres (K, 2), radii (K,)) of the scan's compact objects (the round rule).
-
-    An object (scan_obstacles.py, its object rule) is compact when it has at least
-    MIN_TRACKED_POINTS points and they fit a circle of radius at most MAX_TRACKED_RADIUS:
-    the whole-object rule's round fit (perception/fitting.object_circles at the scan
-    conversion's tolerances: an arc of 60 degrees or more, a residual within
-    FIT_TOLERANCE, the centre behind the points as seen from ``sensor``).  The detection is
-    that fitted circle: a pillar's centre is where it is from any side.  A box (its circle
-    guessed as deep as wide moves as the robot sees other faces), a wall, a piece of one,
-    a single return sliding along a wall are not round, so they are never tracked: their
-    centres move as the robot does, not as an obstacle; nor is an object of few points,
-    whose fit jumps by centimetres when a beam more or less hits it.
-
-    The junction rule: an object that is not round is split where its outline, seen from
-    the sensor, has a junction (junctions: a point farther than the nearest point on each
-    side of it by JUNCTION_DEPTH), and its parts are tracked when every part of at least
-    MIN_TRACKED_POINTS points is round.  Two people walking side by side, closer than the
-    object rule's cluster tolerance, are one object of two arcs; the outline of one round
-    object (its range over the beams falls to its nearest point and rises again) has no
-    junction, nor a wall's or a box's outside; the inside of a U or a room has, at its
-    corners, but its parts are walls, which are not round (a short piece at a corner may
-    fit a small circle that moves as the robot does: so a part is taken only with all its
-    object's).  A split only adds detections (tracks are additive): it never hides an
-    obstacle.
-    """
-    labels, points = scan.labels, scan.points
-    if not labels.size:
-        return np.zeros((0, 2)), np.zeros(0)
-    if np.any(np.diff(labels) < 0):  # scan_obstacles gives them in object order
-        order = np.argsort(labels, kind='stable')
-        labels, points = labels[order], points[order]
-    sensor = np.asarray(sensor, dtype=float)
-    counts = np.bincount(labels)
-    counts = counts[counts > 0]
-    centers, radii, round_ = _round_fits(points, counts, sensor)
-    keep = round_ & (counts >= MIN_TRACKED_POINTS)
-    split = ~round_ & (counts >= 2 * MIN_TRACKED_POINTS + 1)
-    if not split.any():
-        return centers[keep], radii[keep]
-    kept, sizes, objects = _junction_parts(points, counts, split, sensor)
-    if not sizes.size:
-        return centers[keep], radii[keep]
-    more_centers, more_radii, more_round = _round_fits(points[kept], sizes, sensor)
-    whole = sizes >= MIN_TRACKED_POINTS
-    # every whole part of the object round, or none is taken (a wall's corner pieces)
-    flawed = np.bincount(objects[whole & ~more_round], minlength=counts.size) > 0
-    more = more_round & whole & ~flawed[objects]
-    return (np.concatenate([centers[keep], more_centers[more]]),
-            np.concatenate([radii[keep], more_radii[more]]))
-
-
-def _round_fits(points: np.ndarray, counts: np.ndarray, sensor: np.ndarray) -> tuple:
-    """Return object_circles' (centres, radii, round) of consecutive groups of ``counts``."""
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    owner = np.repeat(np.arange(counts.size), counts)
-    return object_circles(points[:, 0], points[:, 1], starts, counts, owner, sensor,
-                          MIN_RADIUS, MAX_TRACKED_RADIUS, FIT_TOLERANCE)
-
-
-def _junction_parts(points: np.ndarray, counts: np.ndarray, split: np.ndarray,
-                    sensor: np.ndarray) -> tuple:
-    """
-    Return (point indices, part sizes, part objects) of the ``split`` objects' parts.
-
-    Vectorised over every object at once: the nearest range on each side of a point within
-    its object is a segmented running minimum (each object's ranges lowered by a step larger
-    than any range, so that a minimum never runs on into the next object).  A junction
-    point belongs to no part.
-    """
-    owner = np.repeat(np.arange(counts.size), counts)
-    chosen = split[owner]
-    index = np.flatnonzero(chosen)
-    group = owner[index]
-    ranges = np.hypot(*(points[index] - sensor).T)
-    step = 2.0 * float(ranges.max()) + 1.0
-    rank = np.cumsum(np.r_[0, np.diff(group) != 0])  # 0, 1, ... per chosen object
-    left = np.minimum.accumulate(ranges - step * rank) + step * rank
-    back = rank[::-1]  # reversed, the last object first: its ranks must grow
-    back = back.max() - back
-    right = (np.minimum.accumulate(ranges[::-1] - step * back) + step * back)[::-1]
-    junction = ranges - np.maximum(left, right) >= JUNCTION_DEPTH
-    kept = index[~junction]
-    # a new part starts at an object's first kept point and after every junction
-    starts_object = np.r_[True, np.diff(group[~junction]) != 0]
-    after_junction = np.r_[False, np.diff(np.cumsum(junction)[~junction]) != 0]
-    part = np.cumsum(starts_object | after_junction) - 1
-    if not part.size:
-        return kept, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    first = np.flatnonzero(np.r_[True, np.diff(part) != 0])
-    return kept, np.bincount(part), group[~junction][first]
 
 
 class ScanTracks:
