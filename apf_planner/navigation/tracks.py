@@ -37,12 +37,12 @@ Only *compact* objects are tracked (perception/compact_objects.py: the round and
 rules): an object whose points fit a circle of at most MAX_TRACKED_RADIUS (a person's legs or
 body, a round robot, a post), whose centre is where it is from any view.  Walls, racks, rooms
 and boxes, whose circles are re-cut or re-guessed as the robot moves, are never tracked, so
-that their circles' drift can never become a velocity.  A scan track is *additive*: the scan's circles and segments stay
-in the planning world and in the safety check where the scan saw them (the newest scan
-decides), and a moving track adds its predicted motion (the rollout's predictive check and
-dynamic repulsion): an obstacle seen moving is avoided where it is and where it goes, never
-less conservatively than a static one.  Its prediction starts at its last hit (the scan's
-time by the stamp rule); the expiry rule is the tracker's max_gap_s.
+that their circles' drift can never become a velocity.  A scan track is *additive*: the scan's
+circles and segments stay in the planning world and in the safety check where the scan saw them
+(the newest scan decides), and a moving track adds its predicted motion (the rollout's
+predictive check and dynamic repulsion): an obstacle seen moving is avoided where it is and
+where it goes, never less conservatively than a static one.  Its prediction starts at its last
+hit (the scan's time by the stamp rule); the expiry rule is the tracker's max_gap_s.
 """
 
 from __future__ import annotations
