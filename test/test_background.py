@@ -308,33 +308,45 @@ def test_stop_ends_every_lanes_worker_without_waiting_for_their_jobs(tmp_path):
 
 
 def big_result() -> bytes:
-    """A result that takes a while to come through the pipe (128 MB)."""
-    return bytes(128 << 20)
+    """A result that takes a while to come through the pipe (64 MB)."""
+    return bytes(64 << 20)
 
 
 #: A process that stops a Background while a lane's result is half-way through the pipe,
-#: then exits; it prints what it saw.
+#: then exits; it prints what it saw.  Once this process has read 8 MB more than before the
+#: job (the pool's thread reading the result: a pipe gives at most its 64 kB a read), the
+#: workers are frozen (SIGSTOP), so that the thread waits in the middle of the message
+#: whatever the machine's speed; they are let go (SIGCONT: the stop's SIGTERM then ends
+#: them) after the stop.
 EXIT_SCRIPT = """
-import glob, sys, time
+import glob, os, signal, sys, time
 from apf_planner.ros.background import Background, Isolated, Lane
 from test_background import big_result, WAIT
 
-def reading():  # a thread of this process blocked in a pipe's read: a result half-way
-    for path in glob.glob('/proc/self/task/*/wchan'):
-        try:
-            if 'pipe_read' in open(path).read():
-                return True
-        except OSError:
-            pass
-    return False
+def read():  # bytes this process has read so far
+    for line in open('/proc/self/io'):
+        if line.startswith('rchar:'):
+            return int(line.split()[1])
+
+def children():
+    return [int(pid) for path in glob.glob('/proc/self/task/*/children')
+            for pid in open(path).read().split()]
 
 background = Background(('scan',), lanes={'fast': Lane(1, ('test_background',))})
 background.submit('scan', Isolated(big_result, lane='fast'))
-end = time.monotonic() + WAIT
-while not reading() and background.take('scan') is None and time.monotonic() < end:
-    pass
-print('stopped while reading' if reading() else 'missed the reading', flush=True)
+start, end, frozen = read(), time.monotonic() + WAIT, []
+while background.take('scan') is None and time.monotonic() < end:
+    if read() - start > (8 << 20):
+        frozen = children()
+        for pid in frozen:
+            os.kill(pid, signal.SIGSTOP)
+        break
+time.sleep(0.2)  # the pool's thread reads what the pipe holds and waits for the rest
+print('stopped while reading' if frozen and background.take('scan') is None
+      else 'missed the reading', flush=True)
 background.stop()
+for pid in frozen:
+    os.kill(pid, signal.SIGCONT)
 """
 
 

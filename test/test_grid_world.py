@@ -118,3 +118,12 @@ def test_every_cell_whose_square_meets_a_disk_is_occupied_by_with_disks(cx, cy, 
     meets = np.hypot(nearest_x - cx, nearest_y - cy) <= r
     assert np.all(burnt.data[meets] == OCCUPIED)
     assert np.all(grid.data == FREE)  # the input is not changed
+
+
+def test_a_disk_of_radius_0_on_a_cell_corner_occupies_every_cell_it_touches():
+    """The corner case Hypothesis found: centres exactly half a diagonal away round either way."""
+    from apf_planner.world.grid_world import with_disks
+    from apf_planner.world.occupancy import FREE, OCCUPIED, OccupancyGrid
+    grid = OccupancyGrid(np.full((20, 24), FREE, np.int8), 0.05, (0.0, 0.0))
+    burnt = with_disks(grid, [[1.0, 0.0]], [0.0])
+    assert burnt.data[0, 19] == OCCUPIED and burnt.data[0, 20] == OCCUPIED

@@ -257,6 +257,12 @@ def rasterize(world: World, resolution: float, margin: Optional[float] = None) -
     return with_disks(grid, world.obstacle_centers, world.obstacle_radii)
 
 
+#: m: disk_cells reaches this much beyond half a diagonal: a square whose corner is exactly on
+#: a disk of radius 0 (or tangent to it) has its centre at half a diagonal, which rounding puts
+#: on either side of the test; a nanometre more keeps it (more cells occupied, never fewer).
+RASTER_SLACK = 1e-9
+
+
 def disk_cells(grid: OccupancyGrid, centers, radii) -> tuple:
     """
     Return (rows, cols) of the cells of ``grid`` whose square meets one of the disks.
@@ -272,7 +278,7 @@ def disk_cells(grid: OccupancyGrid, centers, radii) -> tuple:
     half = HALF_DIAGONAL * res
     rows, cols = [], []
     for (cx, cy), r in zip(centers, radii):
-        reach = r + half
+        reach = r + half + RASTER_SLACK
         c0 = max(int(math.floor((cx - reach - grid.origin[0]) / res)), 0)
         c1 = min(int(math.ceil((cx + reach - grid.origin[0]) / res)), width)
         r0 = max(int(math.floor((cy - reach - grid.origin[1]) / res)), 0)
