@@ -192,3 +192,60 @@ def test_a_hit_on_a_cell_boundary_marks_the_cell_behind_the_surface():
     out = integrate_scan(grid_of(UNKNOWN), (1.02, 0.52, math.pi), [0.0], [0.52], 0.05, 5.0)
     assert cell_value(out, 0.48, 0.52) == OCCUPIED
     assert cell_value(out, 0.52, 0.52) == FREE
+
+
+def dense_scan(rng, n, share_short=0.3):
+    """Return (angles, ranges) of a full turn of ``n`` beams: no returns, some short hits."""
+    angles = -math.pi + 2.0 * math.pi * np.arange(n) / n
+    ranges = np.full(n, np.inf)
+    short = rng.random(n) < share_short
+    ranges[short] = rng.uniform(0.1, 0.8, np.count_nonzero(short))
+    ranges[rng.random(n) < 0.05] = np.nan                     # invalid: says nothing
+    return angles, ranges
+
+
+@SETTINGS
+@given(st.integers(0, 10 ** 6), st.integers(50, 3000), st.integers(8, 200))
+def test_a_binned_scan_clears_only_cells_the_whole_scan_clears_and_marks_every_hit(
+        seed, n, max_bins):
+    rng = np.random.default_rng(seed)
+    angles, ranges = dense_scan(rng, n)
+    grid = grid_of(UNKNOWN)
+    pose = (1.0, 1.0, float(rng.uniform(-math.pi, math.pi)))
+    binned = integrate_scan(grid, pose, angles, ranges, 0.05, 0.9, max_bins=max_bins)
+    whole = integrate_scan(grid, pose, angles, ranges, 0.05, 0.9, max_bins=n)
+    assert np.all(whole.data[binned.data == FREE] == FREE)     # a subset of the cleared
+    assert np.array_equal(binned.data == OCCUPIED, whole.data == OCCUPIED)  # every hit
+
+
+def test_a_dense_scan_is_cleared_along_the_shortest_beam_of_each_bin():
+    # 4 beams a bin: a short hit among three no-returns clears only up to the hit
+    n = 4 * grid_belief.MAX_BINS
+    angles = -math.pi + 2.0 * math.pi * np.arange(n) / n
+    ranges = np.full(n, np.inf)
+    ranges[0::4] = 0.3
+    grid = integrate_scan(grid_of(UNKNOWN, 80, 80), (2.0, 2.0, 0.0), angles, ranges, 0.05, 1.5)
+    assert cell_value(grid, 2.0 + 0.2, 2.0) == FREE
+    assert cell_value(grid, 2.0 + 1.0, 2.0) == UNKNOWN        # the longer beams not followed
+    whole = integrate_scan(grid_of(UNKNOWN, 80, 80), (2.0, 2.0, 0.0), angles, ranges, 0.05,
+                           1.5, max_bins=n)
+    assert cell_value(whole, 2.0 + 1.0, 2.0) == FREE
+
+
+def test_the_samples_of_a_dense_scan_are_bounded_by_the_bins(monkeypatch):
+    counted = []
+    mark = grid_belief._mark
+
+    def counting(data, grid, points, value):
+        if value == FREE:
+            counted.append(len(points))
+        mark(data, grid, points, value)
+
+    monkeypatch.setattr(grid_belief, '_mark', counting)
+    rng = np.random.default_rng(3)
+    n = 20 * grid_belief.MAX_BINS
+    integrate_scan(grid_of(UNKNOWN, 80, 80), (2.0, 2.0, 0.0),
+                   -math.pi + 2.0 * math.pi * np.arange(n) / n, rng.uniform(0.5, 3.0, n),
+                   0.05, 3.0)
+    steps = math.ceil(3.0 / (RES * grid_belief.BEAM_STEP_FRACTION)) + 1
+    assert 0 < sum(counted) <= grid_belief.MAX_BINS * steps

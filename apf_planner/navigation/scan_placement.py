@@ -24,6 +24,7 @@ import numpy as np
 from .scan_belief import ScanBeams
 from ..perception.scan_obstacles import scan_to_obstacles, ScanObstacles
 from ..robot.plant import Pose2D
+from ..world.beams import beam_hits
 
 
 @dataclass(frozen=True)
@@ -57,8 +58,7 @@ def convert_scan(job: ScanJob, ranges, angle_min: float, angle_increment: float,
     """
     values = np.asarray(ranges, dtype=float)
     angles = job.sensor[2] + angle_min + angle_increment * np.arange(values.size)
-    with np.errstate(invalid='ignore'):
-        hit = (values >= range_min) & (values < range_max)
+    hit = beam_hits(values, range_min, range_max)
     beams = (np.array(job.sensor[:2]), angles, np.where(hit, values, np.inf))
     obstacles = scan_to_obstacles(
         values, angle_min, angle_increment, range_min, range_max, job.sensor,

@@ -57,6 +57,7 @@ from scipy.spatial import cKDTree
 from ..perception.compact_objects import compact_objects
 from ..perception.scan_obstacles import ScanObstacles
 from ..perception.tracking import Tracker, TrackerConfig
+from ..world.beams import beam_hits
 from ..world.moving import MovingObstacles
 
 #: s: the moving set is predicted again at most this often: at the tracker's 3 m/s limit an
@@ -233,8 +234,7 @@ class ScanTracks:
             return beams
         x, y, yaw = beams.sensor
         ranges = np.asarray(beams.ranges, dtype=float)
-        with np.errstate(invalid='ignore'):
-            hit = (ranges >= beams.range_min) & (ranges < beams.range_max)
+        hit = beam_hits(ranges, beams.range_min, beams.range_max)
         index = np.flatnonzero(hit)
         if not index.size:
             return beams

@@ -3,14 +3,15 @@
 """
 A scan's ranges as points and objects: the free-space, workspace, bin and object rules.
 
-* **The free-space rule.**  A beam gives a point only if ``range_min <= range < range_max``:
+* **The free-space rule** (world/beams.py's hit rule).  A beam gives a point only if
+  ``range_min <= range < range_max``:
   NaN, inf and ranges outside that interval are free space; a reading *exactly at*
   ``range_max`` is free too (many drivers report ``range_max`` for "no return").  Beam ``i``
   points along ``yaw + angle_min + i * angle_increment`` from the sensor.
 * **The workspace rule.**  Points outside the workspace disk are dropped one by one: a wall
   that crosses the workspace boundary keeps its inside part.
 * **The bin rule** (bounded cost per scan whatever its size).  A scan of more than
-  ``max_bins`` (default MAX_BINS) beams is cut into ``ceil(n / g)`` bins of
+  ``max_bins`` (default MAX_BINS, world/beams.py) beams is cut into ``ceil(n / g)`` bins of
   ``g = ceil(n / max_bins)`` consecutive beams (a fixed angular resolution of
   ``g * angle_increment``); of every bin only the nearest point goes on (conservative: in
   every direction of the bin the nearest return stays, nothing nearer is invented).  The
@@ -41,14 +42,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..world.beams import beam_hits, bin_size, MAX_BINS
 from ..world.geometry import norm, point_segment_distance
-
-#: The bin rule's largest number of bins per scan: 1024 bins over a full turn are 0.35
-#: degrees wide (7.4 cm at 12 m), far finer than the robot (0.4 m wide) and than the 360-1000
-#: beams of common 2-D lidars (which therefore pass unchanged); the planning rules after it
-#: cost O(B log B), and a binned noisy scan gives about half the circles of 2048 bins (the
-#: planning world is built from them too).  Denser scans keep every return covered.
-MAX_BINS = 1024
 
 #: The bin rule's largest number of range layers per bin (each with one cover segment): a
 #: bin is rarely crossed by more than a few surfaces (an edge in front of a wall, a mixed
@@ -63,8 +58,7 @@ def scan_points(ranges: np.ndarray, angle_min: float, increment: float, range_mi
                 range_max: float, sensor: np.ndarray, yaw: float, center: np.ndarray,
                 radius: float) -> tuple:
     """Return the valid points (N, 2) and their beam indices (free-space, workspace rules)."""
-    with np.errstate(invalid='ignore'):
-        beams = ((ranges >= range_min) & (ranges < range_max)).nonzero()[0]
+    beams = beam_hits(ranges, range_min, range_max).nonzero()[0]
     theta = (angle_min + yaw) + increment * beams
     r = ranges[beams]
     pts = np.empty((beams.size, 2))
@@ -87,9 +81,7 @@ def bin_points(pts: np.ndarray, beams: np.ndarray, ranges: np.ndarray, n_beams: 
     the scan's ranges, ``n_beams`` its beam count.  With at most ``max_bins`` beams the
     points pass unchanged, with no cover segment.
     """
-    if max_bins < 1:
-        raise ValueError(f'max_bins must be at least 1, got {max_bins}')
-    group = -(-int(n_beams) // int(max_bins))
+    group = bin_size(n_beams, max_bins)
     if group <= 1 or len(beams) == 0:
         return pts, beams, np.empty((0, 2, 2))
     # one row per bin, one column per beam of the bin: its range, inf without a point; each

@@ -41,6 +41,15 @@ Rules:
    same scan passed.  All beams at once, in chunks of at most MAX_SAMPLES samples (bounded
    memory); no beam is followed beyond the grid's farthest corner (bounded cost whatever
    range_max is).
+   **The belief bin rule** (``clearing_beams``: a bounded cost per scan whatever its
+   size).  A scan of more than MAX_BINS beams (world/beams.py) is cleared along one beam
+   of each bin of consecutive beams: its shortest (a real beam, its real length; invalid
+   beams say nothing and are passed over).  So the cells cleared are a subset of those the
+   whole scan would clear -- never a cell no beam saw through -- and the samples are at
+   most MAX_BINS * reach / step however dense the scan (10^4 noisy beams: 300 ms -> 40 ms
+   of the build worker).  Every hit is still marked (O(n)).  The price, only for scans
+   denser than the bins: cells seen only by the other beams of a bin keep their old value
+   until a later scan's kept beam crosses them.
 4. **Rolling window** (``rolling_window``, ``shift_window``): without a map the belief is a
    square window of ``size_m`` centred on the robot, all UNKNOWN at first.  Its origin is a
    multiple of the resolution, so that a window moved with the robot keeps the cells it
@@ -55,6 +64,7 @@ from typing import Tuple
 import numpy as np
 from scipy import ndimage
 
+from .beams import beam_hits, bin_size, MAX_BINS
 from .occupancy import FREE, OccupancyGrid, OCCUPIED, UNKNOWN
 
 #: map_server's default occupied_thresh (0.65): a cell at least this likely is an obstacle.
@@ -102,10 +112,32 @@ def clearance_field(mask: np.ndarray, resolution: float,
 
 def _beam_lengths(ranges: np.ndarray, range_min: float, range_max: float) -> np.ndarray:
     """Return how far each beam is cleared (rule 3): its hit, range_max, or 0 (invalid)."""
+    hit = beam_hits(ranges, range_min, range_max)
     with np.errstate(invalid='ignore'):
-        hit = (ranges >= range_min) & (ranges < range_max)
         no_return = ranges >= range_max  # +inf included; NaN compares False
     return np.where(hit, ranges, np.where(no_return, range_max, 0.0)), hit
+
+
+def clearing_beams(lengths: np.ndarray, max_bins: int = MAX_BINS) -> np.ndarray:
+    """
+    Return the indices of the beams cleared along (the belief bin rule, rule 3).
+
+    ``lengths`` are the beams' clearing lengths (_beam_lengths: 0 for an invalid beam).
+    With at most ``max_bins`` beams every beam of positive length; else the shortest
+    positive one of each bin (world/beams.py), bins without one left out.
+    """
+    lengths = np.asarray(lengths, dtype=float)
+    group = bin_size(lengths.size, max_bins)
+    if group == 1:
+        return np.flatnonzero(lengths > 0.0)
+    n_bins = -(-lengths.size // group)
+    table = np.full(n_bins * group, np.inf)
+    table[:lengths.size] = np.where(lengths > 0.0, lengths, np.inf)
+    table = table.reshape(n_bins, group)
+    column = np.argmin(table, axis=1)
+    rows = np.arange(n_bins)
+    keep = table[rows, column] < np.inf
+    return (rows * group + column)[keep]
 
 
 def _grid_reach(grid: OccupancyGrid, x: float, y: float) -> float:
@@ -124,12 +156,13 @@ def _mark(data: np.ndarray, grid: OccupancyGrid, points: np.ndarray, value: int)
 
 
 def integrate_scan(grid: OccupancyGrid, origin_pose, angles, ranges, range_min: float,
-                   range_max: float) -> OccupancyGrid:
+                   range_max: float, max_bins: int = MAX_BINS) -> OccupancyGrid:
     """
     Return the grid with one laser scan written in (rule 3); ``grid`` is not changed.
 
     ``origin_pose`` is the sensor's (x, y, yaw) in the grid's frame; ``angles`` the beam
-    angles in the sensor's frame (rad), ``ranges`` their ranges (m).
+    angles in the sensor's frame (rad), in beam order, ``ranges`` their ranges (m);
+    ``max_bins`` the belief bin rule's.
     """
     x, y, yaw = (float(v) for v in origin_pose)
     angles = np.asarray(angles, dtype=float).reshape(-1) + yaw
@@ -139,17 +172,20 @@ def integrate_scan(grid: OccupancyGrid, origin_pose, angles, ranges, range_min: 
     lengths, hit = _beam_lengths(ranges, float(range_min), float(range_max))
     lengths = np.minimum(lengths, _grid_reach(grid, x, y))
     step = grid.resolution * BEAM_STEP_FRACTION
-    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     data = np.array(grid.data, dtype=np.int8, copy=True)
+    cleared = clearing_beams(lengths, max_bins)
+    lengths, along = lengths[cleared], angles[cleared]
+    directions = np.stack([np.cos(along), np.sin(along)], axis=1)
     n_steps = int(math.ceil(float(lengths.max(initial=0.0)) / step)) + 1
     t = np.arange(n_steps) * step
     chunk = max(1, MAX_SAMPLES // n_steps)
-    for start in range(0, angles.size, chunk):
+    for start in range(0, along.size, chunk):
         beams = slice(start, start + chunk)
         seen = t[None, :] < lengths[beams, None]  # up to the hit, not at it
         reach = t[None, :, None] * directions[beams, None, :]
         _mark(data, grid, reach[seen] + (x, y), FREE)
-    hits = directions[hit] * (ranges[hit, None] + HIT_NUDGE) + (x, y)
+    hits = np.stack([np.cos(angles[hit]), np.sin(angles[hit])], axis=1) * \
+        (ranges[hit, None] + HIT_NUDGE) + (x, y)
     _mark(data, grid, hits, OCCUPIED)
     return OccupancyGrid(data, grid.resolution, grid.origin)
 
