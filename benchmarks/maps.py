@@ -89,13 +89,13 @@ RESULTS = os.path.join(os.path.dirname(__file__), 'results', 'maps.md')
 #: of the defaults' (robot/rollout.py rule 5), to measure what the longer check changes.
 PAPER_CHECK = {'safety.command_hold_periods': 1.0, 'safety.margin': 0.0}
 #: The run's settings (main sets them; the forked workers inherit them).
-SETTINGS = {'check': {}, 'held': True}
+SETTINGS = {'check': {}, 'held': True, 'speed': SPEED}
 
 
 def config(kinematics: str, **changes) -> PlannerConfig:
     """Return the benchmark's configuration (the defaults, radius, speed, drive)."""
     values = default_values()
-    values.update({'robot_radius': ROBOT_RADIUS, 'max_speed': SPEED,
+    values.update({'robot_radius': ROBOT_RADIUS, 'max_speed': SETTINGS['speed'],
                    'robot.kinematics': kinematics, **SETTINGS['check'], **changes})
     return PlannerConfig.from_parameters(values)
 
@@ -352,16 +352,22 @@ def main(argv=None) -> None:
                              'or the ideal simulated plant')
     parser.add_argument('--check', choices=('default', 'paper'), default='default',
                         help='the safety check: the defaults\' or the paper\'s one-period one')
+    parser.add_argument('--speed', type=float, default=SPEED,
+                        help='max_speed (m/s); a TurtleBot3 Burger drives 0.22')
+    parser.add_argument('--worlds', nargs='+', default=None, metavar='NAME',
+                        help='only these worlds (generated or published)')
     parser.add_argument('--choice', type=int, default=0, metavar='N',
                         help='only the navigation.function table, N worlds per size')
     args = parser.parse_args(argv)
     SETTINGS.update({'check': PAPER_CHECK if args.check == 'paper' else {},
-                     'held': args.base == 'held'})
+                     'held': args.base == 'held', 'speed': args.speed})
     if args.choice:
         choice(args.choice, os.path.join(os.path.dirname(RESULTS), 'navigation_function.md'))
         return
     names_seeds = [(name, seed) for name in GENERATED for seed in args.seeds]
     names_seeds += [(name, 0) for name in MAPS]
+    if args.worlds:
+        names_seeds = [(name, seed) for name, seed in names_seeds if name in args.worlds]
     if args.from_log:
         with open(args.log, encoding='utf-8') as log:
             results = [json.loads(line) for line in log if line.strip()]
@@ -431,11 +437,13 @@ def write_tables(args, names_seeds, results, total) -> None:
     lines = ['# The planner in maps and generated buildings (python -m benchmarks.maps)', '',
              f'`python -m benchmarks.maps --pairs {args.pairs} --map-pairs {args.map_pairs} '
              f'--seeds {" ".join(map(str, args.seeds))} --processes {args.processes} '
-             f'--cases {" ".join(args.cases)} --base {args.base} --check {args.check}`: '
+             f'--cases {" ".join(args.cases)} --base {args.base} --check {args.check}'
+             f'{f" --speed {args.speed:g}" if args.speed != SPEED else ""}'
+             f'{" --worlds " + " ".join(args.worlds) if args.worlds else ""}`: '
              f'{len(results)} runs in {total / 60.0:.1f} min on {os.cpu_count()} cores '
              f'({platform.python_version()}, load average {os.getloadavg()[0]:.1f} at the '
              f'end: a shared machine, so wall times are upper bounds).', '',
-             f'Radius {ROBOT_RADIUS} m, {SPEED} m/s, 20 Hz, default parameters '
+             f'Radius {ROBOT_RADIUS} m, {SETTINGS["speed"]:g} m/s, 20 Hz, default parameters '
              '(navigation.function auto: grid). Ratio: path length over the exact grid '
              'shortest path of the disc (reached runs). Clearance: the body\'s least exact '
              'distance to an occupied square over every pose. Pairs redrawn for the '

@@ -20,8 +20,10 @@ Nothing here asserts.
 from __future__ import annotations
 
 import argparse
+import functools
 from pathlib import Path
 import pickle
+import sys
 import threading
 import time
 
@@ -29,6 +31,7 @@ import numpy as np
 
 from apf_planner.config.table import default_values
 from apf_planner.navigation.planning_builds import build_planning_world, grid_planning_world
+from apf_planner.ros import background
 from apf_planner.ros.background import Background, Isolated
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.sim.grid_paths import reachable_pairs
@@ -90,6 +93,24 @@ def loop_gaps(rate: float, job, kind: str = 'world') -> tuple:
     return float(gaps.max()), built
 
 
+def landing_gap(rate: float, prepare, repeats: int = 3) -> float:
+    """Tick at ``rate`` while a thread runs ``prepare()()``; return the largest gap (periods)."""
+    largest = 0.0
+    for _ in range(repeats):
+        period, stamps = 1.0 / rate, []
+        thread = threading.Thread(target=prepare(), daemon=True)
+        deadline = time.monotonic()
+        for tick in range(int(0.2 * rate)):     # 0.2 s of ticks, the landing from 0.05 s
+            if tick == int(0.05 * rate):
+                thread.start()
+            stamps.append(time.monotonic())
+            deadline += period
+            time.sleep(max(0.0, deadline - time.monotonic()))
+        thread.join()
+        largest = max(largest, float(np.max(np.diff(stamps)) / period))
+    return largest
+
+
 def main(argv=None) -> None:
     """Measure and print two markdown tables."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -116,6 +137,21 @@ def main(argv=None) -> None:
     print('|---|---|---|---|')
     for r in rows:
         print(f"| {r['payload']} | {r['mb']:.1f} | {r['dump_ms']:.1f} | {r['load_ms']:.1f} |")
+    print('| loop rate (Hz) | the GridWorld lands (in the pool\'s thread) | largest tick gap '
+          '(periods) |')
+    print('|---|---|---|')
+    in_band = pickle.dumps(world, protocol=5)
+    sys.setswitchinterval(background.SWITCH_INTERVAL)  # as the node (ros/main.py)
+    for rate in args.rates:
+        for where, land in (
+                ('nothing (what the machine gives a sleeping loop)',
+                 lambda: (lambda: None)),
+                ('unpickled from the pipe\'s message (before the transfer rule)',
+                 lambda: functools.partial(pickle.loads, in_band)),
+                ('copied out of shared memory in pieces (the transfer rule)',
+                 lambda: functools.partial(background._received,
+                                           background._shared_call(lambda: world)))):
+            print(f'| {rate:g} | {where} | {landing_gap(rate, land):.2f} |')
     request = _request(config, grid, goal)
     print('| loop rate (Hz) | build in | largest tick gap (periods) | build wall time (s) |')
     print('|---|---|---|---|')

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from apf_planner.navigation.planning_builds import build_planning_world, grid_planning_world
+from apf_planner.ros import background as background_module
 from apf_planner.ros.background import (Background, Isolated, Lane, WORKER_NICENESS,
                                         WorkerLost)
 from apf_planner.ros.inputs import world_job
@@ -394,3 +395,57 @@ def test_a_grid_world_built_in_the_worker_process_equals_the_one_built_here():
     assert np.array_equal(there.world.free_space.clearances(points),
                           here.world.free_space.clearances(points))
     assert nav.install_build(there)
+
+
+def big_array() -> np.ndarray:
+    """A result whose buffer goes through shared memory (8 MB of float64)."""
+    return np.arange(1 << 20, dtype=float)
+
+
+def shared_blocks() -> set:
+    """Return the names of this machine's shared memory blocks (POSIX: /dev/shm)."""
+    return set(os.listdir('/dev/shm')) if os.path.isdir('/dev/shm') else set()
+
+
+def test_a_large_result_comes_back_through_shared_memory_which_is_then_unlinked(monkeypatch):
+    """The transfer rule: the pipe carries the small rest, the block is gone once taken."""
+    seen = []
+    received = background_module._received
+
+    def spy(result):
+        seen.append(result)
+        return received(result)
+
+    monkeypatch.setattr(background_module, '_received', spy)
+    before = shared_blocks()
+    background = Background(('map',))
+    try:
+        background.submit('map', Isolated(big_array))
+        result = wait_result(background, 'map')
+    finally:
+        background.stop()
+    np.testing.assert_array_equal(result, big_array())
+    assert result.flags.writeable
+    (shared,) = seen
+    assert isinstance(shared, background_module.Shared) and shared.block is not None
+    assert len(shared.data) < background_module.SHARED_MIN_BYTES
+    assert shared.sizes == (big_array().nbytes,)
+    assert shared_blocks() <= before                 # unlinked: nothing left behind
+
+
+def test_small_buffers_stay_in_the_pickle_and_need_no_block():
+    shared = background_module._shared_call(np.arange, 10.0)
+    assert shared.block is None
+    np.testing.assert_array_equal(background_module._received(shared), np.arange(10.0))
+
+
+def test_a_result_of_several_large_arrays_is_copied_out_in_pieces(monkeypatch):
+    monkeypatch.setattr(background_module, 'COPY_CHUNK_BYTES', 1000)  # many pieces each
+    value = {'a': np.arange(200_000.0).reshape(400, 500), 'b': np.ones((3, 1 << 17), int),
+             'c': 'text', 'f': np.asfortranarray(np.arange(200_000.0).reshape(500, 400))}
+    shared = background_module._shared_call(dict, value)
+    assert len(shared.sizes) == 3
+    out = background_module._received(shared)
+    assert out.keys() == value.keys() and out['c'] == 'text'
+    for key in 'abf':
+        np.testing.assert_array_equal(out[key], value[key])

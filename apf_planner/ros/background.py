@@ -42,6 +42,16 @@ lanes' workers go on.  ``stop`` cancels the waiting jobs and ends every worker p
 a stopped pool's thread (a worker terminated while it sent a result, a scan's at 10 Hz,
 leaves that thread reading the rest for ever).
 
+The transfer rule.  A result comes back through the pipe as a pickle, and unpickling copies
+each array out of the message in one piece while holding the interpreter lock: a warehouse
+field (49 MB) held the control loop for 13-20 ms, 3-4 periods at 200 Hz.  So the worker
+pickles its result with protocol 5 and sends every buffer of SHARED_MIN_BYTES or more (numpy
+arrays) out of band, through one shared memory block (multiprocessing.shared_memory); this
+process copies them out of the block in pieces of COPY_CHUNK_BYTES (the lock is free between
+pieces: the tick waits at most one piece), then unlinks the block.  The pipe carries the
+rest.  A block whose result is never taken (a stopped worker) is unlinked by
+multiprocessing's resource tracker when the node exits.
+
 main.py sets the interpreter's switch interval (SWITCH_INTERVAL) so that the timer's thread
 gets the interpreter from this thread within a millisecond.
 """
@@ -55,7 +65,9 @@ from dataclasses import dataclass
 import functools
 import importlib
 import multiprocessing
+from multiprocessing import shared_memory
 import os
+import pickle
 import signal
 import threading
 from typing import Callable, Dict, Optional, Sequence, Tuple
@@ -70,6 +82,12 @@ START_METHOD = 'spawn'
 WORKER_NICENESS = 5
 #: The lane of an Isolated that names none: the heavy builds (maps, fields, beliefs).
 HEAVY_LANE = 'heavy'
+#: The transfer rule: a result's buffers of at least this many bytes come back through
+#: shared memory (smaller ones in the pipe's message: a scan's circles, a sphere world).
+SHARED_MIN_BYTES = 1 << 20
+#: The transfer rule's piece (bytes) copied out of shared memory at a time: about 0.1 ms, so
+#: the control tick gets the interpreter between two pieces.
+COPY_CHUNK_BYTES = 1 << 20
 #: An isolated job whose worker died runs this many times more (a worker killed once by the
 #: system); a job that kills every worker it runs on fails for good after that.
 RETRIES = 1
@@ -109,6 +127,63 @@ def _prepare_worker(modules: Tuple[str, ...], niceness: int = WORKER_NICENESS) -
 
 def _ready() -> None:
     """Nothing (a job that makes a preloading lane's pool start its worker now)."""
+
+
+@dataclass(frozen=True)
+class Shared:
+    """A worker's result by the transfer rule: its pickle, its large buffers in a block."""
+
+    data: bytes                 # the result, pickled (protocol 5), large buffers out of band
+    block: Optional[str]        # the shared memory block holding them end to end, or None
+    sizes: Tuple[int, ...] = ()  # their lengths (bytes), in the pickle's order
+
+
+def _shared_call(function: Callable, *args) -> Shared:
+    """Run ``function(*args)`` (in the worker) and return its result as a Shared."""
+    result = function(*args)
+    buffers = []
+
+    def out_of_band(buffer: pickle.PickleBuffer) -> bool:
+        if buffer.raw().nbytes < SHARED_MIN_BYTES:
+            return True                 # in band: in the pickle itself
+        buffers.append(buffer.raw())
+        return False
+
+    data = pickle.dumps(result, protocol=5, buffer_callback=out_of_band)
+    if not buffers:
+        return Shared(data, None)
+    sizes = tuple(buffer.nbytes for buffer in buffers)
+    block = shared_memory.SharedMemory(create=True, size=sum(sizes))
+    try:
+        offset = 0
+        for buffer, size in zip(buffers, sizes):
+            block.buf[offset:offset + size] = buffer
+            offset += size
+    finally:
+        block.close()                   # this process's mapping; the block stays
+    return Shared(data, block.name, sizes)
+
+
+def _received(result):
+    """Return the result of a Shared (in this process; the transfer rule), or ``result``."""
+    if not isinstance(result, Shared):
+        return result
+    if result.block is None:
+        return pickle.loads(result.data)
+    block = shared_memory.SharedMemory(name=result.block)
+    try:
+        buffers, offset = [], 0
+        for size in result.sizes:
+            own = bytearray(size)
+            for start in range(0, size, COPY_CHUNK_BYTES):  # the lock is free between pieces
+                stop = min(start + COPY_CHUNK_BYTES, size)
+                own[start:stop] = block.buf[offset + start:offset + stop]
+            buffers.append(own)
+            offset += size
+    finally:
+        block.close()
+        block.unlink()
+    return pickle.loads(result.data, buffers=buffers)
 
 
 class Background:
@@ -257,7 +332,7 @@ class Background:
         pool = None
         try:
             pool = self._worker(job.lane)
-            future = pool.submit(job.function, *job.args)
+            future = pool.submit(_shared_call, job.function, *job.args)
         except Exception as error:  # noqa: B902 - a pool shut down or broken meanwhile
             return self._finish(kind, job, attempts, pool, error)
         future.add_done_callback(functools.partial(self._landed, kind, job, attempts, pool))
@@ -265,7 +340,7 @@ class Background:
     def _landed(self, kind: str, job: Isolated, attempts: int, pool, future) -> None:
         """Take an isolated job's result (in the pool's thread): the kind's result."""
         try:
-            result = future.result()
+            result = _received(future.result())
             if job.then is not None:
                 result = job.then(result)
         except CancelledError:
