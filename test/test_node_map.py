@@ -1,22 +1,30 @@
 # Copyright 2026 The apf_planner authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The node on a map (obstacle_sources map): nav_msgs/OccupancyGrid on ``map``, latched.
+The node in a building: on its map (obstacle_sources map), and on a lidar alone.
 
 A generated building of rooms and doorways (sim/map_worlds.py, not one of the shared maps)
 is published once, as map_server does; the simulated robot crosses it to a goal in another
 room, and its body never touches a wall (every odom pose checked against the map's cells);
 a bad map is refused with a warning naming the fault and the last good map stays in force.
+Lidar only (obstacle_sources scan, no map): the test plays a TurtleBot3's LDS-01 (360 beams,
+0.12-3.5 m, 10 Hz) ray-cast on the building from the newest odom pose; the node plans on its
+belief of what the scans saw and crosses the same building without touching.
 """
 
 from array import array
+import math
 import time
 
 import numpy as np
 import pytest
 from nav_msgs.msg import OccupancyGrid
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import LaserScan
 
 from apf_planner.sim.grid_clearance import true_clearance
+from apf_planner.sim.grid_lidar import (LDS01_BEAMS, LDS01_RANGE_MAX, LDS01_RANGE_MIN,
+                                        simulate_grid_scan)
 from apf_planner.sim.map_worlds import rooms_and_doorways
 from apf_planner.ros.inputs import THROTTLE
 from ros_harness import NodeProcess, Probe, write_params
@@ -93,6 +101,62 @@ def test_a_bad_map_is_refused_with_its_fault_and_the_good_one_stays(tmp_path):
         node.wait_for_output('map: 10 cells of data for width x height')
         probe.send_goal(*centre(BUILDING.goal_region))
         probe.wait_state('reached', timeout=120)  # on the good map, kept
+    finally:
+        node.stop()
+        probe.destroy()
+
+
+class GridLidar:
+    """Ray-cast the building from the newest odom pose; publish an LDS-01 scan at 10 Hz."""
+
+    def __init__(self, probe: Probe, grid):
+        """Publish best effort on scan, in base_scan, stamped with the odom pose's time."""
+        self.probe, self.grid = probe, grid
+        self.publisher = probe.node.create_publisher(LaserScan, probe.prefix + 'scan',
+                                                     qos_profile_sensor_data)
+        probe.node.create_timer(0.1, self._tick)
+
+    def _tick(self) -> None:
+        if not self.probe.odom:
+            return
+        odom = self.probe.odom[-1]
+        pose = odom.pose.pose
+        yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
+        increment = 2.0 * math.pi / LDS01_BEAMS
+        ranges = simulate_grid_scan(self.grid, (pose.position.x, pose.position.y, yaw))
+        message = LaserScan(angle_min=0.0, angle_max=2.0 * math.pi - increment,
+                            angle_increment=increment, range_min=LDS01_RANGE_MIN,
+                            range_max=LDS01_RANGE_MAX)
+        message.header.frame_id = 'base_scan'
+        message.header.stamp = odom.header.stamp  # taken at the pose of odom
+        message.ranges = [float(r) for r in ranges]
+        self.publisher.publish(message)
+
+
+@pytest.mark.parametrize('kinematics', ['holonomic', 'differential'])
+def test_the_node_on_a_lidar_alone_crosses_the_building_without_touching(tmp_path, kinematics):
+    grid = BUILDING.grid
+    start, goal = centre(BUILDING.start_region), centre(BUILDING.goal_region)
+    width, height = grid.size
+    middle = (grid.origin[0] + width / 2.0, grid.origin[1] + height / 2.0)
+    params = write_params(tmp_path, 'lidar_building.yaml', obstacle_sources='[scan]',
+                          robot_radius=str(RADIUS), obstacles__x='[]', obstacles__y='[]',
+                          obstacles__radius='[]', start=f'[{start[0]}, {start[1]}]',
+                          workspace__center=f'[{middle[0]}, {middle[1]}]',
+                          workspace__radius=str(math.hypot(width, height) / 2.0 + 1.0),
+                          control_rate='50.0', max_speed='0.5', goal='[]',
+                          robot__kinematics=kinematics, visualization_rate='5.0')
+    node = NodeProcess(['--params-file', params])
+    probe = Probe()
+    GridLidar(probe, grid)
+    try:
+        probe.wait_state('idle')
+        probe.send_goal(*goal)
+        probe.wait_state('reached', timeout=240)
+        points = np.array([[o.pose.pose.position.x, o.pose.pose.position.y]
+                           for o in probe.odom])
+        assert math.dist(points[-1], goal) < 0.2
+        assert true_clearance(grid, RADIUS, points).min() >= 0.0
     finally:
         node.stop()
         probe.destroy()
