@@ -40,9 +40,18 @@ pytestmark = pytest.mark.usefixtures('ros_context')
 class Lidar:
     """Ray-cast the world from the newest odom pose; publish a LaserScan at 10 Hz."""
 
-    def __init__(self, probe: Probe, world: dict, lag: int = 0):
-        """Publish best effort on scan, in base_scan, stamped ``lag`` s before the odom."""
+    def __init__(self, probe: Probe, world: dict, lag: int = 0, cast=None,
+                 geometry=(BEAMS, -math.pi, RANGE_MIN, RANGE_MAX)):
+        """
+        Publish best effort on scan, in base_scan, stamped ``lag`` s before the odom.
+
+        ``cast(pose)`` gives the ranges (default: ``world`` ray-cast by scan_simulation);
+        ``geometry``: (beams, angle_min, range_min, range_max) of the scan over a full turn.
+        """
         self.world, self.probe, self.lag = world, probe, lag
+        self.cast = cast or (lambda pose: simulate_scan(
+            pose, world['circles'], world['boxes'], ROOM, BEAMS, RANGE_MIN, RANGE_MAX))
+        self.geometry = geometry
         self.publisher = probe.node.create_publisher(LaserScan, probe.prefix + 'scan',
                                                      qos_profile_sensor_data)
         probe.node.create_timer(0.1, self._tick)
@@ -53,11 +62,12 @@ class Lidar:
         odom = self.probe.odom[-1]
         pose = odom.pose.pose
         yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
-        ranges = simulate_scan((pose.position.x, pose.position.y, yaw), self.world['circles'],
-                               self.world['boxes'], ROOM, BEAMS, RANGE_MIN, RANGE_MAX)
-        message = LaserScan(angle_min=-math.pi, angle_max=math.pi - 2.0 * math.pi / BEAMS,
-                            angle_increment=2.0 * math.pi / BEAMS, range_min=RANGE_MIN,
-                            range_max=RANGE_MAX)
+        ranges = self.cast((pose.position.x, pose.position.y, yaw))
+        beams, angle_min, range_min, range_max = self.geometry
+        increment = 2.0 * math.pi / beams
+        message = LaserScan(angle_min=angle_min, angle_max=angle_min + 2.0 * math.pi - increment,
+                            angle_increment=increment, range_min=range_min,
+                            range_max=range_max)
         message.header.frame_id = 'base_scan'
         stamp = odom.header.stamp  # the scan is taken at the pose of odom
         message.header.stamp = Time(sec=stamp.sec - self.lag, nanosec=stamp.nanosec)

@@ -19,8 +19,6 @@ import time
 import numpy as np
 import pytest
 from nav_msgs.msg import OccupancyGrid
-from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import LaserScan
 
 from apf_planner.sim.grid_clearance import true_clearance
 from apf_planner.sim.grid_lidar import (LDS01_BEAMS, LDS01_RANGE_MAX, LDS01_RANGE_MIN,
@@ -28,6 +26,7 @@ from apf_planner.sim.grid_lidar import (LDS01_BEAMS, LDS01_RANGE_MAX, LDS01_RANG
 from apf_planner.sim.map_worlds import rooms_and_doorways
 from apf_planner.ros.inputs import THROTTLE
 from ros_harness import NodeProcess, Probe, write_params
+from test_node_lidar import Lidar
 
 RADIUS = 0.22
 BUILDING = rooms_and_doorways(7)
@@ -106,33 +105,6 @@ def test_a_bad_map_is_refused_with_its_fault_and_the_good_one_stays(tmp_path):
         probe.destroy()
 
 
-class GridLidar:
-    """Ray-cast the building from the newest odom pose; publish an LDS-01 scan at 10 Hz."""
-
-    def __init__(self, probe: Probe, grid):
-        """Publish best effort on scan, in base_scan, stamped with the odom pose's time."""
-        self.probe, self.grid = probe, grid
-        self.publisher = probe.node.create_publisher(LaserScan, probe.prefix + 'scan',
-                                                     qos_profile_sensor_data)
-        probe.node.create_timer(0.1, self._tick)
-
-    def _tick(self) -> None:
-        if not self.probe.odom:
-            return
-        odom = self.probe.odom[-1]
-        pose = odom.pose.pose
-        yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
-        increment = 2.0 * math.pi / LDS01_BEAMS
-        ranges = simulate_grid_scan(self.grid, (pose.position.x, pose.position.y, yaw))
-        message = LaserScan(angle_min=0.0, angle_max=2.0 * math.pi - increment,
-                            angle_increment=increment, range_min=LDS01_RANGE_MIN,
-                            range_max=LDS01_RANGE_MAX)
-        message.header.frame_id = 'base_scan'
-        message.header.stamp = odom.header.stamp  # taken at the pose of odom
-        message.ranges = [float(r) for r in ranges]
-        self.publisher.publish(message)
-
-
 @pytest.mark.parametrize('kinematics', ['holonomic', 'differential'])
 def test_the_node_on_a_lidar_alone_crosses_the_building_without_touching(tmp_path, kinematics):
     grid = BUILDING.grid
@@ -148,7 +120,8 @@ def test_the_node_on_a_lidar_alone_crosses_the_building_without_touching(tmp_pat
                           robot__kinematics=kinematics, visualization_rate='5.0')
     node = NodeProcess(['--params-file', params])
     probe = Probe()
-    GridLidar(probe, grid)
+    Lidar(probe, None, cast=lambda pose: simulate_grid_scan(grid, pose),  # an LDS-01
+          geometry=(LDS01_BEAMS, 0.0, LDS01_RANGE_MIN, LDS01_RANGE_MAX))
     try:
         probe.wait_state('idle')
         probe.send_goal(*goal)
