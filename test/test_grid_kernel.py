@@ -14,7 +14,8 @@ from apf_planner.config.table import default_values
 from apf_planner.fields.grid_kernel import GridKernel, navigation_field
 from apf_planner.fields.kernels import FieldKernel, make_kernel
 from apf_planner.fields.repulsive import MIN_RHO
-from apf_planner.planner.hybrid import GRID_KICK_SIDE, HybridPlanner, Mode
+from apf_planner.planner.grid_rules import GRID_KICK_SIDE
+from apf_planner.planner.hybrid import HybridPlanner, Mode
 from apf_planner.planner.stall import SADDLE_KICK_STEPS
 from apf_planner.sim.map_worlds import long_corridor, rack_between, rooms_and_doorways, u_traps
 from apf_planner.sim.u_traps import NODE_U

@@ -57,45 +57,15 @@ a speed, so that every rule below is the same at any speed and control rate):
   sees the static fields only.  Without moving obstacles nothing of this runs.
 
 In a grid world (world/grid_world.py: a map or a lidar belief; fields/grid_kernel.py) the
-same rules run on the grid's fields (kernels.make_kernel picks them), except these
-sphere-world rules, which are off: the grid navigation function has a single minimum, at
-the goal, over every reachable cell (fields/grid_navigation.py), so there is no spurious
-minimum to kick out of and no pocket whose gaps mislead it.
-- the grid progress rule: while the plan descends the grid navigation function its trap
-  detector measures progress by the field's value (the cost-to-go, which falls along the
-  descent) instead of the straight-line distance to the goal, which a way round a rack or
-  along a corridor may increase for longer than patience_steps;
-- the grid latch rule: the first escape latches the navigation function until the goal (no
-  release): the grid field leads along the shortest way kept off the walls, and a release to
-  the APF only led into the next doorway's trap (benchmarks/maps.py: in rooms and doorways
-  the release rule made the paths 5-8 % longer);
-- the grid stall rule: a stall there (the field leads into what the safety check refuses,
-  a stale field, an exact tie) gets no pocket exit (a field without a way to the goal, whose
-  goal cell is not free, is stuck at once, with the reason): k, which the grid field does
-  not use, doubles as before and only counts the stalls, so the plan goes on for a bounded
-  number of windows (until k_max: stuck), time for a caller to rebuild the field on a newer
-  belief (benchmarks/maps.py measures when);
-- the grid tie rule: each grid stall kicks the plan SADDLE_KICK_STEPS steps across the
-  descent direction, always to its left (GRID_KICK_SIDE; where the field has no descent at
-  all, to the left of the straight line to the goal).  The reason: the field's one minimum
-  does not rule out a ridge, the cut locus where two ways round an obstacle cost the same
-  (a mirror-symmetric U, the robot on its axis): there the descent runs along the ridge, or
-  vanishes at its saddle, and the robot stays on it.  Across the ridge the field falls to
-  both sides, so any step off it leads on down one way round; the side is fixed (the field
-  has no obstacle centres to take a side of), so that the kicks of successive stalls on the
-  same ridge add up instead of cancelling.  Away from a tie a kick of a few steps only
-  delays the descent, which comes back to its way.
-- the grid slide rule: a step that the safe step rule refuses at every halving (the plan is
-  on a surface and its direction points into it) is taken along the surface instead: the
-  direction less its component into the surface (-n, n the unit gradient of the planner's
-  clearance), turned SLIDE_OUT off it (45 degrees), halved as before; none head-on (less
-  than SLIDE_MIN_ALONG left along it).
-  The reason: where the free cells' edge is a staircase (a wall seen at a slant), the
-  bilinear field's descent between cells that are mostly not free can point into them
-  while the field's way runs along the edge; held still there, every planner step of a
-  tick is a zero step, and the stall windows use up k_max in a few ticks
-  (benchmarks/results/pockets_random_grid_seed2.md, r2_13 differential), before any new
-  belief could help.  Sliding follows the way the field's cells take along the edge.
+same rules run on the grid's fields (kernels.make_kernel picks them), except the sphere-world
+rules, which are off (the pocket-exit rule; the stall rule's raised k and its kick to an
+obstacle's side): the grid navigation function has a single minimum, at the goal, so there
+is no spurious minimum to kick out of and no pocket whose gaps mislead it.  The grid rules
+take their place (planner/grid_rules.py, stated there with their reasons): the grid progress
+rule (progress by the field's value), the grid latch rule (the first escape latches), the
+grid stall rule (no way to the goal: stuck at once; k only counts the stalls), the grid tie
+rule (every stall kicks to the left) and the grid slide rule (a step refused at every halving
+is slid along the surface).
 """
 
 from __future__ import annotations
@@ -110,6 +80,7 @@ import numpy as np
 from ..config.numbers import number, point as point_text
 from ..config.enums import Method, State
 from ..fields.kernels import make_kernel
+from . import grid_rules
 from .moving import bend, MovingRepulsion
 from .pocket_exit import PocketExit
 from .progress import ProgressMonitor
@@ -123,10 +94,6 @@ from ..world.world import Pocket, World
 #: zig-zag through a narrow passage, is progress.
 NAVIGATION_STALL_STEPS = 2.0
 
-#: The grid tie rule: a grid stall kicks to this side of the descent direction (+1: left),
-#: the same side at every stall, so that kicks off one ridge add up.
-GRID_KICK_SIDE = 1.0
-
 #: Divides a navigation-function descent of zero length (at its minimum) without a NaN.
 TINY_NORM = 1e-300
 
@@ -138,17 +105,6 @@ SAFE_MARGIN = 1.000001
 
 #: Halvings of a step that would leave free space before the robot holds still.
 MAX_STEP_HALVINGS = 12
-
-#: The grid slide rule: the clearance's gradient by central differences this far apart (m),
-#: a fraction of a 0.05 m cell (the clearance field is bilinear in cells); and the least
-#: part of a unit descent left along the surface that is still slid along (else head-on).
-SLIDE_DIFFERENCE = 0.005
-SLIDE_MIN_ALONG = 0.05
-#: The slid direction also leaves the surface: along it plus this much of n (1: at 45
-#: degrees), so that the plan does not hug the surface at zero clearance, where a
-#: differential body, inside the safety check's margin, may only move to a larger clearance
-#: and cannot follow (seed-1 held-out world r1_32: `lag` with a slide along the surface).
-SLIDE_OUT = 1.0
 
 
 class Mode(str, enum.Enum):
@@ -353,19 +309,17 @@ class HybridPlanner:
 
         Returns the event text; at k_max the status becomes STUCK.
         """
-        if self._grid and self._kernel.navigation.reason:
+        no_way = grid_rules.no_way(self._kernel) if self._grid else None
+        if no_way is not None:
             self.status = State.STUCK  # the grid stall rule: no way to the goal at all
-            return f'the grid navigation function has no way to the goal: ' \
-                   f'{self._kernel.navigation.reason}'
+            return no_way
         if self.k >= self.config.navigation_k_max:
             self.status = State.STUCK
             return f'navigation function trapped at k = {self.k:g} (navigation.k_max): {trap}'
         self.k = min(2.0 * self.k, self.config.navigation_k_max)
         self._monitor.reset()
         if self._grid:  # the grid tie rule: a fixed side; k counts the stalls
-            self._kick.start(SADDLE_KICK_STEPS, GRID_KICK_SIDE)
-            return (f'grid navigation function stalled ({trap}): kicked off the tie to the '
-                    f'left of the descent; k = {self.k:g} counts the stalls')
+            return grid_rules.tie_kick(self._kick, trap, self.k)
         self._kick.start(SADDLE_KICK_STEPS, self._kick_side(x, y))
         return f'navigation function stalled ({trap}): k raised to {self.k:g}'
 
@@ -373,8 +327,8 @@ class HybridPlanner:
         """Return (direction, clearance) of the navigation function's descent, kicked if due."""
         kernel = self._kernel if self.exit is None else self._exit.kernel
         ux, uy, clearance = kernel.navigation_descent(x, y, self.k)
-        if self._grid and self._kick.steps > 0 and ux == uy == 0.0:
-            ux, uy = self._goal_x - x, self._goal_y - y  # the grid tie rule: a saddle
+        if self._grid and self._kick.steps > 0:  # the grid tie rule at a saddle
+            ux, uy = grid_rules.saddle_descent(ux, uy, x, y, self._goal_x, self._goal_y)
         norm = max(math.hypot(ux, uy), TINY_NORM)
         return self._kick.apply((ux / norm, uy / norm)), clearance
 
@@ -389,7 +343,7 @@ class HybridPlanner:
     def _progress(self, x: float, y: float, distance: float) -> float:
         """Return what the trap detector measures progress by (the grid progress rule)."""
         if self._grid and self.mode is Mode.NAVIGATION_FUNCTION:
-            return self._kernel.navigation_value(x, y)
+            return grid_rules.progress(self._kernel, x, y)
         return self._target_distance(x, y, distance)
 
     def _target_distance(self, x: float, y: float, distance: float) -> float:
@@ -438,7 +392,8 @@ class HybridPlanner:
         near_earlier_trap = any(
             math.hypot(x - px, y - py) < self.config.navigation_release_distance
             for px, py in self.switch_points[:-1])
-        self._latched = (near_earlier_trap or self._grid  # the grid latch rule
+        self._latched = (near_earlier_trap
+                         or (self._grid and grid_rules.LATCH_FIRST_ESCAPE)
                          or self.switches >= self.config.navigation_max_switches)
         return (f'APF trap at {point_text((x, y))}: {trap}; escaping along the '
                 f'navigation function (k = {self.k:g}, switch {self.switches})')
@@ -474,40 +429,14 @@ class HybridPlanner:
             if clearance > SAFE_MARGIN * step or self._kernel.clearance(x + dx, y + dy) > 0.0:
                 return np.array([dx, dy])
             step *= 0.5
-        slid = self._slide(x, y, direction) if self._grid else None
+        slid = grid_rules.slide(self._kernel.clearance, x, y, direction) if self._grid \
+            else None
         for _ in range(MAX_STEP_HALVINGS + 1 if slid is not None else 0):
             dx, dy = slid[0] * length, slid[1] * length
             if self._kernel.clearance(x + dx, y + dy) > 0.0:
                 return np.array([dx, dy])
             length *= 0.5
         return np.zeros(2)
-
-    def _slide(self, x: float, y: float, direction: tuple) -> Optional[tuple]:
-        """
-        Return ``direction`` slid along the surface at (x, y), or None (the grid slide rule).
-
-        The component into the surface (along -n, n the unit gradient of the clearance,
-        central differences SLIDE_DIFFERENCE apart) is taken out and SLIDE_OUT n added; None
-        where the direction does not point into the surface or nothing of it is left along
-        it.
-        """
-        h, clearance = SLIDE_DIFFERENCE, self._kernel.clearance
-        nx = clearance(x + h, y) - clearance(x - h, y)
-        ny = clearance(x, y + h) - clearance(x, y - h)
-        norm = math.hypot(nx, ny)
-        if not norm > 0.0:
-            return None
-        nx, ny = nx / norm, ny / norm
-        into = direction[0] * nx + direction[1] * ny
-        if not into < 0.0:
-            return None
-        tx, ty = direction[0] - into * nx, direction[1] - into * ny
-        along = math.hypot(tx, ty)
-        if along < SLIDE_MIN_ALONG:
-            return None
-        tx, ty = tx / along + SLIDE_OUT * nx, ty / along + SLIDE_OUT * ny
-        norm = math.hypot(tx, ty)
-        return tx / norm, ty / norm
 
     def _finish(self, status: State, event: str) -> StepResult:
         """End the plan with ``status``; the velocity is zero from now on."""
