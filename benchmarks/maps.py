@@ -24,7 +24,7 @@ rebuilt when its path is blocked), ``lidar-scan`` (the same, the field rebuilt o
 of the belief: the other policy, measured on the smaller worlds), ``known-extra`` (the map
 known, but the true world has obstacles that are not on it: seeded boxes and pillars of
 0.2-0.6 m on or near the pair's shortest path, never covering the start or goal, the pair
-kept reachable for the disc (sim/map_worlds.unmapped_obstacles, seeded by EXTRA_SEED, the
+kept reachable for the disc (sim/unmapped.unmapped_obstacles, seeded by EXTRA_SEED, the
 world's name and seed and the pair: the same for both drives); the planner's belief is the
 map plus the LDS-01 scans ray-cast on the true world, obstacle_sources map + scan; the
 clearance and the shortest path of the ratio are the true world's). Reported per world kind,
@@ -63,8 +63,8 @@ from apf_planner.config.table import default_values
 from apf_planner.fields.grid_kernel import navigation_field
 from apf_planner.sim import map_worlds
 from apf_planner.sim.grid_paths import DiscGraph, reachable_pairs
-from apf_planner.sim.map_worlds import Unmapped, unmapped_obstacles
 from apf_planner.sim.grid_runs import run_on_grid, unknown_like
+from apf_planner.sim.unmapped import Unmapped, unmapped_obstacles
 from apf_planner.world.map_file import load_map
 from apf_planner.world.occupancy import OccupancyGrid, UNKNOWN
 from apf_planner.world.world import InvalidWorldError

@@ -9,10 +9,10 @@ from scipy import ndimage
 from apf_planner.sim.grid_clearance import SquareIndex
 from apf_planner.sim.grid_paths import DiscGraph, reachable_pairs
 from apf_planner.sim.map_worlds import (GeneratedWorld, long_corridor, rack_between,
-                                        RESOLUTION, rooms_and_doorways, shape_cells, u_traps,
-                                        UNMAPPED_KEEP_OUT, UNMAPPED_LATERAL,
-                                        unmapped_obstacles, UNMAPPED_PASSAGE_MARGIN,
-                                        UNMAPPED_SIZE, UNMAPPED_SPACING)
+                                        RESOLUTION, rooms_and_doorways, u_traps)
+from apf_planner.sim.unmapped import (shape_cells, UNMAPPED_KEEP_OUT, UNMAPPED_LATERAL,
+                                      unmapped_obstacles, UNMAPPED_PASSAGE_MARGIN,
+                                      UNMAPPED_SIZE, UNMAPPED_SPACING)
 from apf_planner.world.occupancy import FREE, OCCUPIED, UNKNOWN
 
 GENERATORS = (rooms_and_doorways, long_corridor, rack_between, u_traps)

@@ -25,7 +25,7 @@ in a GridWorld (world/grid_world.py).  Rules:
   robot its interpolated descent: an obstacle beside the one may stand on the other (a
   pillar not on the map, benchmarks/results/maps_known_extra.md), and only the stall tells.
 * **map known + obstacles not on the map**: ``known_map`` (the published map; ``truth`` is
-  the world as it is, with more on it, e.g. sim/map_worlds.unmapped_obstacles) or
+  the world as it is, with more on it, e.g. sim/unmapped.unmapped_obstacles) or
   ``extra_disks`` with ``lidar=False``: the belief starts as the map (``known_map``, else
   ``truth``) and the scans of the truth are written in (the newest scan wins), the rest as
   lidar only.
