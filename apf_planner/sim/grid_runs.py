@@ -125,71 +125,145 @@ def run_on_grid(config: PlannerConfig, truth: OccupancyGrid, start, goal,
         raise ValueError('lidar only has no known map')
     pose = Pose2D(float(start[0]), float(start[1]), start_yaw)
     sensing = lidar or extra_disks is not None or known_map is not None
-    if lidar:
-        belief = unknown_like(truth) if belief is None else belief
-    else:
-        belief = truth if known_map is None else known_map
-    if sensing:
-        belief = scan_into(belief, truth, pose, extra_disks)
-    clock = time.perf_counter()
-    world = config.grid_world(belief)
     goal = np.asarray(goal, dtype=float)
-    navigation_field(world, goal)
-    builds = [time.perf_counter() - clock]
-    rollout = Rollout(config, world, goal, pose)
-    plant = SimulatedPlant(pose)
-    base = None if held is None else HeldCommandBase(pose, config.period, seed=held)
-    age = 0.0
-    scan_ticks = max(1, int(round(SCAN_PERIOD * config.control_rate)))
+    model = _BeliefWorld(config, truth, goal, pose, first_belief(truth, lidar, belief, known_map),
+                         sensing, replan, extra_disks)
+    rollout = Rollout(config, model.world, goal, pose)
+    robot = _Robot(pose, config.period, held)
     if max_ticks is None:
-        line = math.hypot(goal[0] - start[0], goal[1] - start[1])
-        max_ticks = int(TIME_FACTOR * 3.0 * line / config.drive_step) + SLACK_TICKS
-    events, world_builds, field_builds = [], 1, 1
-    stalled = False            # the plan stalled since the last build (the stall rule)
-    status = 'timeout'
-    now = 0.0
+        max_ticks = tick_budget(config, start, goal)
+    status, events = _drive(config, rollout, robot, model, max_ticks)
+    points = robot.positions(rollout)
+    return GridRun(status, points, rollout.length, rollout.ticks, events,
+                   run_clearance(truth, config.robot_radius, points, extra_disks),
+                   model.world_builds, model.field_builds, model.builds)
+
+
+def first_belief(truth: OccupancyGrid, lidar: bool, belief: Optional[OccupancyGrid],
+                 known_map: Optional[OccupancyGrid]) -> OccupancyGrid:
+    """Return the first belief: with lidar all UNKNOWN (or ``belief``), else the map."""
+    if lidar:
+        return unknown_like(truth) if belief is None else belief
+    return truth if known_map is None else known_map
+
+
+def tick_budget(config: PlannerConfig, start, goal) -> int:
+    """Return the ticks a run may take: TIME_FACTOR times the straight line's, SLACK_TICKS more."""
+    line = math.hypot(goal[0] - start[0], goal[1] - start[1])
+    return int(TIME_FACTOR * 3.0 * line / config.drive_step) + SLACK_TICKS
+
+
+class _BeliefWorld:
+    """The planner's belief and its GridWorld: the scans written in, the world rebuilt (rules)."""
+
+    def __init__(self, config: PlannerConfig, truth: OccupancyGrid, goal: np.ndarray,
+                 pose: Pose2D, belief: OccupancyGrid, sensing: bool, replan: str,
+                 extra_disks) -> None:
+        """Take the first scan from ``pose`` (when sensing) and build the world and its field."""
+        self.config, self.truth, self.goal = config, truth, goal
+        self.sensing, self.replan, self.extra_disks = sensing, replan, extra_disks
+        self.belief = scan_into(belief, truth, pose, extra_disks) if sensing else belief
+        clock = time.perf_counter()
+        self.world = config.grid_world(self.belief)
+        navigation_field(self.world, goal)
+        self.builds = [time.perf_counter() - clock]
+        self.world_builds = self.field_builds = 1
+        self.stalled = False       # the plan stalled since the last build (the stall rule)
+        self.scan_ticks = max(1, int(round(SCAN_PERIOD * config.control_rate)))
+
+    def scan(self, tick_index: int, pose: Pose2D) -> bool:
+        """
+        At a scan tick write a scan from ``pose`` in; return whether the world was rebuilt.
+
+        The world is rebuilt when the belief's obstacles changed or the plan stalled; its
+        field by ``replan`` (the module's rules).
+        """
+        if not (self.sensing and tick_index and tick_index % self.scan_ticks == 0):
+            return False
+        self.belief = scan_into(self.belief, self.truth, pose, self.extra_disks)
+        world = self.world
+        changed = not np.array_equal(world.mask, occupied_mask(
+            self.belief, world.occupied_thresh_percent, world.unknown_is_free))
+        if not (changed or self.stalled):
+            return False
+        clock = time.perf_counter()
+        new = world.updated(self.belief, keep_fields=True)
+        if self.replan == 'scan' or self.stalled or path_blocked(world, new, self.goal,
+                                                                 pose.position):
+            new = world.updated(self.belief)
+            navigation_field(new, self.goal)
+            self.field_builds += 1
+        self.builds.append(time.perf_counter() - clock)
+        self.world, self.stalled = new, False
+        self.world_builds += 1
+        return True
+
+    def saw(self, event: str) -> None:
+        """Note a stall in a tick's event (the stall rule: the next scan rebuilds the field)."""
+        self.stalled = self.stalled or (self.sensing and 'stalled' in event)
+
+
+class _Robot:
+    """The robot driven: the ideal plant, or a real base (``held``) whose odometry it takes."""
+
+    def __init__(self, pose: Pose2D, period: float, held: Optional[int]) -> None:
+        """Start at ``pose``; ``held``: the real base's seed (None: the ideal plant)."""
+        self.period = period
+        self.plant = SimulatedPlant(pose)
+        self.base = None if held is None else HeldCommandBase(pose, period, seed=held)
+        self.age = 0.0
+        self.now = 0.0
+
+    def sense(self, tick_index: int) -> None:
+        """Advance a real base to the tick; take its newest odometry and its age (the plant)."""
+        if self.base is not None:
+            self.now = tick_index * self.period
+            self.base.advance(self.now)
+            odometry, stamp = self.base.odometry(self.now)
+            self.plant.pose, self.age = odometry, self.now - stamp  # what the planner knows
+
+    def send(self, twist) -> None:
+        """Drive the twist: the ideal plant moves one period, a real base gets the command."""
+        if self.base is None:
+            self.plant.apply(twist, self.period)
+        else:
+            self.base.send(twist, self.now)
+
+    def positions(self, rollout: Rollout) -> np.ndarray:
+        """Return the positions measured: the rollout's, or a real base's whole motion."""
+        points = np.array(rollout.points)
+        if self.base is not None:
+            stop_and_coast(self.base, self.now)
+            points = self.base.positions()
+        return points
+
+
+def _drive(config: PlannerConfig, rollout: Rollout, robot: _Robot, model: _BeliefWorld,
+           max_ticks: int) -> tuple:
+    """Tick the rollout until its state is final or ``max_ticks``; return (status, events)."""
+    events = []
     for tick_index in range(max_ticks):
-        if base is not None:
-            now = tick_index * config.period
-            base.advance(now)
-            odometry, stamp = base.odometry(now)
-            plant.pose, age = odometry, now - stamp  # the plant: what the planner knows
-        if sensing and tick_index and tick_index % scan_ticks == 0:
-            belief = scan_into(belief, truth, plant.pose, extra_disks)
-            changed = not np.array_equal(world.mask, occupied_mask(
-                belief, world.occupied_thresh_percent, world.unknown_is_free))
-            if changed or stalled:
-                clock = time.perf_counter()
-                new = world.updated(belief, keep_fields=True)
-                if replan == 'scan' or stalled or path_blocked(world, new, goal,
-                                                               plant.pose.position):
-                    new = world.updated(belief)
-                    navigation_field(new, goal)
-                    field_builds += 1
-                builds.append(time.perf_counter() - clock)
-                world, world_builds, stalled = new, world_builds + 1, False
-                rollout.reconfigure(config, world)
-        tick = rollout.step(plant.pose, age)
+        robot.sense(tick_index)
+        if model.scan(tick_index, robot.plant.pose):
+            rollout.reconfigure(config, model.world)
+        tick = rollout.step(robot.plant.pose, robot.age)
         if tick.event:
             events.append(tick.event)
-            stalled = stalled or (sensing and 'stalled' in tick.event)
+            model.saw(tick.event)
         if tick.state.final:
-            status = tick.state.value
-            break
-        if base is None:
-            plant.apply(tick.twist, config.period)
-        else:
-            base.send(tick.twist, now)
-    points = np.array(rollout.points)
-    if base is not None:
-        stop_and_coast(base, now)
-        points = base.positions()
-    disks = [] if extra_disks is None else [extra_disks]
-    clearance = true_clearance(truth, config.robot_radius, points)
-    for centres, radii in disks:
+            return tick.state.value, events
+        robot.send(tick.twist)
+    return 'timeout', events
+
+
+def run_clearance(truth: OccupancyGrid, robot_radius: float, points: np.ndarray,
+                  extra_disks=None) -> float:
+    """Return the least true clearance of the body at ``points``: the map and the extra disks."""
+    clearance = true_clearance(truth, robot_radius, points)
+    if extra_disks is not None:
+        centres, radii = extra_disks
         centres = np.asarray(centres, dtype=float).reshape(-1, 2)
         gaps = np.hypot(points[:, None, 0] - centres[None, :, 0],
                         points[:, None, 1] - centres[None, :, 1]) - np.asarray(radii)[None]
-        clearance = np.minimum(clearance, gaps.min(axis=1) - config.robot_radius)
-    return GridRun(status, points, rollout.length, rollout.ticks, events,
-                   float(clearance.min()), world_builds, field_builds, builds)
+        clearance = np.minimum(clearance, gaps.min(axis=1) - robot_radius)
+    return float(clearance.min())
