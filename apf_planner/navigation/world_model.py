@@ -73,7 +73,7 @@ OBSTACLE_PARAMETERS = {'obstacles.x', 'obstacles.y', 'obstacles.radius'}
 #: that fall behind drop the oldest, whose cells the newer scans decide anyway.
 MAX_PENDING_SCANS = 10
 #: navigation.function auto plans a lidar-only robot on the belief (the belief rule): with the
-#: grid tie rule (planner/hybrid.py) the grid reaches the goal in the fixed U traps as often
+#: grid tie rule (planner/grid_rules.py) the grid reaches the goal in the fixed U traps as often
 #: as the sphere world and more often in the held-out ones (benchmarks/pockets.py); paper
 #: mode (markers, no scan) keeps the sphere world.
 AUTO_LIDAR_GRID = True
