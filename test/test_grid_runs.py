@@ -64,3 +64,13 @@ def test_a_stall_rebuilds_the_field_at_the_next_scan_even_if_the_belief_stays(
     assert run.reached, run.events[-1:]
     assert run.field_builds >= 2
     assert run.min_clearance >= 0.0
+
+
+def test_the_clearance_of_a_run_counts_the_disks_not_on_the_map():
+    truth = room(4.0, 4.0)
+    points = np.array([[2.0, 2.0], [2.0, 1.9]])
+    walls = grid_runs.run_clearance(truth, 0.22, points)
+    assert walls == pytest.approx(1.9 - 0.2 - 0.22, abs=1e-9)    # the nearest wall
+    disk = (np.array([[2.0, 2.6]]), np.array([0.1]))
+    assert grid_runs.run_clearance(truth, 0.22, points, disk) == pytest.approx(
+        0.6 - 0.1 - 0.22)                                      # the unmapped disk
