@@ -52,6 +52,17 @@ INCREMENTAL_MIN = 256
 _TINY = 1e-12
 
 
+def put_rows(a: np.ndarray, index: np.ndarray, rows: np.ndarray) -> None:
+    """
+    Set ``a[index] = rows`` for (K, 2) arrays ``a``: the same values, a column at a time.
+
+    numpy's fancy assignment of whole rows costs several times as much for two columns
+    (likewise ``np.take(a, index, axis=0)`` in place of ``a[index]`` below).
+    """
+    a[index, 0] = rows[:, 0]
+    a[index, 1] = rows[:, 1]
+
+
 def overlapping_circles(centers: np.ndarray, radii: np.ndarray) -> tuple:
     """
     Return the pairs (i, j) of overlapping circles (gap <= 0) and whether j contains i.
@@ -70,7 +81,8 @@ def smaller_first(centers: np.ndarray, radii: np.ndarray, a: np.ndarray, b: np.n
     """Return the overlapping pairs a < b as (smaller, larger, larger contains smaller)."""
     if a.size == 0:                  # nothing overlaps (the usual round of a clean scan)
         return a, b, np.empty(0, dtype=bool)
-    dist = np.hypot(centers[a, 0] - centers[b, 0], centers[a, 1] - centers[b, 1])
+    x, y = centers[:, 0], centers[:, 1]
+    dist = np.hypot(x[a] - x[b], y[a] - y[b])
     ra, rb = radii[a], radii[b]
     swap = (ra > rb) | ((ra == rb) & (a < b))
     a, b = np.where(swap, b, a), np.where(swap, a, b)
@@ -111,20 +123,22 @@ class Round:
             self.centers, self.radii = self.slab_centers, self.slab_radii
             if len(starts) > INCREMENTAL_MIN:      # the next round may carry the slabs over
                 self.centers, self.radii = self.centers.copy(), self.radii.copy()
-            changed = whole
+            changed = whole.nonzero()[0]
         else:
             slab = self._carry(p, last, sensor)
             which = slab.nonzero()[0]
             point, run_starts, run_owner = runs(starts, ends, which)
-            self.slab_centers[which], self.slab_radii[which] = slab_circles(
+            slab_c, self.slab_radii[which] = slab_circles(
                 p.x[point], p.y[point], run_starts, run_starts + self.counts[which], run_owner,
                 self.axes, which, piece_part, piece_obj, p.ring, slack)
-            changed = slab | (last.whole[self._old] & ~whole)  # and whole circles turned slab
-            self.centers[changed] = self.slab_centers[changed]
+            put_rows(self.slab_centers, which, slab_c)
+            # and whole circles turned slab
+            changed = (slab | (last.whole[self._old] & ~whole)).nonzero()[0]
+            put_rows(self.centers, changed, np.take(self.slab_centers, changed, axis=0))
             self.radii[changed] = self.slab_radii[changed]
-        changed = changed & whole
-        if np.count_nonzero(changed):
-            self.centers[changed] = p.whole_c[piece_part[changed]]
+            changed = changed[whole[changed]]
+        if changed.size:
+            put_rows(self.centers, changed, np.take(p.whole_c, piece_part[changed], axis=0))
             self.radii[changed] = p.whole_r[piece_part[changed]]
         self.half = self.axes[2]
         if last is None:
@@ -145,8 +159,9 @@ class Round:
         self._old = old = np.searchsorted(last.starts, starts, side='right') - 1  # its piece
         same = self.counts == last.counts[old]                         # not cut since
         self.axes = last.axes[:, old]
-        self.centers, self.radii = last.centers[old], last.radii[old]
-        self.slab_centers, self.slab_radii = last.slab_centers[old], last.slab_radii[old]
+        self.centers, self.radii = np.take(last.centers, old, axis=0), last.radii[old]
+        self.slab_centers = np.take(last.slab_centers, old, axis=0)
+        self.slab_radii = last.slab_radii[old]
         cut = (~same).nonzero()[0]
         slab = ~same
         if cut.size:
@@ -171,8 +186,8 @@ class Round:
         act_i = ~fixed[i] & (fixed[j] | (weight[i] >= _GIVE_WAY_RATIO * weight[j]))
         act_j = ~fixed[j] & (fixed[i] | (weight[j] >= _GIVE_WAY_RATIO * weight[i]))
         target = np.zeros((len(radii), 2))  # where each giving-way piece's conflict is
-        target[i[act_i]] = self.centers[j[act_i]]
-        target[j[act_j]] = self.centers[i[act_j]]
+        put_rows(target, i[act_i], np.take(self.centers, j[act_i], axis=0))
+        put_rows(target, j[act_j], np.take(self.centers, i[act_j], axis=0))
         act = np.zeros(len(radii), dtype=bool)
         act[i[act_i]] = True
         act[j[act_j]] = True
@@ -191,7 +206,8 @@ class Round:
         elif split.size:                # the split points of these pieces alone
             point, run_starts, run_owner = runs(starts, self.ends, split)
             at = split_points(p.x[point], p.y[point], run_starts, run_starts + counts[split],
-                              run_owner, target[split], p.noise2[point], fit_tolerance)
+                              run_owner, np.take(target, split, axis=0), p.noise2[point],
+                              fit_tolerance)
             p.is_start[point[at]] = True
         split = bad & ~whole
         if np.count_nonzero(split):

@@ -44,20 +44,24 @@ INSIDE = 1e-9
 #: The broad phase over new circles (a sweep along x) is taken while it tests at most this
 #: many candidates per circle (the broad phase of world/disks.py otherwise).
 _SWEEP_CANDIDATES = 96
+#: Relative slack of the squared pre-test of ``near_rule`` over the exact rule (rounding).
+_SQUARED_SLACK = 1.0 + 1e-9
 #: Up to this many comparisons the new circles are compared with every circle at once.
 _DENSE_PAIRS = 1 << 15
 
 
 def finite_circles(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
     """Return which circles have finite centres and radii (the others overlap nothing)."""
-    return np.isfinite(radii) & np.isfinite(centers).all(axis=1)
+    # three 1-D tests: ``np.isfinite(centers).all(axis=1)`` costs several times as much
+    return np.isfinite(radii) & np.isfinite(centers[:, 0]) & np.isfinite(centers[:, 1])
 
 
 def gap_rule(centers: np.ndarray, radii: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple:
     """Keep the candidate pairs a < b that overlap: |c_a - c_b| - r_a - r_b <= 0."""
     if a.size == 0:                  # nothing overlaps (the usual round of a clean scan)
         return a, b
-    dist = np.hypot(centers[a, 0] - centers[b, 0], centers[a, 1] - centers[b, 1])
+    x, y = centers[:, 0], centers[:, 1]
+    dist = np.hypot(x[a] - x[b], y[a] - y[b])
     hit = (dist - radii[a] - radii[b] <= 0.0).nonzero()[0]
     return a[hit], b[hit]
 
@@ -66,8 +70,12 @@ def near_rule(centers: np.ndarray, radii: np.ndarray, a: np.ndarray, b: np.ndarr
               margin: float) -> tuple:
     """Keep the candidate pairs that are near: |c_a - c_b| <= r_a + r_b + margin."""
     x, y = centers[:, 0].copy(), centers[:, 1].copy()     # contiguous: faster gathers
-    dist = np.hypot(x[a] - x[b], y[a] - y[b])
-    keep = (dist <= (radii[a] + radii[b]) + margin).nonzero()[0]
+    dx, dy = x[a] - x[b], y[a] - y[b]
+    reach = (radii[a] + radii[b]) + margin
+    # a cheap squared test with slack first (a superset: hypot's rounding is far below the
+    # slack), then the exact rule with hypot on the few candidates it leaves
+    keep = (dx * dx + dy * dy <= (reach * _SQUARED_SLACK) ** 2).nonzero()[0]
+    keep = keep[np.hypot(dx[keep], dy[keep]) <= reach[keep]]
     return a[keep], b[keep]
 
 
@@ -103,13 +111,17 @@ def near_pairs_of(centers: np.ndarray, radii: np.ndarray, new: np.ndarray,
     k = len(radii)
     query = (new & finite).nonzero()[0]
     if query.size * k <= _DENSE_PAIRS:       # few: every new circle against every circle
-        # |dx| within the largest reach first (necessary: the distance is at least |dx|),
-        # on the whole table; the exact rule then on the few pairs it leaves
-        x, y = centers[:, 0], centers[:, 1]
-        widest = float(np.max(radii, where=finite, initial=0.0))
-        row, b = (np.abs(x[query][:, None] - x)
-                  <= (radii[query] + (widest + margin))[:, None] * (1.0 + 1e-9)).nonzero()
-        a = query[row]
+        # |dx| within the largest reach first (necessary: the distance is at least |dx|):
+        # the circles in that x interval, from the circles sorted by x (a sort and two
+        # searches, not a (new, K) table); the exact rule then on the few pairs it leaves
+        x = centers[:, 0]
+        widest = float((radii if finite.all() else radii[finite]).max(initial=0.0))
+        reach = (radii[query] + (widest + margin)) * (1.0 + 1e-9)
+        by_x = np.argsort(x, kind='stable')         # non-finite x last, then dropped
+        sorted_x = x[by_x]
+        row, at = expand_ranges(np.searchsorted(sorted_x, x[query] - reach, side='left'),
+                                np.searchsorted(sorted_x, x[query] + reach, side='right'))
+        a, b = query[row], by_x[at]
         keep = (finite[b] & (~new[b] | (b > a))).nonzero()[0]
         a, b = a[keep], b[keep]
         return near_rule(centers, radii, np.minimum(a, b), np.maximum(a, b), margin)
