@@ -75,7 +75,7 @@ def scan_points(ranges: np.ndarray, angle_min: float, increment: float, range_mi
     inside = dx * dx + dy * dy <= radius * radius
     if np.count_nonzero(inside) == beams.size:
         return pts, beams
-    return pts[inside], beams[inside]
+    return np.compress(inside, pts, axis=0), beams[inside]
 
 
 def bin_points(pts: np.ndarray, beams: np.ndarray, ranges: np.ndarray, n_beams: int,
@@ -99,14 +99,16 @@ def bin_points(pts: np.ndarray, beams: np.ndarray, ranges: np.ndarray, n_beams: 
     table[beams] = ranges[beams]
     table = table.reshape(n_bins, group)
     column = np.argsort(table, axis=1, kind='stable')
-    table = np.take_along_axis(table, column, axis=1)
+    beam = column + (group * np.arange(n_bins))[:, None]   # the beams of every row, sorted
+    table = table.reshape(-1)[beam]      # (np.take_along_axis by a flat gather: faster)
     valid = table < np.inf                       # the valid points, nearest first per row
     point_of_beam = np.empty(n_bins * group, dtype=np.intp)
     point_of_beam[beams] = np.arange(len(beams))
-    beam = column + (group * np.arange(n_bins))[:, None]
-    order = point_of_beam[beam[valid]]          # by bin, then range (ties: beam order)
-    kept = point_of_beam[beam[:, 0][valid[:, 0]]]    # the nearest point of every bin
-    return pts[kept], beams[kept], _covers(pts[order], table, valid)
+    order = point_of_beam[beam.reshape(-1)[valid.reshape(-1)]]   # by bin, then range (ties:
+    kept = point_of_beam[beam[:, 0][valid[:, 0]]]    # beam order); every bin's nearest point
+    # (np.take: numpy's fancy indexing of (N, 2) rows costs several times as much)
+    return (np.take(pts, kept, axis=0), beams[kept],
+            _covers(np.take(pts, order, axis=0), table, valid))
 
 
 def _covers(pts: np.ndarray, table: np.ndarray, valid: np.ndarray) -> np.ndarray:
@@ -130,23 +132,33 @@ def _covers(pts: np.ndarray, table: np.ndarray, valid: np.ndarray) -> np.ndarray
         rank = np.empty_like(by_gap)
         np.put_along_axis(rank, by_gap, np.arange(by_gap.shape[1]), axis=1)
         cut[:, 1:] = candidate & (rank < MAX_LAYERS - 1)
-    first = np.zeros(table.shape, dtype=bool)
-    first[:, 0] = True
+    valid = valid.reshape(-1)       # flat boolean masks (faster than 2-D ones)
+    first = np.zeros(valid.size, dtype=bool)
+    first[::table.shape[1]] = True
     first = first[valid]
-    starts = cut[valid].nonzero()[0]
+    starts = cut.reshape(-1)[valid].nonzero()[0]
     ends = np.concatenate((starts[1:], [m]))
     layer = np.repeat(np.arange(len(starts)), ends - starts)
-    a, b = pts[starts], pts[ends - 1]
-    need = np.maximum.reduceat(point_segment_distance(pts, a[layer], b[layer]), starts)
+    a, b = np.take(pts, starts, axis=0), np.take(pts, ends - 1, axis=0)
+    need = np.maximum.reduceat(point_segment_distance(pts, np.take(a, layer, axis=0),
+                                                      np.take(b, layer, axis=0)), starts)
     chord = b - a
     length = np.hypot(chord[:, 0], chord[:, 1])
     extra = np.maximum(need * (1.0 + _COVER_SLACK) - 0.5 * length, 0.0)
     unit = chord / np.maximum(length, np.finfo(float).tiny)[:, None]
-    unit[length == 0.0] = (1.0, 0.0)
+    point = (length == 0.0).nonzero()[0]
+    unit[point, 0] = 1.0
+    unit[point, 1] = 0.0
     # a layer of one point that is its bin's kept point is in the polylines already
-    lone = (ends - starts == 1) & first[starts]
-    a, b, extra, unit = a[~lone], b[~lone], extra[~lone], unit[~lone]
-    return np.stack([a - extra[:, None] * unit, b + extra[:, None] * unit], axis=1)
+    keep = ~((ends - starts == 1) & first[starts])
+    if not keep.all():
+        keep = keep.nonzero()[0]
+        a, b = np.take(a, keep, axis=0), np.take(b, keep, axis=0)
+        extra, unit = extra[keep], np.take(unit, keep, axis=0)
+    covers = np.empty((len(extra), 2, 2))
+    np.subtract(a, extra[:, None] * unit, out=covers[:, 0])
+    np.add(b, extra[:, None] * unit, out=covers[:, 1])
+    return covers
 
 
 def objects(pts: np.ndarray, beams: np.ndarray, join: float, full: bool) -> tuple:
@@ -171,6 +183,11 @@ def polylines(pts: np.ndarray, breaks: np.ndarray, closed: bool, starts: np.ndar
     """Return the polyline of every object as (S, 2, 2) segments (the object rule)."""
     joined = (~breaks).nonzero()[0]
     single = starts[counts == 1]
-    a = np.concatenate([joined, [len(pts) - 1] if closed else [], single]).astype(int)
-    b = np.concatenate([joined + 1, [0] if closed else [], single]).astype(int)
-    return np.stack([pts[a], pts[b]], axis=1)
+    last, first = ((np.array([len(pts) - 1]), np.array([0])) if closed
+                   else (np.empty(0, dtype=np.intp),) * 2)
+    a = np.concatenate([joined, last, single])
+    b = np.concatenate([joined + 1, first, single])
+    segments = np.empty((len(a), 2, 2))
+    np.take(pts, a, axis=0, out=segments[:, 0])
+    np.take(pts, b, axis=0, out=segments[:, 1])
+    return segments

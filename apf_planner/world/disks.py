@@ -183,6 +183,10 @@ def _chunks(query: np.ndarray, lo: np.ndarray, hi: np.ndarray
     ends = np.cumsum(np.maximum(hi - lo, 0))
     if ends.size == 0 or ends[-1] == 0:
         return
+    if ends[-1] <= CHUNK:                         # one chunk (the usual case)
+        row, pos = expand_ranges(lo, hi)
+        yield query[row], pos
+        return
     cuts = np.searchsorted(ends, np.arange(CHUNK, int(ends[-1]), CHUNK))
     bounds = np.unique(np.concatenate([[0], cuts, [query.size]]))
     for a, b in zip(bounds[:-1], bounds[1:]):
@@ -266,8 +270,8 @@ def _sweep(centers: np.ndarray, radii: np.ndarray, margin: float,
            active: Optional[np.ndarray]) -> Optional[list]:
     """Return the sweep's pair chunks, or None when it would test too many candidates."""
     m = radii.shape[0]
-    spread = centers.max(axis=0) - centers.min(axis=0)
-    axis = 0 if spread[0] >= spread[1] else 1
+    x, y = centers[:, 0], centers[:, 1]     # (a column at a time: axis-0 reductions are slow)
+    axis = 0 if x.max() - x.min() >= y.max() - y.min() else 1
     u = centers[:, axis]
     tiny = 1e-15 * float(np.abs(u).max()) + np.finfo(float).tiny
     half = (radii + 0.5 * margin) * (1.0 + _SLACK) + tiny
