@@ -28,7 +28,6 @@ from typing import Optional
 import numpy as np
 
 from ..world.disks import jump_to_roots
-from ..world.geometry import norm
 from .fitting import adjacent, piece_axes, runs, slab_circles, split_points
 from .pieces import Pieces
 from .round_pairs import gap_rule, INSIDE, NEAR_MARGIN, near_pairs, updated_near_pairs
@@ -127,11 +126,12 @@ class Round:
         else:
             slab = self._carry(p, last, sensor)
             which = slab.nonzero()[0]
-            point, run_starts, run_owner = runs(starts, ends, which)
-            slab_c, self.slab_radii[which] = slab_circles(
-                p.x[point], p.y[point], run_starts, run_starts + self.counts[which], run_owner,
-                self.axes, which, piece_part, piece_obj, p.ring, slack)
-            put_rows(self.slab_centers, which, slab_c)
+            if which.size:      # none when the round before cut no piece (only whole ones)
+                point, run_starts, run_owner = runs(starts, ends, which)
+                slab_c, self.slab_radii[which] = slab_circles(
+                    p.x[point], p.y[point], run_starts, run_starts + self.counts[which],
+                    run_owner, self.axes, which, piece_part, piece_obj, p.ring, slack)
+                put_rows(self.slab_centers, which, slab_c)
             # and whole circles turned slab
             changed = (slab | (last.whole[self._old] & ~whole)).nonzero()[0]
             put_rows(self.centers, changed, np.take(self.slab_centers, changed, axis=0))
@@ -150,8 +150,10 @@ class Round:
                                            last.radii, last.near, self.margin)
         self.pairs = smaller_first(self.centers, self.radii,
                                    *gap_rule(self.centers, self.radii, *self.near))
-        near = np.logical_or.reduceat(p.robot_near, starts)
-        self.robot_bad = (norm(self.centers - robot) <= self.radii + robot_radius) & ~near
+        dx, dy = self.centers[:, 0] - robot[0], self.centers[:, 1] - robot[1]
+        self.robot_bad = np.sqrt(dx * dx + dy * dy) <= self.radii + robot_radius
+        if np.count_nonzero(p.robot_near):      # (usually no point is that near the robot)
+            self.robot_bad &= ~np.logical_or.reduceat(p.robot_near, starts)
 
     def _carry(self, p: Pieces, last: 'Round', sensor: np.ndarray) -> np.ndarray:
         """Carry the axes and circles over from ``last``; return the slabs to recompute."""

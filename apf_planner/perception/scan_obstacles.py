@@ -239,7 +239,7 @@ def scan_to_obstacles(ranges: Sequence[float], angle_min: float, angle_increment
     renumber = np.cumsum(keep) - 1
     circle_of_point = np.empty(len(pts), dtype=int)
     circle_of_point[pieces.order] = renumber[host[last.owner]]
-    return ScanObstacles(last.centers[keep], last.radii[keep], pts,
+    return ScanObstacles(np.compress(keep, last.centers, axis=0), last.radii[keep], pts,
                          np.concatenate([segments, covers]), labels, circle_of_point, beams,
                          overlapping_pairs=int(np.count_nonzero(~last.pairs[2])),
                          robot_covered=bool(last.robot_bad[keep].any()),
