@@ -110,6 +110,8 @@ def near_pairs_of(centers: np.ndarray, radii: np.ndarray, new: np.ndarray,
     finite = finite_circles(centers, radii)
     k = len(radii)
     query = (new & finite).nonzero()[0]
+    if query.size == 0:
+        return np.empty(0, dtype=int), np.empty(0, dtype=int)
     if query.size * k <= _DENSE_PAIRS:       # few: every new circle against every circle
         # |dx| within the largest reach first (necessary: the distance is at least |dx|):
         # the circles in that x interval, from the circles sorted by x (a sort and two
@@ -170,23 +172,27 @@ def updated_near_pairs(centers: np.ndarray, radii: np.ndarray, old: np.ndarray,
     """
     Return the near pairs a < b (sorted) of a round after a cut: the update rule.
 
-    ``old`` is the piece of the round before that every circle belongs to (non-decreasing),
+    ``old`` is the piece of the round before that every circle belongs to (non-decreasing;
+    every piece of the round before has one circle at least: a cut only splits pieces),
     ``last_*`` that round's circles and near pairs, ``margin`` the new round's margin (at
     most the old one less 2 INSIDE).
     """
     k = len(radii)
     step = np.hypot(centers[:, 0] - last_centers[old, 0], centers[:, 1] - last_centers[old, 1])
     inside = step + radii <= last_radii[old] + INSIDE
-    # the circles of every old piece: first[o] .. first[o] + count[o] - 1
-    count = np.bincount(old, minlength=len(last_radii))
-    first = np.cumsum(count) - count
     pa, pb = last_near
-    ca, cb = count[pa], count[pb]
-    row, t = expand_ranges(np.zeros(pa.size, dtype=int), ca * cb)
-    a = first[pa][row] + t // cb[row]
-    b = first[pb][row] + t % cb[row]
-    cut = (count > 1).nonzero()[0]
-    if cut.size:                                  # siblings: pairs within one old piece
+    if k == len(last_radii):     # no piece cut (cuts only add pieces): old is 0 .. k - 1
+        a, b, cut = pa, pb, ()
+    else:
+        # the circles of every old piece: first[o] .. first[o] + count[o] - 1
+        count = np.bincount(old, minlength=len(last_radii))
+        first = np.cumsum(count) - count
+        ca, cb = count[pa], count[pb]
+        row, t = expand_ranges(np.zeros(pa.size, dtype=int), ca * cb)
+        a = first[pa][row] + t // cb[row]
+        b = first[pb][row] + t % cb[row]
+        cut = (count > 1).nonzero()[0]
+    if len(cut):                                  # siblings: pairs within one old piece
         row, t = expand_ranges(np.zeros(cut.size, dtype=int), count[cut] * count[cut])
         i, j = first[cut][row] + t // count[cut][row], first[cut][row] + t % count[cut][row]
         later = i < j
