@@ -158,6 +158,13 @@ class Round:
     def _carry(self, p: Pieces, last: 'Round', sensor: np.ndarray) -> np.ndarray:
         """Carry the axes and circles over from ``last``; return the slabs to recompute."""
         starts, k = self.starts, len(self.starts)
+        if k == len(last.starts):      # no piece cut (cuts only add pieces): the same pieces
+            self._old = np.arange(k)
+            self.axes = last.axes      # (never written in place: a later round copies it)
+            self.centers, self.radii = last.centers.copy(), last.radii.copy()
+            self.slab_centers = last.slab_centers.copy()
+            self.slab_radii = last.slab_radii.copy()
+            return np.zeros(k, dtype=bool)
         self._old = old = np.searchsorted(last.starts, starts, side='right') - 1  # its piece
         same = self.counts == last.counts[old]                         # not cut since
         self.axes = last.axes[:, old]
