@@ -133,7 +133,7 @@ class Round:
                     run_owner, self.axes, which, piece_part, piece_obj, p.ring, slack)
                 put_rows(self.slab_centers, which, slab_c)
             # and whole circles turned slab
-            changed = (slab | (last.whole[self._old] & ~whole)).nonzero()[0]
+            changed = moved = (slab | (last.whole[self._old] & ~whole)).nonzero()[0]
             put_rows(self.centers, changed, np.take(self.slab_centers, changed, axis=0))
             self.radii[changed] = self.slab_radii[changed]
             changed = changed[whole[changed]]
@@ -147,7 +147,7 @@ class Round:
         else:
             self.margin = last.margin - 2.0 * INSIDE
             self.near = updated_near_pairs(self.centers, self.radii, self._old, last.centers,
-                                           last.radii, last.near, self.margin)
+                                           last.radii, last.near, self.margin, moved)
         self.pairs = smaller_first(self.centers, self.radii,
                                    *gap_rule(self.centers, self.radii, *self.near))
         dx, dy = self.centers[:, 0] - robot[0], self.centers[:, 1] - robot[1]

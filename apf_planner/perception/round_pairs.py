@@ -31,6 +31,8 @@ place of a broad phase over all K circles (O(K log K) with a large constant).
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
 from ..world.disks import expand_ranges, iter_overlapping_pairs, overlapping_pairs
@@ -168,18 +170,26 @@ def near_pairs_of(centers: np.ndarray, radii: np.ndarray, new: np.ndarray,
 
 def updated_near_pairs(centers: np.ndarray, radii: np.ndarray, old: np.ndarray,
                        last_centers: np.ndarray, last_radii: np.ndarray, last_near: tuple,
-                       margin: float) -> tuple:
+                       margin: float, changed: Optional[np.ndarray] = None) -> tuple:
     """
     Return the near pairs a < b (sorted) of a round after a cut: the update rule.
 
     ``old`` is the piece of the round before that every circle belongs to (non-decreasing;
     every piece of the round before has one circle at least: a cut only splits pieces),
     ``last_*`` that round's circles and near pairs, ``margin`` the new round's margin (at
-    most the old one less 2 INSIDE).
+    most the old one less 2 INSIDE).  ``changed`` (optional) lists the circles that may
+    differ from their old piece's circle: the others are that circle (inside it).
     """
     k = len(radii)
-    step = np.hypot(centers[:, 0] - last_centers[old, 0], centers[:, 1] - last_centers[old, 1])
-    inside = step + radii <= last_radii[old] + INSIDE
+    if changed is None:
+        changed = np.arange(k)
+        inside = np.empty(k, dtype=bool)
+    else:
+        inside = np.ones(k, dtype=bool)
+    was = old[changed]
+    step = np.hypot(centers[changed, 0] - last_centers[was, 0],
+                    centers[changed, 1] - last_centers[was, 1])
+    inside[changed] = step + radii[changed] <= last_radii[was] + INSIDE
     pa, pb = last_near
     if k == len(last_radii):     # no piece cut (cuts only add pieces): old is 0 .. k - 1
         a, b, cut = pa, pb, ()

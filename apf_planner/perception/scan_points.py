@@ -98,7 +98,12 @@ def bin_points(pts: np.ndarray, beams: np.ndarray, ranges: np.ndarray, n_beams: 
     table = np.full(n_bins * group, np.inf)
     table[beams] = ranges[beams]
     table = table.reshape(n_bins, group)
-    column = np.argsort(table, axis=1, kind='stable')
+    if group == 2:      # (n / max_bins in (1, 2]): the stable sort of two, 10 times faster
+        column = np.empty((n_bins, 2), dtype=np.intp)
+        column[:, 0] = table[:, 1] < table[:, 0]     # the second first only if nearer
+        column[:, 1] = 1 - column[:, 0]
+    else:
+        column = np.argsort(table, axis=1, kind='stable')
     beam = column + (group * np.arange(n_bins))[:, None]   # the beams of every row, sorted
     table = table.reshape(-1)[beam]      # (np.take_along_axis by a flat gather: faster)
     valid = table < np.inf                       # the valid points, nearest first per row
