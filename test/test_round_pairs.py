@@ -79,12 +79,18 @@ def brute_pairs(centers, radii):
 
 
 @pytest.mark.parametrize('seed', range(8))
-def test_updated_near_pairs_hold_every_overlap_after_a_cut(seed):
+@pytest.mark.parametrize('cut, listed', [(True, False), (False, False), (True, True),
+                                         (False, True)])
+def test_updated_near_pairs_hold_every_overlap_after_a_cut(seed, cut, listed):
+    """After a cut, or a round that cut nothing; ``listed``: the changed circles given."""
     rng = np.random.default_rng(seed)
     last_c, last_r = random_circles(rng, 300)
     last_near = round_pairs.near_pairs(last_c, last_r)
-    # every old circle becomes 1-3 circles: inside it (shrunk, moved within it), or new
+    # every old circle becomes 1-3 circles (one each without a cut): inside it (shrunk,
+    # moved within it), or new
     count = rng.integers(1, 4, 300) * (rng.random(300) < 0.3) + (rng.random(300) >= 0.3)
+    if not cut:
+        count[:] = 1
     old = np.repeat(np.arange(300), count)
     k = len(old)
     shrink = rng.uniform(0.0, 1.0, k)
@@ -98,8 +104,9 @@ def test_updated_near_pairs_hold_every_overlap_after_a_cut(seed):
     centers[moved] = rng.uniform(-6.0, 6.0, (np.count_nonzero(moved), 2))
     radii[moved] = rng.uniform(0.0, 0.5, np.count_nonzero(moved))
     margin = round_pairs.NEAR_MARGIN - 2.0 * round_pairs.INSIDE
+    changed = (~kept | moved).nonzero()[0] if listed else None   # the others: their old
     a, b = round_pairs.updated_near_pairs(centers, radii, old, last_c, last_r, last_near,
-                                          margin)
+                                          margin, changed)
     assert np.all(a < b) and np.all(np.diff(a * k + b) > 0)     # sorted, each pair once
     found = round_pairs.gap_rule(centers, radii, a, b)
     assert set(zip(found[0].tolist(), found[1].tolist())) == brute_pairs(centers, radii)

@@ -86,6 +86,29 @@ def test_every_bin_keeps_its_nearest_return_only():
     assert np.count_nonzero(np.isfinite(nearest)) == len(kept)  # no bin with a return lost
 
 
+@pytest.mark.parametrize('seed', range(3))
+def test_bins_of_two_beams_keep_the_nearer_return_the_first_on_a_tie(seed):
+    """Bins of two beams (their own sort in bin_points) keep what a stable sort keeps."""
+    rng = np.random.default_rng(seed)
+    n = 400
+    ranges = rng.uniform(1.0, 5.0, n)
+    tie = rng.random(n // 2) < 0.5
+    ranges[1::2][tie] = ranges[0::2][tie]              # equal ranges in half of the bins
+    ranges[rng.random(n) < 0.2] = np.nan               # and bins of one or no return
+    beams = np.isfinite(ranges).nonzero()[0]
+    theta = rng.uniform(-math.pi, math.pi, n)
+    pts = np.column_stack([ranges * np.cos(theta), ranges * np.sin(theta)])[beams]
+    kept_pts, kept_beams, covers = bin_points(pts, beams, ranges, n, max_bins=n // 2)
+    table = np.where(np.isfinite(ranges), ranges, np.inf).reshape(-1, 2)
+    first = np.argsort(table, axis=1, kind='stable')[:, 0] + np.arange(0, n, 2)
+    want = first[np.isfinite(table).any(axis=1)]
+    assert np.array_equal(kept_beams, want)
+    assert np.array_equal(kept_pts, np.column_stack([ranges * np.cos(theta),
+                                                     ranges * np.sin(theta)])[want])
+    lone = np.isfinite(table).sum(axis=1) == 1         # every other return: a cover's
+    assert len(covers) == np.count_nonzero(~lone & np.isfinite(table).any(axis=1))
+
+
 def test_a_wall_behind_an_edge_gets_tight_covers_not_one_long_one():
     # beams of one bin: a pillar's edge at 2 m, then a wall at 8 m
     pts = np.array([[2.0, 0.0], [2.0, 0.001], [8.0, 0.01], [8.0, 0.012]])
