@@ -100,7 +100,9 @@ class Round:
     neighbours and of whole-object pieces turned slab pieces, and the pairs with one of
     these circles are computed; everything else is carried over from ``last``.  The result
     is the same as computing everything again; the cost of a round is that of the cut
-    pieces (and O(K + N) copies), not of the whole scan.
+    pieces (and O(K + N) copies), not of the whole scan.  A round after one that cut no piece
+    (whole-object circles turned slab pieces only) has the same pieces: its tables are
+    copies, and no slab circle is recomputed.
     """
 
     def __init__(self, p: Pieces, sensor: np.ndarray, robot: np.ndarray, robot_radius: float,
