@@ -8,6 +8,7 @@ from hypothesis import assume, given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 
+from apf_planner.perception.fitting import object_circles
 from apf_planner.perception.pieces import cut_pieces
 from apf_planner.perception.scan_obstacles import (scan_to_obstacles, ScanObstacles,
                                                    segment_clearance)
@@ -331,3 +332,28 @@ def test_property_segments_join_close_points_of_one_object_and_miss_none(scene):
     if len(obstacles.points):
         assert np.all(obstacles.clearance(obstacles.points) <= EPS)
         assert len(np.unique(ends, axis=0)) == len(np.unique(obstacles.points, axis=0))
+
+
+@pytest.mark.parametrize('singles', [0.1, 0.95])
+def test_whole_object_circles_of_groups_are_those_of_each_group_alone(singles):
+    """The circles of many groups at once are those of every group alone (both fit paths)."""
+    rng = np.random.default_rng(5)
+    sizes = np.where(rng.random(60) < singles, rng.integers(1, 3, 60), rng.integers(3, 12, 60))
+    groups = []
+    for size in sizes:
+        centre, radius = rng.uniform(-5.0, 5.0, 2), rng.uniform(0.1, 0.6)
+        angle = rng.uniform(0.0, 2.0, size) + np.arange(size) * 0.2
+        groups.append(centre + radius * np.column_stack([np.cos(angle), np.sin(angle)])
+                      + rng.normal(0.0, 0.01, (size, 2)) * (rng.random() < 0.5))
+    pts = np.concatenate(groups)
+    starts = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    owner = np.repeat(np.arange(len(sizes)), sizes)
+    options = (np.zeros(2), 0.05, 1.0, 0.03)
+    centers, radii, round_ = object_circles(pts[:, 0].copy(), pts[:, 1].copy(), starts,
+                                            sizes, owner, *options)
+    assert round_.any() and not round_.all()
+    for g, points in enumerate(groups):
+        alone = object_circles(points[:, 0].copy(), points[:, 1].copy(), np.array([0]),
+                               sizes[g:g + 1], np.zeros(len(points), dtype=int), *options)
+        assert np.array_equal(centers[g], alone[0][0]) and radii[g] == alone[1][0]
+        assert round_[g] == alone[2][0]

@@ -79,6 +79,45 @@ def object_circles(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: n
     flip = np.where(nx * vx + ny * vy < 0.0, -1.0, 1.0) / np.maximum(np.hypot(nx, ny), _TINY)
     nx, ny = nx * flip, ny * flip
 
+    fit = counts >= _MIN_FIT
+    fitted = counts[fit].sum()
+    if 2 * fitted > len(px):          # most points in groups that can be round: fit all
+        fit_x, fit_y, rho, rms, ok = _circle_fits(px, py, starts, counts, owner)
+    else:
+        # only the groups of _MIN_FIT points or more (the others cannot be round; a noisy
+        # scan's groups are mostly single points), on their points alone: the same numbers
+        fit_x, fit_y, rho, rms = np.zeros((4, len(starts)))
+        ok = np.zeros(len(starts), dtype=bool)
+        if fitted:
+            which = fit.nonzero()[0]
+            point, run_starts, run_owner = runs(starts, starts + counts, which)
+            fit_x[which], fit_y[which], rho[which], rms[which], ok[which] = _circle_fits(
+                px[point], py[point], run_starts, counts[which], run_owner)
+    round_ = (ok & (rho <= np.minimum(max_fit_radius, 2.0 * half)) & (rms <= fit_tolerance)
+              & ((fit_x - mx) * nx + (fit_y - my) * ny > 0.0))
+
+    front = np.maximum.reduceat((mx[owner] - px) * nx[owner] + (my[owner] - py) * ny[owner],
+                                starts)
+    depth = np.maximum(np.maximum(half, min_radius) - np.maximum(front, 0.0), 0.0)
+    centers = np.empty((len(starts), 2))
+    ccx, ccy = centers[:, 0], centers[:, 1]
+    np.copyto(ccx, np.where(round_, fit_x, mx + depth * nx))
+    np.copyto(ccy, np.where(round_, fit_y, my + depth * ny))
+    radius = np.sqrt(np.maximum.reduceat((px - ccx[owner]) ** 2 + (py - ccy[owner]) ** 2,
+                                         starts))
+    radius = np.where(round_, np.maximum(radius, rho), radius)
+    return centers, radius, round_
+
+
+def _circle_fits(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: np.ndarray,
+                 owner: np.ndarray) -> tuple:
+    """
+    Return the Kasa circles of the groups: centres (fx, fy), radii, RMS residuals, whether ok.
+
+    The algebraic least-squares circle of the centred points; not ok below _MIN_FIT points
+    or when the points lie on a line (_DEGENERATE_FIT).  A group's numbers depend on its own
+    points alone (in their order).
+    """
     ax, ay = np.add.reduceat(px, starts) / counts, np.add.reduceat(py, starts) / counts
     u, v = px - ax[owner], py - ay[owner]
     uu, vv, uv = u * u, v * v, u * v
@@ -94,20 +133,7 @@ def object_circles(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: n
     rho = np.sqrt(uc * uc + vc * vc + (suu + svv) / counts)
     residual = np.hypot(px - fit_x[owner], py - fit_y[owner]) - rho[owner]
     rms = np.sqrt(np.add.reduceat(residual * residual, starts) / counts)
-    round_ = (ok & (rho <= np.minimum(max_fit_radius, 2.0 * half)) & (rms <= fit_tolerance)
-              & ((fit_x - mx) * nx + (fit_y - my) * ny > 0.0))
-
-    front = np.maximum.reduceat((mx[owner] - px) * nx[owner] + (my[owner] - py) * ny[owner],
-                                starts)
-    depth = np.maximum(np.maximum(half, min_radius) - np.maximum(front, 0.0), 0.0)
-    centers = np.empty((len(starts), 2))
-    ccx, ccy = centers[:, 0], centers[:, 1]
-    np.copyto(ccx, np.where(round_, fit_x, mx + depth * nx))
-    np.copyto(ccy, np.where(round_, fit_y, my + depth * ny))
-    radius = np.sqrt(np.maximum.reduceat((px - ccx[owner]) ** 2 + (py - ccy[owner]) ** 2,
-                                         starts))
-    radius = np.where(round_, np.maximum(radius, rho), radius)
-    return centers, radius, round_
+    return fit_x, fit_y, rho, rms, ok
 
 
 def along_object(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: np.ndarray,
