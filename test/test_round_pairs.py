@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from apf_planner.perception import conflicts, round_pairs
+from apf_planner.perception import conflicts, fitting, pieces, round_pairs
 from apf_planner.perception.scan_obstacles import scan_to_obstacles
 from apf_planner.sim.scan_simulation import simulate_scan
 
@@ -63,6 +63,27 @@ def test_incremental_rounds_give_the_obstacles_of_fresh_rounds(monkeypatch):
     monkeypatch.setattr(conflicts, 'INCREMENTAL_MIN', 1 << 30)
     fresh = [convert(r) for r in scans()]
     assert all(same(a, b) for a, b in zip(incremental, fresh))
+
+
+def test_rules_on_the_groups_that_need_them_alone_give_the_obstacles_of_all_groups(
+        monkeypatch):
+    """fitting.SUBSET_SHARE: circle fits and corners on some groups alone, or on all."""
+    counted = []
+    real_runs = fitting.runs
+
+    def counting(*args):
+        counted.append(1)
+        return real_runs(*args)
+
+    monkeypatch.setattr(fitting, 'runs', counting)
+    monkeypatch.setattr(pieces, 'runs', counting)
+    monkeypatch.setattr(fitting, 'SUBSET_SHARE', 1.0)        # always the groups alone
+    alone = [convert(r) for r in scans()]
+    subsets = len(counted)
+    monkeypatch.setattr(fitting, 'SUBSET_SHARE', -1.0)       # always all groups
+    together = [convert(r) for r in scans()]
+    assert subsets >= len(alone) and len(counted) == subsets    # runs, then none at all
+    assert all(same(a, b) for a, b in zip(alone, together))
 
 
 def random_circles(rng, k, spread=6.0):

@@ -54,6 +54,10 @@ _CORNER_SIGMAS = 4.0
 _MIDDLE = 4
 #: Chords shorter than this (m) are not normalised by their length (no division by ~0).
 _SHORT_CHORD = 1e-9
+#: A per-group rule that only some groups need (3 points or more) runs on their points
+#: alone (``runs``) when they hold at most this share of all points (a noisy scan's groups
+#: are mostly single points), else on all groups at once: the same numbers either way.
+SUBSET_SHARE = 0.5
 _TINY = 1e-12
 
 
@@ -81,11 +85,10 @@ def object_circles(px: np.ndarray, py: np.ndarray, starts: np.ndarray, counts: n
 
     fit = counts >= _MIN_FIT
     fitted = counts[fit].sum()
-    if 2 * fitted > len(px):          # most points in groups that can be round: fit all
+    if fitted > SUBSET_SHARE * len(px):     # most points in groups that can be round
         fit_x, fit_y, rho, rms, ok = _circle_fits(px, py, starts, counts, owner)
     else:
-        # only the groups of _MIN_FIT points or more (the others cannot be round; a noisy
-        # scan's groups are mostly single points), on their points alone: the same numbers
+        # only the groups of _MIN_FIT points or more (the others cannot be round)
         fit_x, fit_y, rho, rms = np.zeros((4, len(starts)))
         ok = np.zeros(len(starts), dtype=bool)
         if fitted:

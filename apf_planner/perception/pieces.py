@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..world.geometry import norm
-from .fitting import along_object, corners, object_circles, parts_and_noise
+from . import fitting
+from .fitting import along_object, corners, object_circles, parts_and_noise, runs
 
 #: A part whose whole-object circle has at most its local unit / sqrt 2 as radius is one
 #: piece: a circle that small already fits the part (its diameter within ~1.4 units).
@@ -97,8 +98,17 @@ def cut_pieces(pts: np.ndarray, labels: np.ndarray, obj_starts: np.ndarray,
     whole_at = is_start & whole_part[part]   # a whole part: its whole-object circle
     starts = is_start.nonzero()[0]         # pieces cut at their corners (not whole parts)
     ends = np.concatenate((starts[1:], [m]))
-    at, corner = corners(spx, spy, starts, ends, np.cumsum(is_start) - 1, noise2,
-                         fit_tolerance)
-    is_start[at[corner & ~whole_at[starts]]] = True
+    # a corner lies strictly inside its piece: only pieces of 3 points or more have one
+    which = ((ends - starts > 2) & ~whole_at[starts]).nonzero()[0]
+    if int(np.sum(ends[which] - starts[which])) > fitting.SUBSET_SHARE * m:   # all pieces
+        at, corner = corners(spx, spy, starts, ends, np.cumsum(is_start) - 1, noise2,
+                             fit_tolerance)
+        is_start[at[corner & ~whole_at[starts]]] = True
+    elif which.size:            # those pieces alone
+        point, run_starts, run_owner = runs(starts, ends, which)
+        at, corner = corners(spx[point], spy[point], run_starts,
+                             run_starts + (ends - starts)[which], run_owner, noise2[point],
+                             fit_tolerance)
+        is_start[point[at[corner]]] = True
     return Pieces(spx, spy, tx, ty, order, labels, part, noise2, robot_dist, robot_near,
                   is_start, whole_at, whole_c, whole_r, ring)
