@@ -31,6 +31,8 @@ place of a broad phase over all K circles (O(K log K) with a large constant).
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
 from ..world.disks import expand_ranges, iter_overlapping_pairs, overlapping_pairs
@@ -44,20 +46,24 @@ INSIDE = 1e-9
 #: The broad phase over new circles (a sweep along x) is taken while it tests at most this
 #: many candidates per circle (the broad phase of world/disks.py otherwise).
 _SWEEP_CANDIDATES = 96
+#: Relative slack of the squared pre-test of ``near_rule`` over the exact rule (rounding).
+_SQUARED_SLACK = 1.0 + 1e-9
 #: Up to this many comparisons the new circles are compared with every circle at once.
 _DENSE_PAIRS = 1 << 15
 
 
 def finite_circles(centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
     """Return which circles have finite centres and radii (the others overlap nothing)."""
-    return np.isfinite(radii) & np.isfinite(centers).all(axis=1)
+    # three 1-D tests: ``np.isfinite(centers).all(axis=1)`` costs several times as much
+    return np.isfinite(radii) & np.isfinite(centers[:, 0]) & np.isfinite(centers[:, 1])
 
 
 def gap_rule(centers: np.ndarray, radii: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple:
     """Keep the candidate pairs a < b that overlap: |c_a - c_b| - r_a - r_b <= 0."""
     if a.size == 0:                  # nothing overlaps (the usual round of a clean scan)
         return a, b
-    dist = np.hypot(centers[a, 0] - centers[b, 0], centers[a, 1] - centers[b, 1])
+    x, y = centers[:, 0], centers[:, 1]
+    dist = np.hypot(x[a] - x[b], y[a] - y[b])
     hit = (dist - radii[a] - radii[b] <= 0.0).nonzero()[0]
     return a[hit], b[hit]
 
@@ -66,8 +72,12 @@ def near_rule(centers: np.ndarray, radii: np.ndarray, a: np.ndarray, b: np.ndarr
               margin: float) -> tuple:
     """Keep the candidate pairs that are near: |c_a - c_b| <= r_a + r_b + margin."""
     x, y = centers[:, 0].copy(), centers[:, 1].copy()     # contiguous: faster gathers
-    dist = np.hypot(x[a] - x[b], y[a] - y[b])
-    keep = (dist <= (radii[a] + radii[b]) + margin).nonzero()[0]
+    dx, dy = x[a] - x[b], y[a] - y[b]
+    reach = (radii[a] + radii[b]) + margin
+    # a cheap squared test with slack first (a superset: hypot's rounding is far below the
+    # slack), then the exact rule with hypot on the few candidates it leaves
+    keep = (dx * dx + dy * dy <= (reach * _SQUARED_SLACK) ** 2).nonzero()[0]
+    keep = keep[np.hypot(dx[keep], dy[keep]) <= reach[keep]]
     return a[keep], b[keep]
 
 
@@ -102,14 +112,20 @@ def near_pairs_of(centers: np.ndarray, radii: np.ndarray, new: np.ndarray,
     finite = finite_circles(centers, radii)
     k = len(radii)
     query = (new & finite).nonzero()[0]
+    if query.size == 0:
+        return np.empty(0, dtype=int), np.empty(0, dtype=int)
     if query.size * k <= _DENSE_PAIRS:       # few: every new circle against every circle
-        # |dx| within the largest reach first (necessary: the distance is at least |dx|),
-        # on the whole table; the exact rule then on the few pairs it leaves
-        x, y = centers[:, 0], centers[:, 1]
-        widest = float(np.max(radii, where=finite, initial=0.0))
-        row, b = (np.abs(x[query][:, None] - x)
-                  <= (radii[query] + (widest + margin))[:, None] * (1.0 + 1e-9)).nonzero()
-        a = query[row]
+        # |dx| within the largest reach first (necessary: the distance is at least |dx|):
+        # the circles in that x interval, from the circles sorted by x (a sort and two
+        # searches, not a (new, K) table); the exact rule then on the few pairs it leaves
+        x = centers[:, 0]
+        widest = float((radii if finite.all() else radii[finite]).max(initial=0.0))
+        reach = (radii[query] + (widest + margin)) * (1.0 + 1e-9)
+        by_x = np.argsort(x, kind='stable')         # non-finite x last, then dropped
+        sorted_x = x[by_x]
+        row, at = expand_ranges(np.searchsorted(sorted_x, x[query] - reach, side='left'),
+                                np.searchsorted(sorted_x, x[query] + reach, side='right'))
+        a, b = query[row], by_x[at]
         keep = (finite[b] & (~new[b] | (b > a))).nonzero()[0]
         a, b = a[keep], b[keep]
         return near_rule(centers, radii, np.minimum(a, b), np.maximum(a, b), margin)
@@ -154,27 +170,39 @@ def near_pairs_of(centers: np.ndarray, radii: np.ndarray, new: np.ndarray,
 
 def updated_near_pairs(centers: np.ndarray, radii: np.ndarray, old: np.ndarray,
                        last_centers: np.ndarray, last_radii: np.ndarray, last_near: tuple,
-                       margin: float) -> tuple:
+                       margin: float, changed: Optional[np.ndarray] = None) -> tuple:
     """
     Return the near pairs a < b (sorted) of a round after a cut: the update rule.
 
-    ``old`` is the piece of the round before that every circle belongs to (non-decreasing),
+    ``old`` is the piece of the round before that every circle belongs to (non-decreasing;
+    every piece of the round before has one circle at least: a cut only splits pieces),
     ``last_*`` that round's circles and near pairs, ``margin`` the new round's margin (at
-    most the old one less 2 INSIDE).
+    most the old one less 2 INSIDE).  ``changed`` (optional) lists the circles that may
+    differ from their old piece's circle: the others are that circle (inside it).
     """
     k = len(radii)
-    step = np.hypot(centers[:, 0] - last_centers[old, 0], centers[:, 1] - last_centers[old, 1])
-    inside = step + radii <= last_radii[old] + INSIDE
-    # the circles of every old piece: first[o] .. first[o] + count[o] - 1
-    count = np.bincount(old, minlength=len(last_radii))
-    first = np.cumsum(count) - count
+    if changed is None:
+        changed = np.arange(k)
+        inside = np.empty(k, dtype=bool)
+    else:
+        inside = np.ones(k, dtype=bool)
+    was = old[changed]
+    step = np.hypot(centers[changed, 0] - last_centers[was, 0],
+                    centers[changed, 1] - last_centers[was, 1])
+    inside[changed] = step + radii[changed] <= last_radii[was] + INSIDE
     pa, pb = last_near
-    ca, cb = count[pa], count[pb]
-    row, t = expand_ranges(np.zeros(pa.size, dtype=int), ca * cb)
-    a = first[pa][row] + t // cb[row]
-    b = first[pb][row] + t % cb[row]
-    cut = (count > 1).nonzero()[0]
-    if cut.size:                                  # siblings: pairs within one old piece
+    if k == len(last_radii):     # no piece cut (cuts only add pieces): old is 0 .. k - 1
+        a, b, cut = pa, pb, ()
+    else:
+        # the circles of every old piece: first[o] .. first[o] + count[o] - 1
+        count = np.bincount(old, minlength=len(last_radii))
+        first = np.cumsum(count) - count
+        ca, cb = count[pa], count[pb]
+        row, t = expand_ranges(np.zeros(pa.size, dtype=int), ca * cb)
+        a = first[pa][row] + t // cb[row]
+        b = first[pb][row] + t % cb[row]
+        cut = (count > 1).nonzero()[0]
+    if len(cut):                                  # siblings: pairs within one old piece
         row, t = expand_ranges(np.zeros(cut.size, dtype=int), count[cut] * count[cut])
         i, j = first[cut][row] + t // count[cut][row], first[cut][row] + t % count[cut][row]
         later = i < j
