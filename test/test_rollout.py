@@ -60,3 +60,74 @@ def test_states_and_reasons_describe_the_robot_not_its_plan(kinematics):
         assert tick.state in (State.MOVING, State.ESCAPING)
         plant.apply(tick.twist, config.period)
     assert tick.state is State.REACHED
+
+
+# ----------------------------------------------------------------- the leaving rule
+def beside_a_box(slope: float, held: bool):
+    """
+    A differential robot beside a box's face, in the check's margin, facing its next point.
+
+    The maps benchmark's robot (0.22 m, 0.5 m/s) in a 3 m room at 0.03 m cells, a 1.2 x 0.6 m
+    box: the robot's centre midway between two of the face's cell centres, its check
+    clearance 0.1 mm (it crept up to the face); the next planned point 0.1 m along the face,
+    ``slope`` rad away from it, so that the straight motion to it first dips closer (the
+    clearance to cell centres scallops along the face) and the contact rule refuses it.
+    Returns (the end tick, the robot's positions, the grid, the world's free space).
+    """
+    from apf_planner.config.planner_config import PlannerConfig
+    from apf_planner.config.table import default_values
+    from apf_planner.sim.real_base import HeldCommandBase
+    from apf_planner.world.occupancy import OccupancyGrid
+    values = default_values()
+    values.update({'robot_radius': 0.22, 'max_speed': 0.5, 'robot.kinematics': 'differential'})
+    config = PlannerConfig.from_parameters(values)
+    cells = np.zeros((100, 100), dtype=np.int8)
+    cells[[0, -1], :] = cells[:, [0, -1]] = 100
+    cells[40:60, 30:70] = 100                       # the box: x 0.9-2.1 m, y 1.2-1.8 m
+    grid = OccupancyGrid(cells, 0.03, (0.0, 0.0))
+    world = config.grid_world(grid)
+    space = world.free_space
+    x, low, high = 1.5, 0.3, 1.2                    # x = 1.5: between two cell centres
+    for _ in range(60):                             # bisect y to a check clearance of 0.1 mm
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if space.clearance(x, middle) > 1e-4 else (low, middle)
+    heading = math.pi + slope
+    point = (x + 0.1 * math.cos(heading), low + 0.1 * math.sin(heading))
+    line = np.linspace((x, low), point, 50)
+    assert space.clearances(line).min() < space.clearance(x, low) < space.clearance(*point)
+    pose = Pose2D(x, low, heading)
+    rollout = Rollout(config, world, (0.5, 0.9), pose)
+    rollout.head.points.append(point)               # the plan the robot lags beside
+    rollout.head.head = point
+    plant = SimulatedPlant(pose)
+    base = HeldCommandBase(pose, config.period, seed=1) if held else None
+    positions, age = [pose.position], 0.0
+    for index in range(1000):
+        if base is not None:
+            now = index * config.period
+            base.advance(now)
+            odometry, stamp = base.odometry(now)
+            plant.pose, age = odometry, now - stamp
+        tick = rollout.step(plant.pose, age)
+        if tick.state.final:
+            break
+        if base is None:
+            plant.apply(tick.twist, config.period)
+            positions.append(plant.pose.position)
+        else:
+            base.send(tick.twist, now)
+    if base is not None:
+        positions = base.positions()
+    return tick, np.array(positions), grid, space
+
+
+@pytest.mark.parametrize('slope, held', [(0.01, False), (0.03, False), (0.02, True)])
+def test_a_differential_robot_in_contact_turns_away_and_rejoins_its_plan(slope, held):
+    # warehouse pair 0 of the known-extra maps benchmark: without the leaving rule the robot
+    # creeps (the margin shrinking with the speed) to 1e-6 m and waits until the lag rule
+    from apf_planner.sim.grid_clearance import true_clearance
+    tick, positions, grid, space = beside_a_box(slope, held)
+    assert tick.state is State.REACHED, tick
+    assert true_clearance(grid, 0.22, positions).min() > 0.0  # exact squares
+    if not held:
+        assert space.clearances(positions).min() > 0.0        # the check's own bound

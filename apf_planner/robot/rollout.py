@@ -99,6 +99,9 @@ HOLONOMIC_CATCH_PERIODS = 0.5
 LAG_SECONDS = 20.0
 #: Differential drive: planned points tried as the pursuit target, farthest first.
 PURSUIT_CANDIDATES = 8
+#: Differential drive, the leaving rule: headings tried each side of the next planned point's
+#: direction, evenly up to half a turn (pi / 12 = 15 degrees apart).
+LEAVE_HEADINGS = 12
 
 
 @dataclass(frozen=True)
@@ -296,7 +299,41 @@ class Rollout:
             twist = self.drive.follow(pose, points[index], ahead[index], self._twist)
             guarded = self._guard(pose, twist)
             if guarded == twist or index == 1:
-                return self._command(guarded, event)
+                break
+        if (twist.linear_x != 0.0 and guarded.linear_x == 0.0
+                and self.static_check.guard(pose, twist, self._age).linear_x == 0.0):
+            guarded = self._leave(pose, points[1], ahead[1], guarded)
+        return self._command(guarded, event)
+
+    def _leave(self, pose: Pose2D, point, ahead: float, held: BodyTwist) -> BodyTwist:
+        """
+        Return the command of the leaving rule (rule 4), else ``held`` (the turn kept).
+
+        The rule: when the safety check drops all the translation of the command towards the
+        next planned point (a robot that crept into the check's margin, the straight motion
+        to the point dipping closer on the way: the contact rule lets it only move to a
+        larger clearance), the unicycle pursues instead a point ``ahead`` m along the heading
+        nearest the point's direction (the direction itself first, then LEAVE_HEADINGS
+        each side, up to half a turn) whose straight motion from the robot the static
+        check passes whole.  Its command goes
+        through the checks as every other: until the arc towards that heading passes the
+        check keeps only its turn (a disc's turn in place changes no clearance), then the
+        robot drives off along it and, clear again, rejoins the plan.  Without the rule it
+        waits, facing its point, until the lag rule stops it (the holonomic robot slides
+        away: its drive may move in any direction and the anchor rule replans).
+        """
+        bearing = math.atan2(point[1] - pose.y, point[0] - pose.x)
+        turn = math.pi / LEAVE_HEADINGS
+        for offset in sorted({sign * k * turn for k in range(LEAVE_HEADINGS + 1)
+                              for sign in (1.0, -1.0)}, key=abs):
+            heading = bearing + offset
+            aligned = Pose2D(pose.x, pose.y, heading)
+            target = (pose.x + ahead * math.cos(heading), pose.y + ahead * math.sin(heading))
+            straight = self.drive.follow(aligned, target, ahead, self._twist)
+            if straight.linear_x > 0.0 and self.static_check.passes(aligned, straight,
+                                                                     self._age):
+                return self._guard(pose, self.drive.follow(pose, target, ahead, self._twist))
+        return held
 
     def _command(self, twist: BodyTwist, event: Optional[str]) -> Tick:
         """Send ``twist`` (already checked by the safety check)."""
