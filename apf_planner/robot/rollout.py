@@ -19,7 +19,11 @@ Each ``step(pose)``:
    period of travel along the plan (a full step lands on its point: at the paper's speed
    and rate the robot moves exactly one planner step a period, the paper's point robot);
    differential, the unicycle pursues the farthest of the plan's points whose command the
-   safety check (5) leaves whole, else the next one, at the speed of the plan still ahead.
+   safety check (5) leaves whole, else the next one, at the speed of the plan still ahead;
+   when the check drops all the translation towards the next one (a robot in the check's
+   margin whose way to its point dips closer), the leaving rule (``_leave``): it pursues the
+   nearest heading to the point along which a straight motion passes the check (it turns in
+   place until it may drive off along it), and rejoins the plan once clear.
    A point is passed when the robot is within CATCH_STEPS steps (at least CATCH_MIN m; a
    holonomic robot: HOLONOMIC_CATCH_PERIODS periods of travel), plus max_speed x the pose's
    ``age`` (a robot whose odometry is late is up to that much further on: without it, a
@@ -72,7 +76,7 @@ from ..config.numbers import number, point as point_text
 from .drive import make_drive
 from .head import PlanHead, point_along
 from . import moving_safety
-from .plant import BodyTwist, Pose2D, predict, STOP
+from .plant import BodyTwist, Pose2D, predict, STOP, wrap_angle
 from .static_safety import StaticCheck
 from ..config.enums import Kinematics, State
 from ..config.planner_config import PlannerConfig
@@ -314,8 +318,8 @@ class Rollout:
         to the point dipping closer on the way: the contact rule lets it only move to a
         larger clearance), the unicycle pursues instead a point ``ahead`` m along the heading
         nearest the point's direction (the direction itself first, then LEAVE_HEADINGS
-        each side, up to half a turn) whose straight motion from the robot the static
-        check passes whole.  Its command goes
+        each side, up to half a turn; of two as near, the one the robot turns less to) whose
+        straight motion from the robot the static check passes whole.  Its command goes
         through the checks as every other: until the arc towards that heading passes the
         check keeps only its turn (a disc's turn in place changes no clearance), then the
         robot drives off along it and, clear again, rejoins the plan.  Without the rule it
@@ -324,9 +328,9 @@ class Rollout:
         """
         bearing = math.atan2(point[1] - pose.y, point[0] - pose.x)
         turn = math.pi / LEAVE_HEADINGS
-        for offset in sorted({sign * k * turn for k in range(LEAVE_HEADINGS + 1)
-                              for sign in (1.0, -1.0)}, key=abs):
-            heading = bearing + offset
+        for k in sorted(range(1 - LEAVE_HEADINGS, LEAVE_HEADINGS + 1),
+                        key=lambda k: (abs(k), abs(wrap_angle(bearing + k * turn - pose.yaw)))):
+            heading = bearing + k * turn
             aligned = Pose2D(pose.x, pose.y, heading)
             target = (pose.x + ahead * math.cos(heading), pose.y + ahead * math.sin(heading))
             straight = self.drive.follow(aligned, target, ahead, self._twist)

@@ -88,15 +88,17 @@ class StaticCheck:
 
     def passes(self, pose: Pose2D, twist: BodyTwist, age: float) -> bool:
         """Return whether ``twist``'s motions from ``pose`` are clear as they are (the rules)."""
-        return self.guard(pose, twist, age) == twist
+        self._age = max(0.0, float(age))
+        return self._shortened(pose, twist, halvings=0) == twist
 
     def guard(self, pose: Pose2D, twist: BodyTwist, age: float) -> BodyTwist:
         """Return ``twist``, shortened until its motions from ``pose`` are clear (the rules)."""
         self._age = max(0.0, float(age))
         return self._shortened(pose, twist)
 
-    def _shortened(self, pose: Pose2D, twist: BodyTwist) -> BodyTwist:
-        """Halve the command until its motions over the horizon are clear."""
+    def _shortened(self, pose: Pose2D, twist: BodyTwist,
+                   halvings: int = MAX_STEP_HALVINGS) -> BodyTwist:
+        """Halve the command (at most ``halvings`` times) until its motions are clear."""
         vx, vy, w = twist.linear_x, twist.linear_y, twist.angular_z
         if (vx == 0.0 and vy == 0.0) or not self._guarded:
             return twist
@@ -107,7 +109,7 @@ class StaticCheck:
         here = self.free_space.clearance(pose.x, pose.y)
         if here > self._margin + SAFE_MARGIN * fastest * horizon:
             return twist
-        for _ in range(MAX_STEP_HALVINGS + 1):
+        for _ in range(halvings + 1):
             if self._swept_clear(pose, twist, leads, here):
                 return twist
             vx, vy = 0.5 * vx, 0.5 * vy
