@@ -334,8 +334,8 @@ class Rollout:
             aligned = Pose2D(pose.x, pose.y, heading)
             target = (pose.x + ahead * math.cos(heading), pose.y + ahead * math.sin(heading))
             straight = self.drive.follow(aligned, target, ahead, self._twist)
-            if straight.linear_x > 0.0 and self.static_check.passes(aligned, straight,
-                                                                     self._age):
+            passes = self.static_check.passes(aligned, straight, self._age)
+            if straight.linear_x > 0.0 and passes:
                 return self._guard(pose, self.drive.follow(pose, target, ahead, self._twist))
         return held
 
