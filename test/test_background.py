@@ -449,3 +449,18 @@ def test_a_result_of_several_large_arrays_is_copied_out_in_pieces(monkeypatch):
     assert out.keys() == value.keys() and out['c'] == 'text'
     for key in 'abf':
         np.testing.assert_array_equal(out[key], value[key])
+
+
+def test_a_large_buffer_is_copied_in_pieces_that_tile_it(monkeypatch):
+    """The transfer rule's pieces: each at most COPY_CHUNK_BYTES, end to end, for each buffer."""
+    monkeypatch.setattr(background_module, 'COPY_CHUNK_BYTES', 4096)
+    assert background_module._pieces(10_000) == [(0, 4096), (4096, 8192), (8192, 10_000)]
+    assert background_module._pieces(0) == []
+    asked = []
+    pieces = background_module._pieces
+    monkeypatch.setattr(background_module, '_pieces', lambda size: asked.append(size) or
+                        pieces(size))
+    value = np.arange(1 << 18, dtype=float)
+    np.testing.assert_array_equal(
+        background_module._received(background_module._shared_call(np.copy, value)), value)
+    assert asked == [value.nbytes]

@@ -164,6 +164,12 @@ def _shared_call(function: Callable, *args) -> Shared:
     return Shared(data, block.name, sizes)
 
 
+def _pieces(size: int) -> list:
+    """Return the (start, stop) byte ranges of at most COPY_CHUNK_BYTES that tile ``size``."""
+    return [(start, min(start + COPY_CHUNK_BYTES, size))
+            for start in range(0, size, COPY_CHUNK_BYTES)]
+
+
 def _received(result):
     """Return the result of a Shared (in this process; the transfer rule), or ``result``."""
     if not isinstance(result, Shared):
@@ -175,8 +181,7 @@ def _received(result):
         buffers, offset = [], 0
         for size in result.sizes:
             own = bytearray(size)
-            for start in range(0, size, COPY_CHUNK_BYTES):  # the lock is free between pieces
-                stop = min(start + COPY_CHUNK_BYTES, size)
+            for start, stop in _pieces(size):  # the interpreter is free between pieces
                 own[start:stop] = block.buf[offset + start:offset + stop]
             buffers.append(own)
             offset += size
