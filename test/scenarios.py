@@ -39,3 +39,18 @@ def u_trap_run(case: u_traps.Case, start, goal, kinematics: str = 'holonomic',
                                  case.radius)
     values['navigation.function'] = function
     return u_traps.drive(Navigator(*check_node_parameters(values)), case, goal, seconds)
+
+
+def u_trap_navigator(name: str, index: int, kinematics: str, held: bool = False) -> tuple:
+    """
+    Return (Navigator, case, goal) of the named u_traps case from its start ``index``.
+
+    The node's lidar settings (DEFAULTS); ``held``: the real base's latency in the check.
+    """
+    from apf_planner.navigation.navigator import Navigator
+    from apf_planner.ros.node_parameters import check_node_parameters  # imports rclpy
+    case = next(c for c in u_traps.CASES if c.name == name)
+    start, goal = u_traps.starts(case)[index]
+    values = u_traps.node_values(load_params_file(str(DEFAULTS)), start, kinematics,
+                                 case.radius, held=held)
+    return Navigator(*check_node_parameters(values)), case, goal

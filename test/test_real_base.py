@@ -30,7 +30,7 @@ from apf_planner.sim.real_base import drive_rollout, HeldCommandBase
 from apf_planner.world.free_space import FreeSpace
 from apf_planner.world.moving import MovingObstacles
 from apf_planner.world.world import World
-from scenarios import config_from, DEFAULTS, PAPER_CHECK
+from scenarios import config_from, DEFAULTS, PAPER_CHECK, u_trap_navigator
 
 PERIOD = 0.05
 FORWARD = BodyTwist(1.0, 0.0, 0.0)
@@ -226,13 +226,8 @@ def test_a_robot_whose_odometry_is_late_passes_its_plan_s_points_and_reaches(sta
     # the wide U of benchmarks/pockets.py at 1.5 m/s, 50 Hz: the robot is up to 25 ms of travel
     # (1.25 periods) further on than its odometry; without the age in the catch distance it
     # trailed its plan's points and the navigation function stalled up to navigation.k_max
-    from apf_planner.ros.node_parameters import check_node_parameters  # imports rclpy
-    from apf_planner.config.params_file import load_params_file
-    case = next(c for c in u_traps.CASES if c.name == 'wide')
-    begin, goal = u_traps.starts(case)[start]
-    values = u_traps.node_values(load_params_file(str(DEFAULTS)), begin, 'holonomic',
-                                 case.radius, held=True)
-    outcome = u_traps.drive(Navigator(*check_node_parameters(values)), case, goal, held=start)
+    navigator, case, goal = u_trap_navigator('wide', start, 'holonomic', held=True)
+    outcome = u_traps.drive(navigator, case, goal, held=start)
     assert outcome['state'] == 'reached', outcome
 
 

@@ -21,7 +21,7 @@ from apf_planner.perception.scan_obstacles import scan_to_obstacles
 from apf_planner.ros.node_parameters import check_node_parameters
 from apf_planner.sim import u_traps
 from apf_planner.sim.scan_simulation import simulate_scan
-from scenarios import CONFIG_DIR, DEFAULTS
+from scenarios import CONFIG_DIR, u_trap_navigator
 
 PERIOD = 0.1  # s: a 10 Hz lidar
 BEAMS = 360
@@ -198,11 +198,7 @@ def test_the_corner_pieces_of_a_u_never_move_while_a_real_base_drives_into_it(k)
     # arm's end fits a small circle that moves as the robot does: taken alone (start 0) or
     # with a junction as shallow as 0.05 m (start 3) it was a phantom 0.55-0.65 m/s
     # (benchmarks/pockets.py, node_u, differential, the real base's seed k)
-    case = next(c for c in u_traps.CASES if c.name == 'node_u')
-    start, goal = u_traps.starts(case)[k]
-    values = u_traps.node_values(load_params_file(str(DEFAULTS)), start, 'differential',
-                                 case.radius, held=True)
-    nav = Navigator(*check_node_parameters(values))
+    nav, case, goal = u_trap_navigator('node_u', k, 'differential', held=True)
     tick = nav.tick
 
     def checked(now):
